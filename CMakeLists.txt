@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.18)
+project(hinfdob VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+set(HINFDOB_WARNINGS -Wall -Wextra)
+
+# lft/: discrete LTI models. Depends on Eigen only.
+add_library(hinfdob_lft STATIC
+  lft/polynomial.cpp
+  lft/state_space.cpp
+  lft/transfer_function.cpp
+  lft/interconnect.cpp
+  lft/freq_response.cpp
+  lft/analysis.cpp
+  lft/hinf_norm.cpp
+  lft/pid.cpp)
+target_include_directories(hinfdob_lft PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hinfdob_lft PUBLIC Eigen3::Eigen)
+target_compile_options(hinfdob_lft PRIVATE ${HINFDOB_WARNINGS})
+
+# synth/: the DOB problem. Uses lft/ (and lmi/ once it exists).
+add_library(hinfdob_synth STATIC
+  synth/options.cpp
+  synth/generalized_plant.cpp)
+target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft)
+target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})
+
+# io/: the boundary (JSON spec, reports).
+add_library(hinfdob_io STATIC
+  io/json_path.cpp
+  io/spec.cpp
+  io/report.cpp)
+target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json OpenSSL::Crypto)
+target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}")
+target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})
+
+add_executable(hinfdob io/main.cpp)
+target_link_libraries(hinfdob PRIVATE hinfdob_io CLI11::CLI11)
+target_compile_options(hinfdob PRIVATE ${HINFDOB_WARNINGS})
+
+enable_testing()
+option(HINFDOB_TESTS "Build the tests" ON)
+if(HINFDOB_TESTS)
+  add_subdirectory(tests)
+endif()

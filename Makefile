@@ -1,0 +1,43 @@
+# Thin wrapper: install missing Debian packages, configure a Release build in build/, run.
+# Idempotent: packages are checked with dpkg and only missing ones are installed.
+
+PACKAGES := cmake g++ make pkg-config libeigen3-dev coinor-libipopt-dev libsuitesparse-dev \
+            nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev libplplot-dev \
+            libssl-dev
+# Independent cross-checks for tests and benchmarks (never linked): CSDP and SDPA.
+CHECK_PACKAGES := coinor-csdp sdpa
+
+BUILD := build
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: all deps build demo test bench clean
+
+all: build
+
+deps:
+	@missing=""; for p in $(PACKAGES) $(CHECK_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; \
+	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+$(BUILD)/CMakeCache.txt: CMakeLists.txt | deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	$(BUILD)/hinfdob plant examples/tailsitter_xc.json
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	@echo "no benchmarks yet"
+
+clean:
+	rm -rf $(BUILD)

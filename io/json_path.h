@@ -1,0 +1,50 @@
+// Strict JSON reading with error messages that name the JSON path.
+#pragma once
+
+#include <initializer_list>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace hinfdob::io {
+
+/// Bad input: one line, "<path>: <what is wrong>". Commands exit with status 2.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// "plant.zpk" + "poles" -> "plant.zpk.poles"; + index 3 -> "plant.zpk.poles[3]".
+std::string JoinPath(const std::string& parent, const std::string& key);
+std::string IndexPath(const std::string& parent, size_t index);
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what);
+
+/// Closest candidate by edit distance, or "" when none is close (distance <= max(1, |key|/3)).
+std::string ClosestName(const std::string& key, const std::vector<std::string>& candidates);
+
+/// Fails on any key of `obj` not in `allowed` (with "did you mean") and on any of
+/// `required` missing. `obj` must be an object (else fails with its type).
+void CheckKeys(const nlohmann::json& obj, const std::string& path, const std::vector<std::string>& allowed,
+               const std::vector<std::string>& required);
+
+/// Typed, checked accessors. Numbers must be finite.
+double GetNumber(const nlohmann::json& v, const std::string& path);
+int GetInt(const nlohmann::json& v, const std::string& path);
+bool GetBool(const nlohmann::json& v, const std::string& path);
+std::string GetString(const nlohmann::json& v, const std::string& path);
+const nlohmann::json& GetArray(const nlohmann::json& v, const std::string& path);
+const nlohmann::json& GetObject(const nlohmann::json& v, const std::string& path);
+
+/// A JSON type name for messages ("number", "string", "array", ...).
+std::string TypeName(const nlohmann::json& v);
+
+/// Parses text strictly: syntax errors become "<source>:<line>:<col>: <what>",
+/// duplicate keys in an object are errors (nlohmann would keep the last silently).
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source);
+/// Reads and parses a file; errors name the file.
+nlohmann::json ParseJsonFile(const std::string& path, std::string* raw_text = nullptr);
+
+}  // namespace hinfdob::io

@@ -1,0 +1,347 @@
+#include "io/spec.h"
+
+#include <openssl/evp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <regex>
+#include <set>
+
+#include "lft/analysis.h"
+#include "lft/interconnect.h"
+#include "lft/pid.h"
+
+namespace hinfdob::io {
+
+using nlohmann::json;
+
+namespace {
+
+// Roots given by the user are conjugates when they agree to this relative
+// precision (JSON numbers typed by hand are exact; computed ones carry ~1e-15).
+constexpr double kConjugateRelTol = 1e-9;
+
+std::string Num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+// A polynomial: a non-empty array of finite numbers, leading coefficient != 0,
+// not all zero.
+Eigen::VectorXd ParsePoly(const json& v, const std::string& path) {
+  GetArray(v, path);
+  if (v.empty()) Fail(path, "empty polynomial");
+  Eigen::VectorXd p(v.size());
+  for (size_t i = 0; i < v.size(); ++i) p[i] = GetNumber(v[i], IndexPath(path, i));
+  if (p.cwiseAbs().maxCoeff() == 0.0) Fail(path, "all-zero polynomial");
+  if (p[0] == 0.0) Fail(IndexPath(path, 0), "leading coefficient is zero (drop leading zeros)");
+  return p;
+}
+
+lft::Complex ParseRoot(const json& v, const std::string& path) {
+  if (v.is_number()) return {GetNumber(v, path), 0.0};
+  if (v.is_array()) {
+    if (v.size() != 2) Fail(path, "a complex root is [re, im], got an array of " + std::to_string(v.size()));
+    return {GetNumber(v[0], IndexPath(path, 0)), GetNumber(v[1], IndexPath(path, 1))};
+  }
+  Fail(path, "expected a number or [re, im], got " + TypeName(v));
+}
+
+lft::Roots ParseRoots(const json& v, const std::string& path) {
+  GetArray(v, path);
+  lft::Roots r;
+  for (size_t i = 0; i < v.size(); ++i) r.push_back(ParseRoot(v[i], IndexPath(path, i)));
+  // Each complex root needs its conjugate; report the first that has none.
+  std::vector<bool> used(r.size(), false);
+  for (size_t i = 0; i < r.size(); ++i) {
+    if (used[i] || r[i].imag() == 0.0) continue;
+    bool found = false;
+    for (size_t j = 0; j < r.size() && !found; ++j) {
+      if (j == i || used[j]) continue;
+      if (std::abs(r[j] - std::conj(r[i])) <= kConjugateRelTol * std::max(1.0, std::abs(r[i]))) {
+        used[i] = used[j] = true;
+        r[j] = std::conj(r[i]);
+        found = true;
+      }
+    }
+    if (!found)
+      Fail(IndexPath(path, i), "complex root " + synth::FormatRoot(r[i]) + " has no conjugate");
+  }
+  lft::SortRoots(r);
+  return r;
+}
+
+lft::Zpk ParseTf(const json& v, const std::string& path, double ts) {
+  CheckKeys(v, path, {"num", "den"}, {"num", "den"});
+  lft::Tf tf{ParsePoly(v["num"], JoinPath(path, "num")), ParsePoly(v["den"], JoinPath(path, "den")), ts};
+  if (tf.num.size() > tf.den.size())
+    Fail(path, "improper: numerator degree " + std::to_string(tf.num.size() - 1) + " > denominator degree " +
+                   std::to_string(tf.den.size() - 1));
+  return lft::TfToZpk(tf);
+}
+
+lft::Zpk ParseZpk(const json& v, const std::string& path, double ts) {
+  CheckKeys(v, path, {"zeros", "poles", "gain"}, {"zeros", "poles", "gain"});
+  lft::Zpk z;
+  z.Ts = ts;
+  z.zeros = ParseRoots(v["zeros"], JoinPath(path, "zeros"));
+  z.poles = ParseRoots(v["poles"], JoinPath(path, "poles"));
+  z.gain = GetNumber(v["gain"], JoinPath(path, "gain"));
+  if (z.gain == 0.0) Fail(JoinPath(path, "gain"), "gain is zero");
+  if (z.zeros.size() > z.poles.size())
+    Fail(path, "improper: " + std::to_string(z.zeros.size()) + " zeros > " + std::to_string(z.poles.size()) +
+                   " poles");
+  return z;
+}
+
+lft::Zpk ParseFactors(const json& v, const std::string& path, double ts) {
+  CheckKeys(v, path, {"gain", "num", "den"}, {"gain", "num", "den"});
+  lft::Zpk z;
+  z.Ts = ts;
+  z.gain = GetNumber(v["gain"], JoinPath(path, "gain"));
+  if (z.gain == 0.0) Fail(JoinPath(path, "gain"), "gain is zero");
+  for (const char* side : {"num", "den"}) {
+    const std::string sp = JoinPath(path, side);
+    const json& list = GetArray(v[side], sp);
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Eigen::VectorXd p = ParsePoly(list[i], IndexPath(sp, i));
+      const lft::Roots r = lft::PolyRoots(p);
+      lft::Roots& dst = side[0] == 'n' ? z.zeros : z.poles;
+      dst.insert(dst.end(), r.begin(), r.end());
+      z.gain = side[0] == 'n' ? z.gain * p[0] : z.gain / p[0];
+    }
+  }
+  lft::SortRoots(z.zeros);
+  lft::SortRoots(z.poles);
+  if (z.zeros.size() > z.poles.size())
+    Fail(path, "improper: numerator degree " + std::to_string(z.zeros.size()) + " > denominator degree " +
+                   std::to_string(z.poles.size()));
+  return z;
+}
+
+Eigen::MatrixXd ParseMatrix(const json& v, const std::string& path, Eigen::Index rows, Eigen::Index cols,
+                            const std::string& why) {
+  GetArray(v, path);
+  // A 0-row matrix may be written [] and an n x 0 one as [[], ...].
+  if (static_cast<Eigen::Index>(v.size()) != rows)
+    Fail(path, "expected " + std::to_string(rows) + " rows (" + why + "), got " + std::to_string(v.size()));
+  Eigen::MatrixXd m(rows, cols);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const std::string rp = IndexPath(path, i);
+    const json& row = GetArray(v[i], rp);
+    if (static_cast<Eigen::Index>(row.size()) != cols)
+      Fail(rp, "expected " + std::to_string(cols) + " entries (" + why + "), got " + std::to_string(row.size()));
+    for (Eigen::Index j = 0; j < cols; ++j) m(i, j) = GetNumber(row[j], IndexPath(rp, j));
+  }
+  return m;
+}
+
+lft::StateSpace ParseSs(const json& v, const std::string& path, double ts) {
+  CheckKeys(v, path, {"A", "B", "C", "D"}, {"A", "B", "C", "D"});
+  const std::string pa = JoinPath(path, "A");
+  const Eigen::Index n = static_cast<Eigen::Index>(GetArray(v["A"], pa).size());
+  const std::string shape = "A is " + std::to_string(n) + "x" + std::to_string(n);
+  Eigen::MatrixXd A = ParseMatrix(v["A"], pa, n, n, "A must be square");
+  Eigen::MatrixXd B = ParseMatrix(v["B"], JoinPath(path, "B"), n, 1, shape + ", one input");
+  Eigen::MatrixXd C = ParseMatrix(v["C"], JoinPath(path, "C"), 1, n, shape + ", one output");
+  Eigen::MatrixXd D = ParseMatrix(v["D"], JoinPath(path, "D"), 1, 1, "one input, one output");
+  return lft::StateSpace(A, B, C, D, ts);
+}
+
+lft::Pid ParsePid(const json& v, const std::string& path, double ts) {
+  CheckKeys(v, path, {"kp", "ki", "kd", "derivative_filter_hz"}, {});
+  lft::Pid pid;
+  if (v.contains("kp")) pid.kp = GetNumber(v["kp"], JoinPath(path, "kp"));
+  if (v.contains("ki")) pid.ki = GetNumber(v["ki"], JoinPath(path, "ki"));
+  if (v.contains("kd")) pid.kd = GetNumber(v["kd"], JoinPath(path, "kd"));
+  if (v.contains("derivative_filter_hz")) {
+    const std::string fp = JoinPath(path, "derivative_filter_hz");
+    pid.derivative_filter_hz = GetNumber(v["derivative_filter_hz"], fp);
+    if (!(pid.derivative_filter_hz > 0.0)) Fail(fp, "must be > 0 (omit the key for no filter)");
+    if (pid.derivative_filter_hz >= 0.5 / ts)
+      Fail(fp, "must be below the Nyquist frequency " + Num(0.5 / ts) + " Hz");
+  }
+  if (pid.kp == 0.0 && pid.ki == 0.0 && pid.kd == 0.0) Fail(path, "all gains are zero");
+  return pid;
+}
+
+enum class Role { kPlant, kBaseline, kWeight };
+
+SpecModel ParseModel(const json& v, const std::string& path, double ts, Role role) {
+  std::vector<std::string> forms{"tf", "zpk", "factors", "ss"};
+  if (role == Role::kBaseline) forms.push_back("pid");
+  CheckKeys(v, path, forms, {});
+  if (v.size() != 1) {
+    std::string list;
+    for (const auto& f : forms) list += (list.empty() ? "" : ", ") + f;
+    if (v.empty()) Fail(path, "expected exactly one of " + list);
+    Fail(path, "more than one model form given (" + v.begin().key() + ", " + std::next(v.begin()).key() + ")");
+  }
+  SpecModel m;
+  m.form = v.begin().key();
+  const std::string fp = JoinPath(path, m.form);
+  const json& body = v.begin().value();
+  if (m.form == "ss") {
+    m.ss = ParseSs(body, fp, ts);
+  } else if (m.form == "pid") {
+    const lft::Pid pid = ParsePid(body, fp, ts);
+    m.ss = lft::PidToSs(pid, ts);
+    m.has_zpk = true;
+    m.zpk = lft::SsToZpk(m.ss);
+  } else {
+    m.zpk = m.form == "tf" ? ParseTf(body, fp, ts) : m.form == "zpk" ? ParseZpk(body, fp, ts)
+                                                                    : ParseFactors(body, fp, ts);
+    if (m.zpk.gain == 0.0) Fail(fp, "the model is identically zero");
+    m.has_zpk = true;
+    m.ss = lft::ZpkToSs(m.zpk);
+  }
+  // Role-specific checks.
+  if (role == Role::kPlant) {
+    const bool strictly_proper =
+        m.has_zpk ? m.zpk.zeros.size() < m.zpk.poles.size() : m.ss.D(0, 0) == 0.0;
+    if (!strictly_proper)
+      Fail(fp, "the plant must be strictly proper (no direct feedthrough), so the loop has no algebraic loop");
+    const lft::StateSpace mr = lft::MinimalRealization(m.ss);
+    if (mr.order() == 0) Fail(fp, "the plant is identically zero");
+  }
+  if (role == Role::kWeight) {
+    for (const auto& p : lft::Poles(m.ss))
+      if (std::abs(p) >= 1.0)
+        Fail(fp, "weights must be stable: pole " + synth::FormatRoot(p) + " has |z| = " + Num(std::abs(p)) +
+                     " >= 1");
+    if (lft::MinimalRealization(m.ss).order() == 0 && m.ss.D(0, 0) == 0.0)
+      Fail(fp, "the weight is identically zero");
+  }
+  return m;
+}
+
+const std::set<std::string>& CKeywords() {
+  static const std::set<std::string> k{
+      "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else", "enum",
+      "extern", "float", "for", "goto", "if", "inline", "int", "long", "register", "restrict", "return",
+      "short", "signed", "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void",
+      "volatile", "while", "_Alignas", "_Alignof", "_Atomic", "_Bool", "_Complex", "_Generic",
+      "_Imaginary", "_Noreturn", "_Static_assert", "_Thread_local", "alignas", "alignof", "and",
+      "and_eq", "asm", "bitand", "bitor", "bool", "catch", "class", "compl", "constexpr", "const_cast",
+      "decltype", "delete", "dynamic_cast", "explicit", "export", "false", "friend", "mutable",
+      "namespace", "new", "noexcept", "not", "not_eq", "nullptr", "operator", "or", "or_eq", "private",
+      "protected", "public", "reinterpret_cast", "static_assert", "static_cast", "template", "this",
+      "thread_local", "throw", "true", "try", "typeid", "typename", "using", "virtual", "wchar_t", "xor",
+      "xor_eq", "char16_t", "char32_t"};
+  return k;
+}
+
+template <typename Options>
+void ApplyValidate(const Options& o, const std::string& path) {
+  try {
+    o.Validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const auto p = what.find(": ");
+    Fail(JoinPath(path, what.substr(0, p)), p == std::string::npos ? what : what.substr(p + 2));
+  }
+}
+
+synth::SynthesisOptions ParseSynthesis(const json& v, const std::string& path) {
+  CheckKeys(v, path, {"tolerance", "backoff", "verify_tolerance", "max_iterations", "time_limit_s"}, {});
+  synth::SynthesisOptions o;
+  if (v.contains("tolerance")) o.tolerance = GetNumber(v["tolerance"], JoinPath(path, "tolerance"));
+  if (v.contains("backoff")) o.backoff = GetNumber(v["backoff"], JoinPath(path, "backoff"));
+  if (v.contains("verify_tolerance"))
+    o.verify_tolerance = GetNumber(v["verify_tolerance"], JoinPath(path, "verify_tolerance"));
+  if (v.contains("max_iterations")) o.max_iterations = GetInt(v["max_iterations"], JoinPath(path, "max_iterations"));
+  if (v.contains("time_limit_s")) o.time_limit_s = GetNumber(v["time_limit_s"], JoinPath(path, "time_limit_s"));
+  ApplyValidate(o, path);
+  return o;
+}
+
+ExportOptions ParseExport(const json& v, const std::string& path) {
+  CheckKeys(v, path, {"double_precision", "self_test_samples"}, {});
+  ExportOptions o;
+  if (v.contains("double_precision"))
+    o.double_precision = GetBool(v["double_precision"], JoinPath(path, "double_precision"));
+  if (v.contains("self_test_samples"))
+    o.self_test_samples = GetInt(v["self_test_samples"], JoinPath(path, "self_test_samples"));
+  ApplyValidate(o, path);
+  return o;
+}
+
+}  // namespace
+
+void ExportOptions::Validate() const {
+  if (self_test_samples < 1 || self_test_samples > 4096)
+    throw std::invalid_argument("self_test_samples: must be in [1, 4096]");
+}
+
+bool IsCKeyword(const std::string& s) { return CKeywords().count(s) > 0; }
+
+std::string Sha256Hex(const std::string& bytes) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_Digest(bytes.data(), bytes.size(), md, &len, EVP_sha256(), nullptr);
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (unsigned int i = 0; i < len; ++i) {
+    out += hex[md[i] >> 4];
+    out += hex[md[i] & 15];
+  }
+  return out;
+}
+
+synth::DobModels Spec::Models() const {
+  return {plant.ss, baseline.ss, noise_weight.ss, disturbance_weight.ss};
+}
+
+Spec ParseSpec(const json& doc) {
+  CheckKeys(doc, "", {"name", "sample_time", "plant", "baseline", "weights", "synthesis", "export"},
+            {"name", "sample_time", "plant", "baseline", "weights"});
+  Spec s;
+  s.json = doc;
+  s.name = GetString(doc["name"], "name");
+  static const std::regex ident("[A-Za-z_][A-Za-z0-9_]{0,63}");
+  if (!std::regex_match(s.name, ident))
+    Fail("name", "must be a C identifier of at most 64 characters ([A-Za-z_][A-Za-z0-9_]*), got " +
+                     json(s.name).dump());
+  if (IsCKeyword(s.name)) Fail("name", "'" + s.name + "' is a C/C++ keyword");
+  if (s.name.rfind("__", 0) == 0 || (s.name.size() > 1 && s.name[0] == '_' && std::isupper(s.name[1])))
+    Fail("name", "'" + s.name + "' is reserved in C (leading __ or _ and a capital)");
+  s.sample_time = GetNumber(doc["sample_time"], "sample_time");
+  if (!(s.sample_time > 0.0)) Fail("sample_time", "must be > 0 seconds, got " + Num(s.sample_time));
+  const double ts = s.sample_time;
+  s.plant = ParseModel(doc["plant"], "plant", ts, Role::kPlant);
+  s.baseline = ParseModel(doc["baseline"], "baseline", ts, Role::kBaseline);
+  const json& w = doc["weights"];
+  CheckKeys(w, "weights", {"noise", "disturbance"}, {"noise", "disturbance"});
+  s.noise_weight = ParseModel(w["noise"], "weights.noise", ts, Role::kWeight);
+  s.disturbance_weight = ParseModel(w["disturbance"], "weights.disturbance", ts, Role::kWeight);
+  if (doc.contains("synthesis")) s.synthesis = ParseSynthesis(doc["synthesis"], "synthesis");
+  if (doc.contains("export")) s.export_options = ParseExport(doc["export"], "export");
+
+  // The baseline loop (G, C) must be stable.
+  const lft::StateSpace loop = synth::BaselineLoop(s.Models());
+  double worst = 0.0;
+  lft::Complex worst_p = 0.0;
+  for (const auto& p : lft::Poles(loop))
+    if (std::abs(p) >= worst) {
+      worst = std::abs(p);
+      worst_p = p;
+    }
+  if (worst >= 1.0)
+    Fail("baseline", "baseline loop unstable: closed-loop pole " + synth::FormatRoot(worst_p) + " at " +
+                         Num(std::abs(std::arg(worst_p)) / ts) + " rad/s (|z| = " + Num(worst) + ")");
+  s.sha256 = Sha256Hex(doc.dump());
+  return s;
+}
+
+Spec ParseSpecFile(const std::string& path) {
+  const json doc = ParseJsonFile(path);
+  try {
+    return ParseSpec(doc);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+}  // namespace hinfdob::io

@@ -1,0 +1,53 @@
+// The JSON spec of contract.md: parsing and strict validation.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "io/json_path.h"
+#include "lft/transfer_function.h"
+#include "synth/generalized_plant.h"
+#include "synth/options.h"
+
+namespace hinfdob::io {
+
+/// Options of the generated C header (the spec's "export" object).
+struct ExportOptions {
+  bool double_precision = false;  ///< also emit a double-precision variant of the header
+  int self_test_samples = 32;     ///< length of the self-test vectors in the header
+  void Validate() const;          ///< throws std::invalid_argument("<key>: <reason>")
+};
+
+/// One model of the spec as the user wrote it and as a state space.
+struct SpecModel {
+  std::string form;      ///< "tf", "zpk", "factors", "ss" or "pid"
+  lft::StateSpace ss;    ///< realization used downstream (balanced sections for tf/zpk/factors)
+  bool has_zpk = false;  ///< true except for "ss"
+  lft::Zpk zpk;          ///< exact zeros/poles/gain as written (tf/zpk/factors/pid)
+};
+
+struct Spec {
+  std::string name;
+  double sample_time = 0.0;
+  SpecModel plant, baseline, noise_weight, disturbance_weight;
+  synth::SynthesisOptions synthesis;
+  ExportOptions export_options;
+  nlohmann::json json;   ///< the parsed document
+  std::string sha256;    ///< SHA-256 of the canonical (sorted-key, compact) JSON text
+
+  synth::DobModels Models() const;
+};
+
+/// Parses and validates a spec document; errors are InputError "<path>: <what>".
+Spec ParseSpec(const nlohmann::json& doc);
+/// Reads a file; errors are prefixed with the file name.
+Spec ParseSpecFile(const std::string& path);
+
+/// Hex SHA-256 of a byte string (OpenSSL EVP).
+std::string Sha256Hex(const std::string& bytes);
+
+/// C keywords (C99/C11 and C++) that a spec name must not be.
+bool IsCKeyword(const std::string& s);
+
+}  // namespace hinfdob::io

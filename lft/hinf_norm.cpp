@@ -1,0 +1,174 @@
+#include "lft/hinf_norm.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "lft/analysis.h"
+#include "lft/freq_response.h"
+
+namespace hinfdob::lft {
+
+namespace {
+using Eigen::MatrixXd;
+constexpr double kPi = 3.14159265358979323846;
+
+// Frequencies theta in [0, pi] where gamma is a singular value of G(e^{j theta}).
+std::vector<double> Crossings(const StateSpace& s, double gamma, double uc_tol) {
+  const auto n = s.order(), m = s.inputs();
+  const MatrixXd R = gamma * gamma * MatrixXd::Identity(m, m) - s.D.transpose() * s.D;
+  Eigen::LLT<MatrixXd> llt(R);
+  const MatrixXd RiDtC = llt.solve(s.D.transpose() * s.C);
+  const MatrixXd RiBt = llt.solve(s.B.transpose());
+  const MatrixXd Ah = s.A + s.B * RiDtC;
+  MatrixXd E = MatrixXd::Zero(2 * n, 2 * n), F = MatrixXd::Zero(2 * n, 2 * n);
+  E.topLeftCorner(n, n).setIdentity();
+  E.bottomLeftCorner(n, n) = -s.C.transpose() * s.C - s.C.transpose() * s.D * RiDtC;
+  E.bottomRightCorner(n, n) = -Ah.transpose();
+  F.topLeftCorner(n, n) = Ah;
+  F.topRightCorner(n, n) = s.B * RiBt;
+  F.bottomRightCorner(n, n) = -MatrixXd::Identity(n, n);
+  // F v = lambda E v
+  Eigen::GeneralizedEigenSolver<MatrixXd> ges(F, E, false);
+  std::vector<double> th;
+  if (ges.info() != Eigen::Success) return th;
+  for (Eigen::Index i = 0; i < 2 * n; ++i) {
+    const Complex a = ges.alphas()[i];
+    const double b = ges.betas()[i];
+    if (b == 0.0) continue;
+    const Complex lam = a / b;
+    if (std::abs(std::abs(lam) - 1.0) <= uc_tol) th.push_back(std::abs(std::arg(lam)));
+  }
+  std::sort(th.begin(), th.end());
+  return th;
+}
+}  // namespace
+
+HinfNormResult HinfNorm(const StateSpace& sys, const HinfNormOptions& options) {
+  HinfNormResult res;
+  const StateSpace s = Balance(sys);
+  const double ts = sys.Ts;
+  const FrequencyEvaluator G(s);
+  auto sigma = [&](double th) { return G.MaxSingularValue(th); };
+
+  const Roots poles = Poles(s);
+  double rho = 0.0;
+  for (const auto& p : poles) rho = std::max(rho, std::abs(p));
+  res.stable = rho < 1.0;
+  // A pole on the unit circle (to rounding) makes the norm infinite.
+  for (const auto& p : poles) {
+    if (std::abs(std::abs(p) - 1.0) <= 1e-14) {
+      const double th = std::abs(std::arg(p));
+      const double v = sigma(th);
+      if (!std::isfinite(v) || v > 1e15) {
+        res.finite = false;
+        res.value = res.upper_bound = std::numeric_limits<double>::infinity();
+        res.peak_theta = th;
+        res.peak_w = th / ts;
+        return res;
+      }
+    }
+  }
+
+  // Initial lower bound: D, theta = 0, pi, and the frequency of the pole closest
+  // to the unit circle relative to its distance (Bruinsma-Steinbuch's choice).
+  std::vector<double> cand{0.0, kPi};
+  double best_ratio = -1.0, th_pole = 0.0;
+  for (const auto& p : poles) {
+    const double r = std::abs(p);
+    if (p.imag() == 0.0 && p.real() >= 0.0) continue;
+    const double ratio = std::abs(p.imag() / p.real()) / std::max(1e-300, std::abs(1.0 - r));
+    if (ratio > best_ratio) {
+      best_ratio = ratio;
+      th_pole = std::abs(std::arg(p));
+    }
+  }
+  cand.push_back(th_pole);
+  // Also the peaks of lightly damped modes.
+  for (const auto& p : poles)
+    if (p.imag() > 0.0) cand.push_back(std::arg(p));
+  double lb = MaxSingularValue(s.D.cast<Complex>());
+  double th_lb = 0.0;
+  for (double th : cand) {
+    const double v = sigma(th);
+    if (v > lb) {
+      lb = v;
+      th_lb = th;
+    }
+  }
+  if (s.order() == 0 || lb == 0.0) {
+    res.value = res.upper_bound = lb;
+    return res;
+  }
+
+  double lo_bracket = 0.0, hi_bracket = kPi;
+  double gamma = lb * (1.0 + 2.0 * options.rel_tol);
+  for (int it = 0; it < options.max_iterations; ++it) {
+    res.iterations = it + 1;
+    gamma = lb * (1.0 + 2.0 * options.rel_tol);
+    std::vector<double> th = Crossings(s, gamma, options.unit_circle_tol);
+    if (th.empty()) break;
+    std::vector<double> pts{0.0};
+    pts.insert(pts.end(), th.begin(), th.end());
+    pts.push_back(kPi);
+    double new_lb = lb, new_th = th_lb;
+    for (size_t i = 0; i + 1 < pts.size(); ++i) {
+      const double mid = 0.5 * (pts[i] + pts[i + 1]);
+      const double v = sigma(mid);
+      if (v > new_lb) {
+        new_lb = v;
+        new_th = mid;
+        lo_bracket = pts[i];
+        hi_bracket = pts[i + 1];
+      }
+    }
+    for (double t : {0.0, kPi}) {
+      const double v = sigma(t);
+      if (v > new_lb) {
+        new_lb = v;
+        new_th = t;
+        lo_bracket = std::max(0.0, t - 1e-3);
+        hi_bracket = std::min(kPi, t + 1e-3);
+      }
+    }
+    if (new_lb <= gamma) break;  // crossings were spurious: no level above gamma
+    lb = new_lb;
+    th_lb = new_th;
+  }
+  // Golden-section polish of the peak inside the last bracket that raised the bound.
+  if (hi_bracket - lo_bracket > 0.0 && th_lb >= lo_bracket && th_lb <= hi_bracket) {
+    const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+    double a = lo_bracket, b = hi_bracket;
+    double c = b - gr * (b - a), d = a + gr * (b - a);
+    double fc = sigma(c), fd = sigma(d);
+    for (int k = 0; k < 80 && (b - a) > 1e-13; ++k) {
+      if (fc > fd) {
+        b = d;
+        d = c;
+        fd = fc;
+        c = b - gr * (b - a);
+        fc = sigma(c);
+      } else {
+        a = c;
+        c = d;
+        fc = fd;
+        d = a + gr * (b - a);
+        fd = sigma(d);
+      }
+    }
+    const double tm = fc > fd ? c : d;
+    const double fm = std::max(fc, fd);
+    if (fm > lb) {
+      lb = fm;
+      th_lb = tm;
+    }
+  }
+  res.value = lb;
+  res.upper_bound = std::max(gamma, lb);
+  res.peak_theta = th_lb;
+  res.peak_w = th_lb / ts;
+  return res;
+}
+
+}  // namespace hinfdob::lft

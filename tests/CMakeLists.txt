@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(HINFDOB_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder (SDPLIB data)")
+
+function(hinfdob_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE hinfdob_io GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    HINFDOB_SHARED_DIR="${HINFDOB_SHARED_DIR}"
+    HINFDOB_BINARY="$<TARGET_FILE:hinfdob>")
+  target_compile_options(${name} PRIVATE ${HINFDOB_WARNINGS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+hinfdob_test(lft_tests
+  lft/polynomial_test.cpp
+  lft/transfer_function_test.cpp
+  lft/interconnect_test.cpp
+  lft/freq_response_test.cpp
+  lft/analysis_test.cpp
+  lft/hinf_norm_test.cpp)
+hinfdob_test(io_tests io/spec_test.cpp io/cli_test.cpp)
+add_dependencies(io_tests hinfdob)
+hinfdob_test(synth_tests synth/generalized_plant_test.cpp)
