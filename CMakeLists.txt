@@ -32,11 +32,22 @@ target_include_directories(hinfdob_lft PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hinfdob_lft PUBLIC Eigen3::Eigen)
 target_compile_options(hinfdob_lft PRIVATE ${HINFDOB_WARNINGS})
 
+# lmi/: SDP problems, the LMI modeling layer, the Ipopt-based solver. Knows nothing of control.
+add_library(hinfdob_lmi STATIC
+  lmi/sdp_problem.cpp
+  lmi/sdpa_io.cpp
+  lmi/barrier_oracle.cpp
+  lmi/sdp_solver.cpp
+  lmi/lmi_model.cpp)
+target_include_directories(hinfdob_lmi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hinfdob_lmi PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT)
+target_compile_options(hinfdob_lmi PRIVATE ${HINFDOB_WARNINGS})
+
 # synth/: the DOB problem. Uses lft/ (and lmi/ once it exists).
 add_library(hinfdob_synth STATIC
   synth/options.cpp
   synth/generalized_plant.cpp)
-target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft)
+target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi)
 target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})
 
 # io/: the boundary (JSON spec, reports).

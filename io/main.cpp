@@ -9,6 +9,8 @@
 #include "io/report.h"
 #include "io/spec.h"
 #include "synth/generalized_plant.h"
+#include "lmi/sdp_solver.h"
+#include "lmi/sdpa_io.h"
 
 namespace {
 
@@ -25,6 +27,25 @@ int RunPlant(const std::string& spec_path, bool as_json) {
   return (c.stabilizable && c.detectable) ? kExitOk : kExitUnsolved;
 }
 
+int RunSdp(const std::string& path, bool as_json) {
+  hinfdob::lmi::SdpProblem p;
+  try {
+    p = hinfdob::lmi::ReadSdpaFile(path);
+  } catch (const hinfdob::lmi::SdpaFormatError& e) {
+    throw hinfdob::io::InputError(e.what());
+  } catch (const std::invalid_argument& e) {
+    throw hinfdob::io::InputError(path + ": " + e.what());
+  }
+  const hinfdob::lmi::IpoptSdpSolver solver;
+  const hinfdob::lmi::SdpResult r = solver.Solve(p);
+  const nlohmann::json j = hinfdob::io::SdpReportJson(p, r, solver.name());
+  if (as_json)
+    std::cout << j.dump(2) << "\n";
+  else
+    std::cout << hinfdob::io::SdpReportText(p, r, solver.name());
+  return r.status == hinfdob::lmi::SdpStatus::kOptimal ? kExitOk : kExitUnsolved;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,6 +59,12 @@ int main(int argc, char** argv) {
   plant->add_option("SPEC", spec_path, "spec file (JSON)")->required();
   plant->add_flag("--json", as_json, "print a JSON report");
 
+  std::string sdp_path;
+  bool sdp_json = false;
+  CLI::App* sdp = app.add_subcommand("sdp", "Solve an SDP in SDPA sparse format (min c'x, sum x_i F_i - F_0 PSD)");
+  sdp->add_option("FILE", sdp_path, "problem file (.dat-s)")->required();
+  sdp->add_flag("--json", sdp_json, "print a JSON report");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -46,6 +73,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*plant) return RunPlant(spec_path, as_json);
+    if (*sdp) return RunSdp(sdp_path, sdp_json);
   } catch (const hinfdob::io::InputError& e) {
     std::cerr << "hinfdob: " << e.what() << "\n";
     return kExitBadInput;

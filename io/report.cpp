@@ -98,4 +98,50 @@ std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp)
   return os.str();
 }
 
+json SdpReportJson(const lmi::SdpProblem& p, const lmi::SdpResult& r, const std::string& solver) {
+  json j;
+  j["solver"] = solver;
+  j["status"] = lmi::ToString(r.status);
+  j["message"] = r.message;
+  j["m"] = p.num_vars();
+  j["block_sizes"] = p.block_sizes;
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  const bool has_pair = r.status == lmi::SdpStatus::kOptimal || r.status == lmi::SdpStatus::kInaccurate;
+  j["objective"] = has_pair ? num(r.primal_objective) : json(nullptr);
+  j["dual_objective"] = has_pair ? num(r.dual_objective) : json(nullptr);
+  j["x"] = std::vector<double>(r.x.data(), r.x.data() + r.x.size());
+  json d = json::object();
+  static const char* names[6] = {"err1", "err2", "err3", "err4", "err5", "err6"};
+  for (size_t k = 0; k < r.dimacs.size(); ++k) d[names[k]] = r.dimacs[k];
+  j["dimacs"] = d;
+  j["iterations"] = r.iterations;
+  j["phase1_iterations"] = r.phase1_iterations;
+  j["stages"] = r.stages;
+  j["time_s"] = r.time_s;
+  return j;
+}
+
+std::string SdpReportText(const lmi::SdpProblem& p, const lmi::SdpResult& r, const std::string& solver) {
+  std::ostringstream os;
+  char buf[256];
+  os << "solver     " << solver << "\n";
+  os << "problem    m = " << p.num_vars() << ", " << p.num_blocks() << " blocks, total dimension " << p.TotalDim()
+     << "\n";
+  os << "status     " << lmi::ToString(r.status) << "\n";
+  os << "message    " << r.message << "\n";
+  if (r.status == lmi::SdpStatus::kOptimal || r.status == lmi::SdpStatus::kInaccurate) {
+    std::snprintf(buf, sizeof buf, "objective  %.10g (primal)  %.10g (dual)\n", r.primal_objective, r.dual_objective);
+    os << buf;
+  }
+  if (r.dimacs.size() == 6) {
+    std::snprintf(buf, sizeof buf, "DIMACS     %.1e %.1e %.1e %.1e %.1e %.1e\n", r.dimacs[0], r.dimacs[1],
+                  r.dimacs[2], r.dimacs[3], r.dimacs[4], r.dimacs[5]);
+    os << buf;
+  }
+  std::snprintf(buf, sizeof buf, "iterations %d (phase I %d), %d stages, %.3f s\n", r.iterations,
+                r.phase1_iterations, r.stages, r.time_s);
+  os << buf;
+  return os.str();
+}
+
 }  // namespace hinfdob::io

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/spec.h"
+#include "lmi/sdp_solver.h"
 #include "synth/generalized_plant.h"
 
 namespace hinfdob::io {
@@ -20,5 +21,9 @@ nlohmann::json MatrixJson(const Eigen::MatrixXd& m);
 nlohmann::json PlantReportJson(const Spec& spec, const synth::GeneralizedPlant& gp);
 /// The same for a terminal.
 std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp);
+
+/// `hinfdob sdp --json`: status, objective, dual_objective, x, dimacs, iterations, time_s, ...
+nlohmann::json SdpReportJson(const lmi::SdpProblem& p, const lmi::SdpResult& r, const std::string& solver);
+std::string SdpReportText(const lmi::SdpProblem& p, const lmi::SdpResult& r, const std::string& solver);
 
 }  // namespace hinfdob::io

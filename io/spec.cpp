@@ -324,7 +324,7 @@ Spec ParseSpec(const json& doc) {
   double worst = 0.0;
   lft::Complex worst_p = 0.0;
   for (const auto& p : lft::Poles(loop))
-    if (std::abs(p) >= worst) {
+    if (p.imag() >= 0.0 && std::abs(p) >= worst) {  // the +im member of a pair
       worst = std::abs(p);
       worst_p = p;
     }

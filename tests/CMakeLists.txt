@@ -24,4 +24,5 @@ hinfdob_test(lft_tests
   lft/hinf_norm_test.cpp)
 hinfdob_test(io_tests io/spec_test.cpp io/cli_test.cpp)
 add_dependencies(io_tests hinfdob)
+hinfdob_test(lmi_tests lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp)
 hinfdob_test(synth_tests synth/generalized_plant_test.cpp)

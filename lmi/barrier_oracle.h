@@ -1,0 +1,47 @@
+// Internal: value, gradient and Hessian of the SDP log-det barrier.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "lmi/sdp_problem.h"
+
+namespace hinfdob::lmi::internal {
+
+/// For X(x) = sum x_i F_i - F_0 positive definite:
+///   phi(x)   = -log det X(x)
+///   grad_i   = -tr(W F_i),               W = X^-1
+///   hess_ij  =  tr(W F_i W F_j)
+/// Structure (which constraints touch which block) is precomputed once.
+class BarrierOracle {
+ public:
+  explicit BarrierOracle(const SdpProblem& p);
+
+  /// Factorizes X(x); false if some block is not positive definite.
+  bool Evaluate(const Eigen::VectorXd& x);
+  double phi() const { return phi_; }
+  /// -tr(W F_i), i = 0..m-1 (for the current x).
+  const Eigen::VectorXd& grad() const { return grad_; }
+  /// Dense symmetric Hessian (computed on demand, cached for the current x).
+  const Eigen::MatrixXd& Hessian();
+  /// W = X^-1 blocks (diagonal blocks as vectors).
+  const BlockMatrix& W() const { return W_; }
+  const BlockMatrix& X() const { return X_; }
+  const SdpProblem& problem() const { return p_; }
+
+ private:
+  struct BlockUse {
+    int var;                      // constraint index 0..m-1
+    std::vector<SdpEntry> entries;  // F_{var+1} restricted to this block
+  };
+  const SdpProblem& p_;
+  std::vector<std::vector<BlockUse>> uses_;  // per block
+  BlockMatrix X_, W_;
+  double phi_ = 0.0;
+  Eigen::VectorXd grad_;
+  Eigen::MatrixXd H_;
+  bool hessian_valid_ = false;
+};
+
+}  // namespace hinfdob::lmi::internal

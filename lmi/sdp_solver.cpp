@@ -1,0 +1,532 @@
+#include "lmi/sdp_solver.h"
+
+#include <IpIpoptApplication.hpp>
+#include <IpTNLP.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "lmi/barrier_oracle.h"
+
+namespace hinfdob::lmi {
+
+std::string ToString(SdpStatus s) {
+  switch (s) {
+    case SdpStatus::kNotRun: return "not run";
+    case SdpStatus::kOptimal: return "optimal";
+    case SdpStatus::kInaccurate: return "inaccurate";
+    case SdpStatus::kInfeasible: return "infeasible";
+    case SdpStatus::kUnbounded: return "unbounded";
+    case SdpStatus::kFailed: return "failed";
+  }
+  return "?";
+}
+
+void SdpSolverOptions::Validate() const {
+  auto bad = [](const char* k, const char* why) { throw std::invalid_argument(std::string(k) + ": " + why); };
+  if (!(gap_tol > 0 && gap_tol < 1)) bad("gap_tol", "must be in (0, 1)");
+  if (!(dimacs_tol > 0 && dimacs_tol < 1)) bad("dimacs_tol", "must be in (0, 1)");
+  if (!(inaccurate_gap_tol >= gap_tol && inaccurate_gap_tol < 1)) bad("inaccurate_gap_tol", "must be in [gap_tol, 1)");
+  if (!(mu_factor > 0 && mu_factor < 1)) bad("mu_factor", "must be in (0, 1)");
+  if (!(centering_delta > 0 && centering_delta < 1)) bad("centering_delta", "must be in (0, 1)");
+  if (!(divergence_bound > 1)) bad("divergence_bound", "must be > 1");
+  if (!(variable_bound > 1 && variable_bound < divergence_bound)) bad("variable_bound", "must be in (1, divergence_bound)");
+  if (max_iterations < 1) bad("max_iterations", "must be >= 1");
+  if (max_stage_iterations < 1) bad("max_stage_iterations", "must be >= 1");
+  if (!(time_limit_s > 0)) bad("time_limit_s", "must be > 0");
+}
+
+SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options) const {
+  options.Validate();
+  SdpProblem p = problem;
+  p.Validate();
+  return DoSolve(p, options);
+}
+
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+using Clock = std::chrono::steady_clock;
+
+// Newton quantities at the current point of a stage.
+struct NewtonInfo {
+  Eigen::VectorXd g;   // gradient of c^T x / mu - log det X
+  Eigen::VectorXd dx;  // -H^-1 g
+  double delta = std::numeric_limits<double>::infinity();  // sqrt(g^T H^-1 g)
+  bool ok = false;
+};
+
+NewtonInfo Newton(internal::BarrierOracle& o, const Eigen::VectorXd& c, double mu) {
+  NewtonInfo n;
+  n.g = c / mu + o.grad();
+  const Eigen::MatrixXd& H = o.Hessian();
+  // Jacobi-scaled Cholesky with two steps of iterative refinement: control LMIs
+  // give cond(H) ~ 1e12 and more, and dx decides how well F_i . Z = c_i holds.
+  const Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd Hs = d.asDiagonal() * H * d.asDiagonal();
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(Hs);
+  if (ldlt.info() != Eigen::Success) return n;
+  n.dx = -d.cwiseProduct(ldlt.solve(d.cwiseProduct(n.g)));
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::VectorXd res = -n.g - H * n.dx;
+    n.dx += d.cwiseProduct(ldlt.solve(d.cwiseProduct(res)));
+  }
+  if (!n.dx.allFinite()) return n;
+  n.delta = std::sqrt(std::max(0.0, -n.g.dot(n.dx)));
+  n.ok = true;
+  return n;
+}
+
+// Z = mu (W - W dX W), dX = sum dx_i F_i.
+BlockMatrix CorrectedDual(const SdpProblem& p, const internal::BarrierOracle& o, const Eigen::VectorXd& dx,
+                          double mu) {
+  const Eigen::VectorXd& d = dx;
+  BlockMatrix dX(p.num_blocks());
+  for (int b = 0; b < p.num_blocks(); ++b)
+    dX[b] = p.IsDiagonal(b) ? Eigen::MatrixXd::Zero(p.BlockDim(b), 1)
+                            : Eigen::MatrixXd::Zero(p.BlockDim(b), p.BlockDim(b));
+  for (int i = 0; i < p.num_vars(); ++i) {
+    if (d[i] == 0.0) continue;
+    for (const auto& t : p.F[i + 1]) {
+      if (p.IsDiagonal(t.block)) {
+        dX[t.block](t.row, 0) += d[i] * t.value;
+      } else {
+        dX[t.block](t.row, t.col) += d[i] * t.value;
+        if (t.row != t.col) dX[t.block](t.col, t.row) += d[i] * t.value;
+      }
+    }
+  }
+  BlockMatrix Z(p.num_blocks());
+  for (int b = 0; b < p.num_blocks(); ++b) {
+    const Eigen::MatrixXd& W = o.W()[b];
+    if (p.IsDiagonal(b)) {
+      Z[b] = mu * (W - W.cwiseProduct(dX[b]).cwiseProduct(W));
+    } else {
+      Eigen::MatrixXd z = mu * (W - W * dX[b] * W);
+      Z[b] = 0.5 * (z + z.transpose());
+    }
+  }
+  return Z;
+}
+
+// One centering problem: minimize c^T x / mu - log det X(x) with Ipopt.
+class StageTnlp : public Ipopt::TNLP {
+ public:
+  // Ipopt works on xs with x = s .* xs, s_i = 1/sqrt(H_ii(x0)) (Jacobi scaling):
+  // the barrier Hessian of control LMIs spans many decades on its diagonal, and
+  // unscaled, MUMPS misreads its inertia and Ipopt adds regularization.
+  StageTnlp(internal::BarrierOracle& o, const Eigen::VectorXd& c, double mu, const Eigen::VectorXd& x0,
+            const Eigen::VectorXd& scale, double delta_stop, int stop_var, double stop_below)
+      : o_(o), c_(c), mu_(mu), x_(x0), s_(scale), delta_stop_(delta_stop), stop_var_(stop_var),
+        stop_below_(stop_below) {}
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
+    n = static_cast<Index>(c_.size());
+    m = 0;
+    nnz_jac_g = 0;
+    nnz_h_lag = n * (n + 1) / 2;
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index n, Number* xl, Number* xu, Index, Number*, Number*) override {
+    for (Index i = 0; i < n; ++i) {
+      xl[i] = -1e19;  // Ipopt's "no bound"
+      xu[i] = 1e19;
+    }
+    return true;
+  }
+  bool get_starting_point(Index n, bool, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
+    for (Index i = 0; i < n; ++i) x[i] = x_[i] / s_[i];
+    return true;
+  }
+  bool eval_f(Index n, const Number* x, bool new_x, Number& f) override {
+    if (!Load(n, x, new_x)) return false;
+    f = c_.dot(cur_) / mu_ + o_.phi();
+    return std::isfinite(f);
+  }
+  bool eval_grad_f(Index n, const Number* x, bool new_x, Number* g) override {
+    if (!Load(n, x, new_x)) return false;
+    for (Index i = 0; i < n; ++i) g[i] = s_[i] * (c_[i] / mu_ + o_.grad()[i]);
+    last_grad_x_ = cur_;
+    have_grad_ = true;
+    return true;
+  }
+  bool eval_g(Index, const Number*, bool, Index, Number*) override { return true; }
+  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index*, Index*, Number*) override { return true; }
+  bool eval_h(Index n, const Number* x, bool new_x, Number obj_factor, Index, const Number*, bool, Index,
+              Index* iRow, Index* jCol, Number* values) override {
+    if (values == nullptr) {
+      Index k = 0;
+      for (Index i = 0; i < n; ++i)
+        for (Index j = 0; j <= i; ++j) {
+          iRow[k] = i;
+          jCol[k] = j;
+          ++k;
+        }
+      return true;
+    }
+    if (!Load(n, x, new_x)) return false;
+    const Eigen::MatrixXd& H = o_.Hessian();
+    Index k = 0;
+    for (Index i = 0; i < n; ++i)
+      for (Index j = 0; j <= i; ++j) values[k++] = obj_factor * s_[i] * H(i, j) * s_[j];
+    return true;
+  }
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number, Number, Number,
+                             Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    ++iterations_;
+    if (!have_grad_) return true;
+    if (last_grad_x_.lpNorm<Eigen::Infinity>() > divergence_) {
+      diverged_ = true;
+      best_ = last_grad_x_;
+      return false;
+    }
+    // Phase I: any point with t < stop_below is good enough.
+    if (stop_var_ >= 0 && last_grad_x_[stop_var_] < stop_below_) {
+      best_ = last_grad_x_;
+      stopped_ = true;
+      return false;
+    }
+    if (!o_.Evaluate(last_grad_x_)) return true;
+    cur_ = last_grad_x_;
+    const NewtonInfo ni = Newton(o_, c_, mu_);
+    if (ni.ok && ni.delta <= delta_stop_) {
+      best_ = last_grad_x_;
+      stopped_ = true;
+      return false;
+    }
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index,
+                         const Number*, const Number*, Number, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    status_ = status;
+    if (!stopped_ && !diverged_) best_ = s_.cwiseProduct(Eigen::Map<const Eigen::VectorXd>(x, n));
+  }
+
+  void set_divergence(double d) { divergence_ = d; }
+  const Eigen::VectorXd& best() const { return best_; }
+  bool diverged() const { return diverged_; }
+  int iterations() const { return iterations_; }
+  Ipopt::SolverReturn status() const { return status_; }
+
+ private:
+  bool Load(Index n, const Number* x, bool new_x) {
+    const Eigen::VectorXd xv = s_.cwiseProduct(Eigen::Map<const Eigen::VectorXd>(x, n));
+    if (!new_x && loaded_ok_ && cur_.size() == n && cur_ == xv) return true;
+    cur_ = xv;
+    loaded_ok_ = o_.Evaluate(cur_);
+    return loaded_ok_;
+  }
+  internal::BarrierOracle& o_;
+  Eigen::VectorXd c_;
+  double mu_;
+  Eigen::VectorXd x_, s_, cur_, last_grad_x_, best_;
+  bool loaded_ok_ = false, have_grad_ = false, stopped_ = false, diverged_ = false;
+  double delta_stop_;
+  int stop_var_;
+  double stop_below_;
+  double divergence_ = 1e12;
+  int iterations_ = 0;
+  Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
+};
+
+struct StageOutcome {
+  Eigen::VectorXd x;
+  int iterations = 0;
+  bool diverged = false;
+  Ipopt::SolverReturn status = Ipopt::INTERNAL_ERROR;
+};
+
+class PathRunner {
+ public:
+  PathRunner(const SdpSolverOptions& o, Clock::time_point start) : opt_(o), start_(start) {
+    app_ = IpoptApplicationFactory();
+    auto& ops = *app_->Options();
+    ops.SetIntegerValue("print_level", o.ipopt_print_level);
+    ops.SetStringValue("sb", "yes");
+    ops.SetStringValue("hessian_approximation", "exact");
+    ops.SetStringValue("nlp_scaling_method", "none");
+    ops.SetNumericValue("tol", 1e-12);
+    ops.SetNumericValue("acceptable_tol", 1e-10);
+    ops.SetIntegerValue("max_iter", o.max_stage_iterations);
+    // Ipopt sees scaled variables; divergence is judged on x in the callback.
+    ops.SetNumericValue("diverging_iterates_tol", 1e20);
+    ops.SetStringValue("linear_solver", "mumps");
+    app_->Initialize();
+  }
+
+  double Remaining() const {
+    return opt_.time_limit_s - std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+
+  StageOutcome Center(internal::BarrierOracle& o, const Eigen::VectorXd& c, double mu, const Eigen::VectorXd& x0,
+                      double delta_stop, int stop_var = -1, double stop_below = 0.0) {
+    app_->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, Remaining()));
+    Eigen::VectorXd scale = Eigen::VectorXd::Ones(x0.size());
+    if (o.Evaluate(x0)) {
+      const Eigen::VectorXd d = o.Hessian().diagonal();
+      for (Eigen::Index i = 0; i < d.size(); ++i)
+        if (d[i] > 0 && std::isfinite(d[i])) scale[i] = 1.0 / std::sqrt(d[i]);
+    }
+    Ipopt::SmartPtr<StageTnlp> tnlp = new StageTnlp(o, c, mu, x0, scale, delta_stop, stop_var, stop_below);
+    tnlp->set_divergence(opt_.divergence_bound);
+    app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
+    StageOutcome out;
+    out.x = tnlp->best().size() ? tnlp->best() : x0;
+    out.iterations = tnlp->iterations();
+    out.diverged = tnlp->diverged() || tnlp->status() == Ipopt::DIVERGING_ITERATES;
+    out.status = tnlp->status();
+    return out;
+  }
+
+ private:
+  const SdpSolverOptions& opt_;
+  Clock::time_point start_;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
+};
+
+// The most central barrier parameter for a given x: mu minimizing the Newton
+// decrement ||c/mu + grad phi||_{H^-1}, i.e. 1/mu = -(c' H^-1 grad phi)/(c' H^-1 c).
+// When the barrier gradient points along c (the minimizer is at mu < 0), any
+// large mu is central enough: fall back to balancing the gradient norms.
+double InitialMu(const Eigen::VectorXd& c, internal::BarrierOracle& o, int n_total) {
+  const double cn = c.norm();
+  if (cn == 0.0) return 1.0;
+  const Eigen::MatrixXd& H = o.Hessian();
+  const Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(d.asDiagonal() * H * d.asDiagonal());
+  const Eigen::VectorXd hc = d.cwiseProduct(ldlt.solve(d.cwiseProduct(c)));
+  const double cc = c.dot(hc), cg = o.grad().dot(hc);
+  if (ldlt.info() == Eigen::Success && cc > 0 && cg < 0 && std::isfinite(cc / -cg)) return cc / -cg;
+  const double gb = o.grad().norm();
+  return gb > 0 ? cn / gb : cn / std::max(1, n_total);
+}
+
+// The problem with a box |x_i| <= B appended as one diagonal block of size 2m.
+// Barrier centering problems have no minimizer when the feasible set has a
+// recession direction orthogonal to c (the iterates drift to |x| ~ 1e10 on
+// hinf1 and lose all digits of X(x) to cancellation); the box removes such
+// directions. It is inactive at the optimum unless the SDP is unbounded or its
+// optimal face is unbounded, which the result then reports.
+SdpProblem WithBox(const SdpProblem& p, double B) {
+  const int m = p.num_vars();
+  SdpProblem q = p;
+  const int box = p.num_blocks();
+  q.block_sizes.push_back(-2 * m);
+  for (int i = 0; i < m; ++i) {
+    q.F[i + 1].push_back({box, 2 * i, 2 * i, -1.0});
+    q.F[i + 1].push_back({box, 2 * i + 1, 2 * i + 1, 1.0});
+    q.F[0].push_back({box, 2 * i, 2 * i, -B});
+    q.F[0].push_back({box, 2 * i + 1, 2 * i + 1, -B});
+  }
+  q.Validate();
+  return q;
+}
+
+// Phase I: variables (x, t), minimize t subject to X(x) + t I PSD and t + T >= 0.
+SdpProblem PhaseOneProblem(const SdpProblem& p, double T) {
+  const int m = p.num_vars();
+  SdpProblem q;
+  q.block_sizes = p.block_sizes;
+  q.block_sizes.push_back(-1);
+  const int tb = p.num_blocks();
+  q.c = Eigen::VectorXd::Zero(m + 1);
+  q.c[m] = 1.0;
+  q.F = p.F;
+  q.F[0].push_back({tb, 0, 0, -T});
+  std::vector<SdpEntry> ident;
+  for (int b = 0; b < p.num_blocks(); ++b)
+    for (int k = 0; k < p.BlockDim(b); ++k) ident.push_back({b, k, k, 1.0});
+  ident.push_back({tb, 0, 0, 1.0});
+  q.F.push_back(ident);
+  q.Validate();
+  return q;
+}
+
+double MaxEigF0(const SdpProblem& p) {
+  const BlockMatrix F0 = EvaluateSlack(p, Eigen::VectorXd::Zero(p.num_vars()));  // = -F_0
+  double lo = MinEigenvalue(p, F0);
+  return -lo;  // lambda_max(F_0)
+}
+
+}  // namespace
+
+SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions& opt) const {
+  const auto start = Clock::now();
+  SdpResult r;
+  const int m = orig.num_vars();
+  const int nb0 = orig.num_blocks();
+  const SdpProblem p = WithBox(orig, opt.variable_bound);
+  const int ntot = p.TotalDim();
+  PathRunner runner(opt, start);
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  char buf[512];
+
+  // ---- Phase I: a strictly feasible start.
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(m);
+  internal::BarrierOracle oracle(p);
+  if (!oracle.Evaluate(x)) {
+    const double lmax = MaxEigF0(orig);
+    const double scale = 1.0 + std::abs(lmax);
+    // Phase I ends at a point with t < -margin, X(x) >= |t| I there.
+    const double margin = 1e-8 * scale;
+    const SdpProblem q = PhaseOneProblem(p, scale);
+    internal::BarrierOracle o1(q);
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(m + 1);
+    y[m] = std::max(lmax, 0.0) + 1.0 + 0.1 * std::abs(lmax);
+    bool found = false, certified_infeasible = false, box_limited = false;
+    BlockMatrix cert;
+    double cert_bound = -std::numeric_limits<double>::infinity();
+    double last_t = y[m];
+    if (o1.Evaluate(y)) {
+      double mu = InitialMu(q.c, o1, q.TotalDim());
+      for (int stage = 0; stage < 60 && r.iterations < opt.max_iterations && runner.Remaining() > 0; ++stage) {
+        const StageOutcome so = runner.Center(o1, q.c, mu, y, opt.centering_delta, m, -0.5 * scale);
+        r.iterations += so.iterations;
+        r.phase1_iterations += so.iterations;
+        y = so.x;
+        if (!o1.Evaluate(y)) break;
+        last_t = y[m];
+        if (y[m] < -0.5 * scale) {
+          found = true;
+          break;
+        }
+        const NewtonInfo ni = Newton(o1, q.c, mu);
+        if (ni.ok && ni.delta < 1.0) {
+          const BlockMatrix Z = CorrectedDual(q, o1, ni.dx, mu);
+          const double bound = InnerWithF(q, 0, Z);  // min t over the box >= bound
+          // A thin feasible set: t is negative and close to its bound; stop at this center.
+          if (y[m] < -margin && y[m] - bound <= 0.5 * std::abs(y[m])) {
+            found = true;
+            break;
+          }
+          if (bound > margin) {
+            // Infeasible within the box. A Farkas certificate for the original
+            // problem needs the box multipliers (they enter the bound as -B sum z,
+            // about 2 m mu) to be negligible: keep reducing mu until they are.
+            const double box_part = opt.variable_bound * Z[nb0].sum();
+            BlockMatrix Y(Z.begin(), Z.begin() + nb0);
+            double tr = 0.0;
+            for (int b = 0; b < nb0; ++b) tr += orig.IsDiagonal(b) ? Y[b].sum() : Y[b].trace();
+            if (box_part <= 1e-6 * bound && tr > 0) {
+              for (auto& blk : Y) blk /= tr;
+              cert = Y;
+              cert_bound = InnerWithF(orig, 0, Y);
+              certified_infeasible = cert_bound > 0;
+              break;
+            }
+            box_limited = true;
+          }
+        }
+        mu *= opt.mu_factor;
+      }
+    }
+    if (found) x = y.head(m);
+    if (!found || !oracle.Evaluate(x)) {
+      r.time_s = elapsed();
+      if (certified_infeasible) {
+        r.status = SdpStatus::kInfeasible;
+        r.infeasibility_certificate = cert;
+        const Eigen::VectorXd res = ApplyAdjoint(orig, cert);
+        std::snprintf(buf, sizeof buf,
+                      "infeasible: Farkas certificate Y (trace 1, |F_i.Y| <= %.2g) with F_0.Y = %.3g > 0",
+                      res.size() ? res.cwiseAbs().maxCoeff() : 0.0, cert_bound);
+      } else if (box_limited) {
+        r.status = SdpStatus::kFailed;
+        std::snprintf(buf, sizeof buf, "no feasible point with |x_i| <= %.3g (variable_bound)",
+                      opt.variable_bound);
+      } else {
+        r.status = SdpStatus::kFailed;
+        std::snprintf(buf, sizeof buf, "no strictly feasible point found (phase I: t = %.3g after %d iterations)",
+                      last_t, r.phase1_iterations);
+      }
+      r.message = buf;
+      return r;
+    }
+  }
+
+  // ---- Phase II: the central path.
+  double mu = InitialMu(p.c, oracle, ntot);
+  BlockMatrix bestZ;
+  Eigen::VectorXd bestx;
+  double best_gap = std::numeric_limits<double>::infinity();
+  bool certified = false;
+  for (int stage = 0; r.iterations < opt.max_iterations; ++stage) {
+    r.stages = stage + 1;
+    const StageOutcome so = runner.Center(oracle, p.c, mu, x, opt.centering_delta);
+    r.iterations += so.iterations;
+    x = so.x;
+    if (!oracle.Evaluate(x)) break;
+    const NewtonInfo ni = Newton(oracle, p.c, mu);
+    if (ni.ok && ni.delta < 1.0) {
+      BlockMatrix Z = CorrectedDual(p, oracle, ni.dx, mu);
+      const double pobj = p.c.dot(x), dobj = InnerWithF(p, 0, Z);
+      const double gap = (pobj - dobj) / (1.0 + std::abs(pobj) + std::abs(dobj));
+      if (opt.verbose) {
+        const Eigen::MatrixXd& H = oracle.Hessian();
+        Eigen::JacobiSVD<Eigen::MatrixXd> svd(H);
+        std::fprintf(stderr, "stage %d mu %.3e delta %.3e gap %.3e res %.3e cond(H) %.3e |x| %.3e lminZ %.3e\n",
+                     stage, mu, ni.delta, gap, (ApplyAdjoint(p, Z) - p.c).norm(),
+                     svd.singularValues()(0) / svd.singularValues().tail(1)(0), x.cwiseAbs().maxCoeff(),
+                     MinEigenvalue(p, Z));
+      }
+      if (gap < best_gap) {
+        best_gap = gap;
+        bestZ = Z;
+        bestx = x;
+        certified = true;
+      }
+      if (gap <= opt.gap_tol) break;
+      // next mu from the measured gap (at the center gap = mu * n)
+      mu = std::min(mu, (pobj - dobj) / ntot) * opt.mu_factor;
+    } else {
+      mu *= std::sqrt(opt.mu_factor);  // not centered: reduce gently
+    }
+    if (runner.Remaining() <= 0) break;
+  }
+  r.time_s = elapsed();
+  if (!certified) {
+    r.status = SdpStatus::kFailed;
+    r.x = x;
+    r.message = "no centered point reached (Newton decrement never below 1)";
+    return r;
+  }
+  // Back to the original problem: drop the box block.
+  r.x = bestx;
+  r.X = EvaluateSlack(orig, bestx);
+  r.Z.assign(bestZ.begin(), bestZ.begin() + nb0);
+  r.primal_objective = orig.c.dot(bestx);
+  r.dual_objective = InnerWithF(orig, 0, r.Z);
+  r.dimacs = DimacsErrors(orig, bestx, r.X, r.Z);
+  double worst = 0.0;
+  for (double e : r.dimacs) worst = std::max(worst, std::abs(e));
+  const double xmax = bestx.size() ? bestx.cwiseAbs().maxCoeff() : 0.0;
+  const bool box_active = xmax > 0.1 * opt.variable_bound;
+  if (box_active && p.c.dot(bestx) < -1e-3 * opt.variable_bound) {
+    r.status = SdpStatus::kUnbounded;
+    r.direction = bestx / bestx.norm();
+    std::snprintf(buf, sizeof buf, "unbounded: the objective decreases to %.3g at the variable bound |x_i| = %.3g",
+                  r.primal_objective, xmax);
+    r.message = buf;
+    return r;
+  }
+  if (worst <= opt.dimacs_tol) {
+    r.status = SdpStatus::kOptimal;
+  } else if (best_gap <= opt.inaccurate_gap_tol && worst <= opt.inaccurate_gap_tol) {
+    r.status = SdpStatus::kInaccurate;
+  } else {
+    r.status = SdpStatus::kFailed;
+  }
+  std::snprintf(buf, sizeof buf, "%s: relative gap %.3g, max DIMACS error %.3g, %d stages, %d Newton iterations%s",
+                ToString(r.status).c_str(), best_gap, worst, r.stages, r.iterations,
+                box_active ? " (|x| near the variable bound: the optimal face may be unbounded)" : "");
+  r.message = buf;
+  return r;
+}
+
+}  // namespace hinfdob::lmi

@@ -1,0 +1,90 @@
+// SDP solvers: a small interface, and the Ipopt-based barrier-path solver.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lmi/sdp_problem.h"
+
+namespace hinfdob::lmi {
+
+enum class SdpStatus { kNotRun, kOptimal, kInaccurate, kInfeasible, kUnbounded, kFailed };
+/// "not run", "optimal", "inaccurate", "infeasible", "unbounded", "failed".
+std::string ToString(SdpStatus s);
+
+struct SdpSolverOptions {
+  /// Target relative duality gap (DIMACS err5) of a certified primal-dual pair.
+  double gap_tol = 1e-8;
+  /// Reported as "optimal" when every DIMACS error is at most this; a certified
+  /// pair above it but with gap below inaccurate_gap_tol is "inaccurate".
+  double dimacs_tol = 1e-7;
+  double inaccurate_gap_tol = 1e-4;
+  /// Barrier reduction mu <- mu_factor * mu per stage (long-step path).
+  double mu_factor = 0.1;
+  /// A stage is centered when the Newton decrement delta = sqrt(g^T H^-1 g) is
+  /// below this; delta < 1 makes the Newton-corrected dual matrix positive definite.
+  double centering_delta = 0.5;
+  /// |x|_inf beyond which iterates count as diverging (unboundedness test).
+  double divergence_bound = 1e12;
+  /// The solver adds |x_i| <= variable_bound (see WithBox in sdp_solver.cpp);
+  /// results with some |x_i| above a tenth of it are flagged.
+  double variable_bound = 1e6;
+  int max_iterations = 500;      ///< total Newton iterations over all stages
+  int max_stage_iterations = 80; ///< Newton iterations in one centering problem
+  double time_limit_s = 300.0;
+  int ipopt_print_level = 0;
+  bool verbose = false;  ///< one line per barrier stage on stderr
+  /// Throws std::invalid_argument("<field>: <reason>").
+  void Validate() const;
+};
+
+struct SdpResult {
+  SdpStatus status = SdpStatus::kNotRun;
+  std::string message;           ///< what happened, with numbers
+  Eigen::VectorXd x;             ///< primal variables
+  BlockMatrix X;                 ///< primal slack sum x_i F_i - F_0 (PSD)
+  BlockMatrix Z;                 ///< dual matrix Y (F_i . Z = c_i, PSD)
+  double primal_objective = 0.0; ///< c^T x
+  double dual_objective = 0.0;   ///< F_0 . Z: a certified lower bound when Z is dual feasible
+  std::vector<double> dimacs;    ///< six DIMACS errors (see DimacsErrors)
+  int iterations = 0;            ///< Newton (Ipopt) iterations, phase I included
+  int phase1_iterations = 0;
+  int stages = 0;
+  double time_s = 0.0;
+  /// Infeasible: Z with F_i . Z = 0, trace(Z) = 1, F_0 . Z > 0 (Farkas certificate).
+  /// Unbounded: a direction d with c^T d < 0 and sum d_i F_i PSD in `direction`.
+  BlockMatrix infeasibility_certificate;
+  Eigen::VectorXd direction;
+};
+
+/// The interface another backend could implement (Drake's solver_base idea).
+class SdpSolver {
+ public:
+  virtual ~SdpSolver() = default;
+  /// Validates the problem and options, then solves.
+  SdpResult Solve(const SdpProblem& problem, const SdpSolverOptions& options = {}) const;
+  virtual std::string name() const = 0;
+
+ protected:
+  virtual SdpResult DoSolve(const SdpProblem& problem, const SdpSolverOptions& options) const = 0;
+};
+
+/// The barrier (central) path: for mu_k -> 0, Ipopt minimizes
+///   c^T x / mu_k - log det X(x)
+/// (exact gradient and dense Hessian H_ij = tr(W F_i W F_j), W = X^-1, assembled
+/// blockwise, sparse F_i as rank-one sums), warm-started from the previous center.
+/// Every stage yields a certified pair: x strictly feasible, and the
+/// Newton-corrected dual Z = mu (W - W dX W), dX = sum dx_i F_i, which satisfies
+/// F_i . Z = c_i exactly and is positive definite when the Newton decrement is < 1.
+/// A phase I (minimize t s.t. X(x) + t I PSD, same machinery) finds a strictly
+/// feasible start or a Farkas certificate of infeasibility.
+class IpoptSdpSolver : public SdpSolver {
+ public:
+  std::string name() const override { return "ipopt-barrier"; }
+
+ protected:
+  SdpResult DoSolve(const SdpProblem& problem, const SdpSolverOptions& options) const override;
+};
+
+}  // namespace hinfdob::lmi

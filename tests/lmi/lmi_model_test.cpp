@@ -1,0 +1,81 @@
+#include "lmi/lmi_model.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace hinfdob::lmi {
+namespace {
+
+using Eigen::MatrixXd;
+
+MatrixXd Rand(int r, int c, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  MatrixXd m(r, c);
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < c; ++j) m(i, j) = u(rng);
+  return m;
+}
+
+TEST(LmiModel, ExpressionsEvaluateAsMatrixAlgebra) {
+  std::mt19937 rng(1);
+  LmiProblem lmi;
+  const Variable X = lmi.Symmetric(3, "X");
+  const Variable K = lmi.Full(2, 3, "K");
+  const Variable g = lmi.Scalar("g");
+  const MatrixXd A = Rand(3, 3, rng), B = Rand(3, 2, rng), M = Rand(2, 2, rng);
+  Eigen::VectorXd x = Eigen::VectorXd::Random(lmi.num_scalars());
+  const MatrixXd Xv = lmi.Value(X, x), Kv = lmi.Value(K, x);
+  EXPECT_EQ(Xv, Xv.transpose());
+  const double gv = x[g.offset];
+  const Expr e = He(A * Expr(X)) + B * Expr(K) - (B * Expr(K)).T().T() + Expr(X) * A.transpose();
+  (void)M;
+  const MatrixXd ref = A * Xv + Xv * A.transpose() + Xv * A.transpose();
+  EXPECT_LE((e.Evaluate(x) - ref).norm(), 1e-13);
+  // block assembly with an explicit transpose
+  const Expr b2 = SymBlock({{Expr(X), Expr(K).T()}, {Expr(), g * MatrixXd::Identity(2, 2)}});
+  MatrixXd r2(5, 5);
+  r2 << Xv, Kv.transpose(), Kv, gv * MatrixXd::Identity(2, 2);
+  EXPECT_LE((b2.Evaluate(x) - r2).norm(), 1e-14);
+  EXPECT_NEAR(Trace(Expr(X)).Evaluate(x)(0, 0), Xv.trace(), 1e-14);
+}
+
+TEST(LmiModel, CompiledSdpReproducesTheLmis) {
+  std::mt19937 rng(2);
+  LmiProblem lmi;
+  const Variable P = lmi.Symmetric(4, "P");
+  const Variable Y = lmi.Full(2, 4, "Y");
+  const Variable g = lmi.Scalar("g");
+  const MatrixXd A = Rand(4, 4, rng), B = Rand(4, 2, rng);
+  const Expr l1 = SymBlock({{Expr(P) - A.transpose() * Expr(P) * A, -1.0 * (Expr(Y).T() * B.transpose())},
+                            {Expr(), g * MatrixXd::Identity(4, 4)}});
+  lmi.AddLmi(l1, "l1");
+  lmi.AddLmi(Expr(P), "P");
+  lmi.AddLmi(Expr(g) - Expr(MatrixXd::Constant(1, 1, 0.5)), "g");
+  lmi.Minimize(2.0 * Expr(g) + Trace(Expr(P)));
+  const SdpProblem sdp = lmi.ToSdp();
+  ASSERT_EQ(sdp.num_blocks(), 3);  // two dense blocks, one diagonal block for the 1x1 LMI
+  EXPECT_EQ(sdp.block_sizes[0], 8);
+  EXPECT_EQ(sdp.block_sizes[2], -1);
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(lmi.num_scalars());
+  const BlockMatrix S = EvaluateSlack(sdp, x);
+  EXPECT_LE((S[0] - l1.Evaluate(x)).norm(), 1e-12);
+  EXPECT_LE((S[1] - lmi.Value(P, x)).norm(), 1e-12);
+  EXPECT_NEAR(S[2](0, 0), x[g.offset] - 0.5, 1e-14);
+  EXPECT_NEAR(sdp.c.dot(x), lmi.ObjectiveValue(x), 1e-12);
+}
+
+TEST(LmiModel, RejectsAsymmetricLmisAndBadShapes) {
+  LmiProblem lmi;
+  const Variable X = lmi.Symmetric(2, "X");
+  MatrixXd A(2, 2);
+  A << 1, 2, 0, 1;
+  lmi.AddLmi(A * Expr(X), "not symmetric");
+  EXPECT_THROW(lmi.ToSdp(), std::logic_error);
+  EXPECT_THROW(lmi.AddLmi(Expr(lmi.Full(2, 3, "K")), "not square"), std::invalid_argument);
+  EXPECT_THROW(Block({{Expr(X), Expr(MatrixXd::Zero(3, 1))}}), std::invalid_argument);
+  EXPECT_THROW(Expr(X) + Expr(MatrixXd::Zero(3, 3)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hinfdob::lmi

@@ -1,0 +1,51 @@
+// Shared SDP test problems with known answers (Drake's semidefinite_program_examples idea):
+// each builder returns a problem and its optimum, derived by hand next to it.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "lmi/lmi_model.h"
+
+namespace hinfdob::testing {
+
+struct KnownSdp {
+  std::string name;
+  lmi::SdpProblem problem;
+  double optimum;
+};
+
+/// min x  s.t.  x - 1 >= 0: optimum 1.
+inline KnownSdp TrivialSdp() {
+  lmi::SdpProblem p;
+  p.block_sizes = {-1};
+  p.c = Eigen::VectorXd::Ones(1);
+  p.F = {{{0, 0, 0, 1.0}}, {{0, 0, 0, 1.0}}};
+  p.Validate();
+  return {"trivial", p, 1.0};
+}
+
+/// min x1 + x2  s.t.  [x1 1; 1 x2] PSD: x1 x2 >= 1, optimum 2 at x1 = x2 = 1.
+inline KnownSdp TwoByTwoSdp() {
+  lmi::SdpProblem p;
+  p.block_sizes = {2};
+  p.c = Eigen::VectorXd::Ones(2);
+  p.F = {{{0, 0, 1, -1.0}}, {{0, 0, 0, 1.0}}, {{0, 1, 1, 1.0}}};
+  p.Validate();
+  return {"2x2", p, 2.0};
+}
+
+/// P from P - A^T P A = Q by the Kronecker form (vec(A^T P A) = (A^T kron A^T) vec P).
+inline Eigen::MatrixXd DiscreteLyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q) {
+  const int n = static_cast<int>(A.rows());
+  Eigen::MatrixXd K = Eigen::MatrixXd::Identity(n * n, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) K.block(i * n, j * n, n, n) -= A(j, i) * A.transpose();
+  Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(Q.data(), n * n);
+  Eigen::VectorXd pv = K.fullPivLu().solve(q);
+  Eigen::MatrixXd P = Eigen::Map<Eigen::MatrixXd>(pv.data(), n, n);
+  return 0.5 * (P + P.transpose());
+}
+
+}  // namespace hinfdob::testing

@@ -1,0 +1,170 @@
+#include "lmi/sdp_solver.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "lft/hinf_norm.h"
+#include "lmi/lmi_model.h"
+#include "lmi/sdpa_io.h"
+#include "sdp_examples.h"
+#include "test_util.h"
+
+namespace hinfdob::lmi {
+namespace {
+
+using Eigen::MatrixXd;
+// A certified pair with relative gap <= gap_tol (1e-8) pins the objective to about that.
+constexpr double kKnownOptimumRelTol = 1e-7;
+
+const IpoptSdpSolver kSolver;
+
+TEST(SdpSolver, StatusStartsAsNotRun) {
+  SdpResult r;
+  EXPECT_EQ(ToString(r.status), "not run");
+}
+
+TEST(SdpSolver, KnownAnswers) {
+  for (const auto& k : {testing::TrivialSdp(), testing::TwoByTwoSdp()}) {
+    const SdpResult r = kSolver.Solve(k.problem);
+    EXPECT_EQ(r.status, SdpStatus::kOptimal) << k.name << ": " << r.message;
+    EXPECT_NEAR(r.primal_objective, k.optimum, kKnownOptimumRelTol * (1 + std::abs(k.optimum))) << k.name;
+    EXPECT_LE(r.dual_objective, r.primal_objective + 1e-9) << k.name;
+    ASSERT_EQ(r.dimacs.size(), 6u);
+    for (double e : r.dimacs) EXPECT_LE(std::abs(e), 1e-7) << k.name;
+  }
+}
+
+TEST(SdpSolver, LyapunovInequalityHasTheLyapunovSolution) {
+  // min trace P  s.t.  P - A^T P A - I >= 0: the minimal element of the feasible
+  // set is the solution of P - A^T P A = I (P = sum (A^T)^k A^k).
+  MatrixXd A(3, 3);
+  A << 0.5, 0.2, 0.0, -0.3, 0.7, 0.1, 0.0, 0.2, -0.4;
+  LmiProblem lmi;
+  const Variable P = lmi.Symmetric(3, "P");
+  lmi.AddLmi(Expr(P) - A.transpose() * Expr(P) * A - Expr(MatrixXd::Identity(3, 3)), "lyap");
+  lmi.Minimize(Trace(Expr(P)));
+  const SdpResult r = kSolver.Solve(lmi.ToSdp());
+  ASSERT_EQ(r.status, SdpStatus::kOptimal) << r.message;
+  const MatrixXd Pref = testing::DiscreteLyapunov(A, MatrixXd::Identity(3, 3));
+  EXPECT_LE((lmi.Value(P, r.x) - Pref).norm(), 1e-6 * Pref.norm());
+  EXPECT_NEAR(r.primal_objective, Pref.trace(), 1e-7 * Pref.trace());
+}
+
+TEST(SdpSolver, InfeasibleLmiHasCertificate) {
+  // x >= 1 and -x >= 0
+  SdpProblem p;
+  p.block_sizes = {-2};
+  p.c = Eigen::VectorXd::Ones(1);
+  p.F = {{{0, 0, 0, 1.0}}, {{0, 0, 0, 1.0}, {0, 1, 1, -1.0}}};
+  const SdpResult r = kSolver.Solve(p);
+  ASSERT_EQ(r.status, SdpStatus::kInfeasible) << r.message;
+  ASSERT_EQ(r.infeasibility_certificate.size(), 1u);
+  SdpProblem pv = p;
+  pv.Validate();
+  // Farkas: F_1 . Y = 0, Y PSD, F_0 . Y > 0
+  EXPECT_NEAR(ApplyAdjoint(pv, r.infeasibility_certificate)[0], 0.0, 1e-8);
+  EXPECT_GT(InnerWithF(pv, 0, r.infeasibility_certificate), 1e-3);
+  EXPECT_GE(MinEigenvalue(pv, r.infeasibility_certificate), -1e-12);
+}
+
+TEST(SdpSolver, InfeasibleMatrixLmi) {
+  // P >= I and P <= 0.5 I cannot both hold.
+  LmiProblem lmi;
+  const Variable P = lmi.Symmetric(2, "P");
+  lmi.AddLmi(Expr(P) - Expr(MatrixXd::Identity(2, 2)), "lower");
+  lmi.AddLmi(Expr(0.5 * MatrixXd::Identity(2, 2)) - Expr(P), "upper");
+  lmi.Minimize(Trace(Expr(P)));
+  const SdpResult r = kSolver.Solve(lmi.ToSdp());
+  EXPECT_EQ(r.status, SdpStatus::kInfeasible) << r.message;
+}
+
+TEST(SdpSolver, UnboundedIsReported) {
+  // min -x s.t. x >= 0
+  SdpProblem p;
+  p.block_sizes = {-1};
+  p.c = -Eigen::VectorXd::Ones(1);
+  p.F = {{}, {{0, 0, 0, 1.0}}};
+  const SdpResult r = kSolver.Solve(p);
+  EXPECT_EQ(r.status, SdpStatus::kUnbounded) << r.message;
+}
+
+TEST(SdpSolver, BoundedRealLemmaMatchesHinfNorm) {
+  // min g s.t. [P - A'PA - C'C, -(A'PB + C'D); *, g I - B'PB - D'D] >= 0, P >= 0:
+  // g* = ||G||_inf^2 (discrete bounded real lemma), checked against lft's level-set norm.
+  std::mt19937 rng(99);
+  for (int trial = 0; trial < 3; ++trial) {
+    const lft::StateSpace s = testing::RandomStable(3 + trial, 1, 1, rng, 0.9);
+    const MatrixXd &A = s.A, &B = s.B, &C = s.C, &D = s.D;
+    const int n = static_cast<int>(A.rows());
+    LmiProblem lmi;
+    const Variable P = lmi.Symmetric(n, "P");
+    const Variable g = lmi.Scalar("g");
+    const Expr P11 = Expr(P) - A.transpose() * Expr(P) * A - Expr(MatrixXd(C.transpose() * C));
+    const Expr P12 = -1.0 * (A.transpose() * Expr(P) * B) - Expr(MatrixXd(C.transpose() * D));
+    const Expr P22 = g * MatrixXd::Identity(1, 1) - B.transpose() * Expr(P) * B - Expr(MatrixXd(D.transpose() * D));
+    lmi.AddLmi(SymBlock({{P11, P12}, {Expr(), P22}}), "brl");
+    lmi.AddLmi(Expr(P), "P");
+    lmi.Minimize(Expr(g));
+    const SdpResult r = kSolver.Solve(lmi.ToSdp());
+    ASSERT_TRUE(r.status == SdpStatus::kOptimal || r.status == SdpStatus::kInaccurate) << r.message;
+    const double norm = lft::HinfNorm(s).value;
+    EXPECT_NEAR(std::sqrt(r.primal_objective), norm, 1e-5 * norm) << "trial " << trial;
+    EXPECT_LE(r.dual_objective, norm * norm * (1 + 1e-9));  // a certified lower bound
+  }
+}
+
+// ---- SDPLIB: published optima (digits as published) and DIMACS errors.
+struct Sdplib {
+  const char* name;
+  double optimum;
+  double rel_tol;   // from the published digits
+  double dimacs;    // bound on every DIMACS error where the problem allows it
+};
+const Sdplib kSdplib[] = {
+    {"control1", 17.78463, 1e-6, 1e-7}, {"control2", 8.300000, 1e-6, 1e-7},
+    {"truss1", -8.999996, 1e-6, 1e-7},  {"theta1", 23.00000, 1e-6, 1e-7},
+    // The hinf problems are degenerate (solvers stall); SDPLIB gives 5 digits.
+    // CSDP reaches gap 4.7e-6 on hinf1 and stalls on hinf2, hinf9 (README of the data):
+    // we ask for a relative gap below 1e-6 and DIMACS errors below 1e-6.
+    {"hinf1", 2.0326, 5e-5, 1e-6},      {"hinf2", 10.967, 5e-5, 1e-6},
+    {"hinf4", 274.764, 5e-6, 1e-6},     {"hinf9", 236.25, 5e-5, 1e-6},
+};
+
+TEST(SdpSolver, Sdplib) {
+  const std::string dir = std::string(HINFDOB_SHARED_DIR) + "/data/sdplib";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;
+  for (const auto& k : kSdplib) {
+    const SdpProblem p = ReadSdpaFile(dir + "/" + k.name + ".dat-s");
+    const SdpResult r = kSolver.Solve(p);
+    EXPECT_TRUE(r.status == SdpStatus::kOptimal || (k.dimacs > 1e-7 && r.status == SdpStatus::kInaccurate))
+        << k.name << ": " << r.message;
+    EXPECT_NEAR(r.primal_objective, k.optimum, k.rel_tol * std::abs(k.optimum)) << k.name;
+    ASSERT_EQ(r.dimacs.size(), 6u) << k.name;
+    for (int e = 0; e < 6; ++e) EXPECT_LE(std::abs(r.dimacs[e]), k.dimacs) << k.name << " err" << e + 1;
+  }
+}
+
+TEST(SdpSolver, AgreesWithCsdpWhenInstalled) {
+  const std::string dir = std::string(HINFDOB_SHARED_DIR) + "/data/sdplib";
+  if (!std::filesystem::exists(dir) || std::system("command -v csdp >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "csdp or data not available";
+  for (const char* name : {"control1", "theta1", "truss1"}) {
+    // CSDP reads an SDPA file as  max F_0.X s.t. F_i.X = c_i  with dual  min c^T y: its dual is our primal.
+    const std::string cmd = "csdp " + dir + "/" + name + ".dat-s 2>/dev/null | grep 'Dual objective value'";
+    FILE* f = popen(cmd.c_str(), "r");
+    ASSERT_NE(f, nullptr);
+    char line[256] = {0};
+    const bool got = fgets(line, sizeof line, f) != nullptr;
+    pclose(f);
+    ASSERT_TRUE(got) << name;
+    const double csdp = std::atof(std::strchr(line, ':') + 1);
+    const SdpResult r = kSolver.Solve(ReadSdpaFile(dir + "/" + name + ".dat-s"));
+    EXPECT_NEAR(r.primal_objective, csdp, 1e-6 * (1 + std::abs(csdp))) << name;
+  }
+}
+
+}  // namespace
+}  // namespace hinfdob::lmi
