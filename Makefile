@@ -37,7 +37,7 @@ test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 bench: build
-	@echo "no benchmarks yet"
+	$(BUILD)/tests/hinfdob_bench --benchmark_min_time=0.2
 
 clean:
 	rm -rf $(BUILD)

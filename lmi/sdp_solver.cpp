@@ -52,6 +52,7 @@ using Ipopt::Index;
 using Ipopt::Number;
 using Clock = std::chrono::steady_clock;
 
+
 // Newton quantities at the current point of a stage.
 struct NewtonInfo {
   Eigen::VectorXd g;   // gradient of c^T x / mu - log det X
@@ -60,23 +61,27 @@ struct NewtonInfo {
   bool ok = false;
 };
 
+// H^-1 v for the barrier Hessian at the oracle's point: Jacobi-scaled LDLT with
+// two steps of iterative refinement (control LMIs give cond(H) ~ 1e12 and more,
+// and the Newton step decides how well F_i . Z = c_i holds). Empty on failure.
+Eigen::VectorXd SolveHessian(internal::BarrierOracle& o, const Eigen::VectorXd& v) {
+  const Eigen::MatrixXd& H = o.Hessian();
+  const Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(d.asDiagonal() * H * d.asDiagonal());
+  if (ldlt.info() != Eigen::Success) return {};
+  Eigen::VectorXd y = d.cwiseProduct(ldlt.solve(d.cwiseProduct(v)));
+  for (int k = 0; k < 2; ++k) y += d.cwiseProduct(ldlt.solve(d.cwiseProduct(v - H * y)));
+  if (!y.allFinite()) return {};
+  return y;
+}
+
 NewtonInfo Newton(internal::BarrierOracle& o, const Eigen::VectorXd& c, double mu) {
   NewtonInfo n;
   n.g = c / mu + o.grad();
-  const Eigen::MatrixXd& H = o.Hessian();
-  // Jacobi-scaled Cholesky with two steps of iterative refinement: control LMIs
-  // give cond(H) ~ 1e12 and more, and dx decides how well F_i . Z = c_i holds.
-  const Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd Hs = d.asDiagonal() * H * d.asDiagonal();
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(Hs);
-  if (ldlt.info() != Eigen::Success) return n;
-  n.dx = -d.cwiseProduct(ldlt.solve(d.cwiseProduct(n.g)));
-  for (int k = 0; k < 2; ++k) {
-    const Eigen::VectorXd res = -n.g - H * n.dx;
-    n.dx += d.cwiseProduct(ldlt.solve(d.cwiseProduct(res)));
-  }
-  if (!n.dx.allFinite()) return n;
-  n.delta = std::sqrt(std::max(0.0, -n.g.dot(n.dx)));
+  const Eigen::VectorXd y = SolveHessian(o, n.g);
+  if (y.size() == 0) return n;
+  n.dx = -y;
+  n.delta = std::sqrt(std::max(0.0, n.g.dot(y)));
   n.ok = true;
   return n;
 }
@@ -297,12 +302,11 @@ class PathRunner {
 double InitialMu(const Eigen::VectorXd& c, internal::BarrierOracle& o, int n_total) {
   const double cn = c.norm();
   if (cn == 0.0) return 1.0;
-  const Eigen::MatrixXd& H = o.Hessian();
-  const Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(d.asDiagonal() * H * d.asDiagonal());
-  const Eigen::VectorXd hc = d.cwiseProduct(ldlt.solve(d.cwiseProduct(c)));
-  const double cc = c.dot(hc), cg = o.grad().dot(hc);
-  if (ldlt.info() == Eigen::Success && cc > 0 && cg < 0 && std::isfinite(cc / -cg)) return cc / -cg;
+  const Eigen::VectorXd hc = SolveHessian(o, c);
+  if (hc.size()) {
+    const double cc = c.dot(hc), cg = o.grad().dot(hc);
+    if (cc > 0 && cg < 0 && std::isfinite(cc / -cg)) return cc / -cg;
+  }
   const double gb = o.grad().norm();
   return gb > 0 ? cn / gb : cn / std::max(1, n_total);
 }
@@ -483,7 +487,8 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       }
       if (gap <= opt.gap_tol) break;
       // next mu from the measured gap (at the center gap = mu * n)
-      mu = std::min(mu, (pobj - dobj) / ntot) * opt.mu_factor;
+      const double mu_next = std::min(mu, (pobj - dobj) / ntot) * opt.mu_factor;
+      mu = mu_next;
     } else {
       mu *= std::sqrt(opt.mu_factor);  // not centered: reduce gently
     }

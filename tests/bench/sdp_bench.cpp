@@ -1,0 +1,105 @@
+// make bench: the SDP solver on the SDPLIB subset, side by side with CSDP (when
+// the csdp binary is installed) in the same run, and the ratio table.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lmi/sdp_solver.h"
+#include "lmi/sdpa_io.h"
+
+namespace {
+
+using hinfdob::lmi::IpoptSdpSolver;
+using hinfdob::lmi::ReadSdpaFile;
+using hinfdob::lmi::SdpResult;
+
+const char* kProblems[] = {"control1", "control2", "hinf1", "hinf2", "hinf4", "hinf9", "truss1", "theta1"};
+
+std::string Dir() { return std::string(HINFDOB_SHARED_DIR) + "/data/sdplib"; }
+
+bool HaveCsdp() { return std::system("command -v csdp >/dev/null 2>&1") == 0; }
+
+double Seconds(const std::chrono::steady_clock::time_point& t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Wall time of one CSDP run on the file (process start included, as the data README measures).
+double CsdpSeconds(const std::string& file, std::string* status) {
+  const std::string out = std::filesystem::temp_directory_path() / "hinfdob_csdp_bench.txt";
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = std::system(("csdp " + file + " > " + out + " 2>&1").c_str());
+  const double s = Seconds(t0);
+  if (status) {
+    const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    *status = code == 0 ? "solved" : "code " + std::to_string(code);
+  }
+  return s;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  const bool data = std::filesystem::exists(Dir());
+  const bool csdp = HaveCsdp();
+  if (data) {
+    for (const char* name : kProblems) {
+      const std::string file = Dir() + "/" + name + ".dat-s";
+      benchmark::RegisterBenchmark((std::string("sdp/ipopt-barrier/") + name).c_str(), [file](benchmark::State& st) {
+        const auto p = ReadSdpaFile(file);
+        const IpoptSdpSolver solver;
+        for (auto _ : st) benchmark::DoNotOptimize(solver.Solve(p).primal_objective);
+      })->Unit(benchmark::kMillisecond);
+      if (csdp)
+        benchmark::RegisterBenchmark((std::string("sdp/csdp-process/") + name).c_str(), [file](benchmark::State& st) {
+          for (auto _ : st) benchmark::DoNotOptimize(CsdpSeconds(file, nullptr));
+        })->Unit(benchmark::kMillisecond);
+    }
+  }
+  benchmark::RunSpecifiedBenchmarks();
+
+  if (!data) {
+    std::printf("no SDPLIB data at %s: table skipped\n", Dir().c_str());
+    return 0;
+  }
+  // Side-by-side table: medians of 7 alternating runs, so both see the same machine load.
+  std::printf("\n| problem | ours s | status | objective | max DIMACS | CSDP s | CSDP | ratio ours/CSDP |\n");
+  std::printf("|---|---:|---|---:|---:|---:|---|---:|\n");
+  for (const char* name : kProblems) {
+    const std::string file = Dir() + "/" + name + ".dat-s";
+    const auto p = ReadSdpaFile(file);
+    const IpoptSdpSolver solver;
+    std::vector<double> ours, theirs;
+    SdpResult r;
+    std::string cstatus = "-";
+    for (int k = 0; k < 7; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      r = solver.Solve(p);
+      ours.push_back(Seconds(t0));
+      if (csdp) theirs.push_back(CsdpSeconds(file, &cstatus));
+    }
+    double worst = 0;
+    for (double e : r.dimacs) worst = std::max(worst, std::abs(e));
+    const double mo = Median(ours);
+    if (csdp) {
+      const double mc = Median(theirs);
+      std::printf("| %s | %.4f | %s | %.9g | %.1e | %.4f | %s | %.2f |\n", name, mo,
+                  hinfdob::lmi::ToString(r.status).c_str(), r.primal_objective, worst, mc, cstatus.c_str(), mo / mc);
+    } else {
+      std::printf("| %s | %.4f | %s | %.9g | %.1e | - | not installed | - |\n", name, mo,
+                  hinfdob::lmi::ToString(r.status).c_str(), r.primal_objective, worst);
+    }
+  }
+  return 0;
+}
