@@ -52,6 +52,12 @@ using Ipopt::Index;
 using Ipopt::Number;
 using Clock = std::chrono::steady_clock;
 
+// Newton decrement of the final polishing centering (see DoSolve).
+constexpr double kPolishDelta = 1e-3;
+// Stages without a better certified pair after which the path stops: below
+// mu ~ 1e-10 the dual residual of ill-conditioned problems stops improving.
+constexpr int kStallStages = 3;
+
 
 // Newton quantities at the current point of a stage.
 struct NewtonInfo {
@@ -116,6 +122,16 @@ BlockMatrix CorrectedDual(const SdpProblem& p, const internal::BarrierOracle& o,
     }
   }
   return Z;
+}
+
+// max(|relative gap|, relative dual residual) of (x, Z) for problem p, where Z
+// may carry extra trailing blocks (the box) that p does not have.
+double Merit(const SdpProblem& p, const Eigen::VectorXd& x, const BlockMatrix& Zfull) {
+  const BlockMatrix Z(Zfull.begin(), Zfull.begin() + p.num_blocks());
+  const double pobj = p.c.dot(x), dobj = InnerWithF(p, 0, Z);
+  const double gap = (pobj - dobj) / (1.0 + std::abs(pobj) + std::abs(dobj));
+  const double cinf = p.c.size() ? p.c.cwiseAbs().maxCoeff() : 0.0;
+  return std::max(std::abs(gap), (ApplyAdjoint(p, Z) - p.c).norm() / (1.0 + cinf));
 }
 
 // One centering problem: minimize c^T x / mu - log det X(x) with Ipopt.
@@ -460,6 +476,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   Eigen::VectorXd bestx;
   double best_gap = std::numeric_limits<double>::infinity();
   bool certified = false;
+  int stalled = 0;
   for (int stage = 0; r.iterations < opt.max_iterations; ++stage) {
     r.stages = stage + 1;
     const StageOutcome so = runner.Center(oracle, p.c, mu, x, opt.centering_delta);
@@ -479,17 +496,43 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
                      svd.singularValues()(0) / svd.singularValues().tail(1)(0), x.cwiseAbs().maxCoeff(),
                      MinEigenvalue(p, Z));
       }
-      if (gap < best_gap) {
-        best_gap = gap;
+      // Merit of a pair: the worse of |relative gap| and the relative dual
+      // residual (rounding in Z shows as a residual and a negative gap).
+      // Measured on the original problem (without the box block), as reported.
+      const double merit = Merit(orig, x, Z);
+      if (merit < best_gap) {
+        best_gap = merit;
         bestZ = Z;
         bestx = x;
         certified = true;
+        stalled = 0;
+      } else if (++stalled >= kStallStages) {
+        break;  // the residual floor of this problem's conditioning is reached
       }
-      if (gap <= opt.gap_tol) break;
+      if (merit <= opt.gap_tol) {
+        // Polish: center tightly at this mu; a smaller Newton step leaves less
+        // rounding in Z (its dual residual is what limits DIMACS err1 here).
+        const StageOutcome po = runner.Center(oracle, p.c, mu, x, kPolishDelta);
+        r.iterations += po.iterations;
+        if (oracle.Evaluate(po.x)) {
+          const NewtonInfo pn = Newton(oracle, p.c, mu);
+          if (pn.ok && pn.delta < 1.0) {
+            BlockMatrix Zp = CorrectedDual(p, oracle, pn.dx, mu);
+            const double pm = Merit(orig, po.x, Zp);
+            if (pm < best_gap) {
+              bestZ = Zp;
+              bestx = po.x;
+              best_gap = pm;
+            }
+          }
+        }
+        break;
+      }
       // next mu from the measured gap (at the center gap = mu * n)
       const double mu_next = std::min(mu, (pobj - dobj) / ntot) * opt.mu_factor;
       mu = mu_next;
     } else {
+      if (certified && ++stalled >= kStallStages) break;
       mu *= std::sqrt(opt.mu_factor);  // not centered: reduce gently
     }
     if (runner.Remaining() <= 0) break;
