@@ -46,7 +46,9 @@ target_compile_options(hinfdob_lmi PRIVATE ${HINFDOB_WARNINGS})
 # synth/: the DOB problem. Uses lft/ (and lmi/ once it exists).
 add_library(hinfdob_synth STATIC
   synth/options.cpp
-  synth/generalized_plant.cpp)
+  synth/generalized_plant.cpp
+  synth/hinf_synthesis.cpp
+  synth/dob_parts.cpp)
 target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi)
 target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})
 
@@ -54,7 +56,9 @@ target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})
 add_library(hinfdob_io STATIC
   io/json_path.cpp
   io/spec.cpp
-  io/report.cpp)
+  io/report.cpp
+  io/result.cpp
+  io/staged_dir.cpp)
 target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json OpenSSL::Crypto)
 target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}")
 target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})

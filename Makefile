@@ -32,6 +32,7 @@ build: deps $(BUILD)/CMakeCache.txt
 
 demo: build
 	$(BUILD)/hinfdob plant examples/tailsitter_xc.json
+	$(BUILD)/hinfdob synth examples/tailsitter_xc.json --out out/tailsitter_xc
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

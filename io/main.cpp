@@ -1,5 +1,6 @@
 // hinfdob: H-infinity disturbance-observer design for flight controllers.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 
@@ -9,6 +10,13 @@
 #include "io/report.h"
 #include "io/spec.h"
 #include "synth/generalized_plant.h"
+#include "io/result.h"
+#include "io/staged_dir.h"
+#include "lft/hinf_norm.h"
+#include "lft/interconnect.h"
+#include "synth/dob_parts.h"
+#include "synth/hinf_synthesis.h"
+#include <chrono>
 #include "lmi/sdp_solver.h"
 #include "lmi/sdpa_io.h"
 
@@ -46,6 +54,87 @@ int RunSdp(const std::string& path, bool as_json) {
   return r.status == hinfdob::lmi::SdpStatus::kOptimal ? kExitOk : kExitUnsolved;
 }
 
+double Since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_json) {
+  using namespace hinfdob;
+  const auto t0 = std::chrono::steady_clock::now();
+  io::Timing timing;
+  const io::Spec spec = io::ParseSpecFile(spec_path);
+  timing.parse_s = Since(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  const auto gp = synth::BuildGeneralizedPlant(spec.Models());
+  timing.plant_s = Since(t1);
+  if (!gp.checks.stabilizable || !gp.checks.detectable) {
+    std::cerr << "hinfdob: " << spec_path << ": the generalized plant is not "
+              << (!gp.checks.stabilizable ? "stabilizable from d_hat" : "detectable from [u_e, y_m]") << "\n";
+    return kExitUnsolved;
+  }
+  const synth::SynthesisResult r = synth::SynthesizeDob(gp, spec.synthesis);
+  timing.solve_s = r.time_solve_s;
+  timing.verify_s = r.time_verify_s;
+  if (!r.ok) {
+    std::cerr << "hinfdob: synthesis failed: " << r.message << "\n";
+    return kExitUnsolved;
+  }
+  const synth::DobParts parts = synth::SplitDob(r.dob);
+  // D = 0 leaves the baseline loop: gamma = ||Wd||_inf, the bound every DOB must beat.
+  const double gamma_baseline =
+      lft::HinfNorm(lft::Select(gp.P, {synth::PlantChannels::kZ},
+                                {synth::PlantChannels::kNoise, synth::PlantChannels::kDisturbance}))
+          .value;
+  timing.total_s = Since(t0);
+  nlohmann::json j = io::ResultJson(spec, gp, r, parts, timing);
+  j["gamma_baseline"] = gamma_baseline;
+  io::StagedDir out(out_dir);
+  out.WriteText("result.json", j.dump(2) + "\n");
+  out.Commit();
+  if (as_json) {
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("synthesized the H-inf DOB of '%s' (order %d)\n", spec.name.c_str(), static_cast<int>(r.dob.order()));
+  std::printf("  gamma (verified)     %.6f  at %.4g rad/s   [baseline D = 0: %.4f]\n", r.gamma, r.gamma_peak_w,
+              gamma_baseline);
+  std::printf("  gamma (LMI)          %.6f  (gamma_min %.6f, backoff %.3g)\n", r.gamma_lmi, r.gamma_min_lmi,
+              r.conditioning.backoff);
+  if (r.gamma_lower_bound > 0)
+    std::printf("  lower bound          %.6f  (certified by the dual)\n", r.gamma_lower_bound);
+  else
+    std::printf("  lower bound          none certified (the dual did not reach feasibility: the optimum is an unattained infimum)\n");
+  std::printf("  closed loop          %s, spectral radius %.6f (the Wd pole stays)\n",
+              r.closed_loop_stable ? "stable" : "UNSTABLE", r.closed_loop_spectral_radius);
+  std::printf("  conditioning         cond(X) %.2g, cond(Y) %.2g, cond(I-XY) %.2g, kappa %.4g\n",
+              r.conditioning.cond_X, r.conditioning.cond_Y, r.conditioning.cond_I_minus_XY, r.conditioning.kappa);
+  std::printf("  parts                D1 %s, D2 %s, Q %s, Gn^-1 %s\n", parts.D1.stable ? "stable" : "unstable",
+              parts.D2.stable ? "stable" : "unstable", parts.Q.stable ? "stable" : "unstable",
+              !parts.Gn_inv.proper ? "improper" : parts.Gn_inv.stable ? "stable" : "unstable");
+  std::printf("  time                 %.2f s (parse %.3f, plant %.3f, solve %.2f, verify %.3f)\n", timing.total_s,
+              timing.parse_s, timing.plant_s, timing.solve_s, timing.verify_s);
+  std::printf("  wrote                %s/result.json\n", out_dir.c_str());
+  return kExitOk;
+}
+
+int RunExportSdpa(const std::string& spec_path, const std::string& out_file) {
+  using namespace hinfdob;
+  const io::Spec spec = io::ParseSpecFile(spec_path);
+  const auto gp = synth::BuildGeneralizedPlant(spec.Models());
+  int gi = -1;
+  const lmi::SdpProblem p = synth::GammaSdp(gp, &gi);
+  const std::string comment = "hinfdob " HINFDOB_VERSION ": gamma-minimizing LMI of spec '" + spec.name +
+                              "' (sha256 " + spec.sha256 + ")\nminimize c'x = gamma = x_" + std::to_string(gi + 1) +
+                              " (1-based, SDPA numbering); the other variables are X, Y, A_hat, B_hat, C_hat, D_hat";
+  const std::string tmp = out_file + ".tmp";
+  lmi::WriteSdpaFile(p, tmp, comment);
+  std::filesystem::rename(tmp, out_file);
+  std::printf("wrote %s (m = %d, block sizes", out_file.c_str(), p.num_vars());
+  for (int b : p.block_sizes) std::printf(" %d", b);
+  std::printf("; gamma is x_%d)\n", gi + 1);
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -65,6 +154,18 @@ int main(int argc, char** argv) {
   sdp->add_option("FILE", sdp_path, "problem file (.dat-s)")->required();
   sdp->add_flag("--json", sdp_json, "print a JSON report");
 
+  std::string synth_spec, synth_out;
+  bool synth_json = false;
+  CLI::App* synth = app.add_subcommand("synth", "Synthesize the H-inf DOB of a spec: result.json (and header) into DIR");
+  synth->add_option("SPEC", synth_spec, "spec file (JSON)")->required();
+  synth->add_option("--out", synth_out, "output folder")->required();
+  synth->add_flag("--json", synth_json, "print result.json to stdout");
+
+  std::string ex_spec, ex_out;
+  CLI::App* exsdpa = app.add_subcommand("export-sdpa", "Write the gamma-minimizing LMI of a spec in SDPA sparse format");
+  exsdpa->add_option("SPEC", ex_spec, "spec file (JSON)")->required();
+  exsdpa->add_option("--out", ex_out, "output file (.dat-s)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -74,6 +175,8 @@ int main(int argc, char** argv) {
   try {
     if (*plant) return RunPlant(spec_path, as_json);
     if (*sdp) return RunSdp(sdp_path, sdp_json);
+    if (*synth) return RunSynth(synth_spec, synth_out, synth_json);
+    if (*exsdpa) return RunExportSdpa(ex_spec, ex_out);
   } catch (const hinfdob::io::InputError& e) {
     std::cerr << "hinfdob: " << e.what() << "\n";
     return kExitBadInput;

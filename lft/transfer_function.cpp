@@ -174,7 +174,9 @@ Zpk SsToZpk(const StateSpace& sys) {
   if (sys.inputs() != 1 || sys.outputs() != 1)
     throw std::invalid_argument("SsToZpk: model must be SISO, got " + std::to_string(sys.outputs()) + "x" +
                                 std::to_string(sys.inputs()));
-  StateSpace m = MinimalRealization(sys);
+  // Balance first: rank decisions of the staircase are relative to ||A||, ||B||,
+  // and a badly scaled basis (states scaled by 1e3 and 1e-3) would lose modes.
+  StateSpace m = MinimalRealization(Balance(sys));
   Zpk out;
   out.Ts = sys.Ts;
   if (m.order() == 0 || m.C.norm() == 0.0 || m.B.norm() == 0.0) {

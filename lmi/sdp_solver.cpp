@@ -39,11 +39,15 @@ void SdpSolverOptions::Validate() const {
   if (!(time_limit_s > 0)) bad("time_limit_s", "must be > 0");
 }
 
-SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options) const {
+SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options,
+                           const Eigen::VectorXd& x0) const {
   options.Validate();
   SdpProblem p = problem;
   p.Validate();
-  return DoSolve(p, options);
+  if (x0.size() != 0 && x0.size() != p.num_vars())
+    throw std::invalid_argument("SdpSolver::Solve: x0 has " + std::to_string(x0.size()) + " entries, m = " +
+                                std::to_string(p.num_vars()));
+  return DoSolve(p, options, x0);
 }
 
 namespace {
@@ -376,7 +380,8 @@ double MaxEigF0(const SdpProblem& p) {
 
 }  // namespace
 
-SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions& opt) const {
+SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions& opt,
+                                  const Eigen::VectorXd& x0) const {
   const auto start = Clock::now();
   SdpResult r;
   const int m = orig.num_vars();
@@ -388,17 +393,20 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   char buf[512];
 
   // ---- Phase I: a strictly feasible start.
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(m);
+  Eigen::VectorXd x = x0.size() == m ? x0 : Eigen::VectorXd::Zero(m);
   internal::BarrierOracle oracle(p);
   if (!oracle.Evaluate(x)) {
+    // Phase I from x: t0 above the most negative eigenvalue of X(x) (scale from F_0).
     const double lmax = MaxEigF0(orig);
+    const double lneg = -MinEigenvalue(p, EvaluateSlack(p, x));
     const double scale = 1.0 + std::abs(lmax);
     // Phase I ends at a point with t < -margin, X(x) >= |t| I there.
     const double margin = 1e-8 * scale;
     const SdpProblem q = PhaseOneProblem(p, scale);
     internal::BarrierOracle o1(q);
-    Eigen::VectorXd y = Eigen::VectorXd::Zero(m + 1);
-    y[m] = std::max(lmax, 0.0) + 1.0 + 0.1 * std::abs(lmax);
+    Eigen::VectorXd y(m + 1);
+    y.head(m) = x;
+    y[m] = std::max(lneg, 0.0) + 1.0 + 0.1 * std::abs(lmax);
     bool found = false, certified_infeasible = false, box_limited = false;
     BlockMatrix cert;
     double cert_bound = -std::numeric_limits<double>::infinity();
@@ -541,6 +549,8 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   if (!certified) {
     r.status = SdpStatus::kFailed;
     r.x = x;
+    r.X = EvaluateSlack(orig, x);
+    r.primal_objective = orig.c.dot(x);
     r.message = "no centered point reached (Newton decrement never below 1)";
     return r;
   }

@@ -63,11 +63,15 @@ class SdpSolver {
  public:
   virtual ~SdpSolver() = default;
   /// Validates the problem and options, then solves.
-  SdpResult Solve(const SdpProblem& problem, const SdpSolverOptions& options = {}) const;
+  /// x0 (optional, size m): a starting point; if strictly feasible phase I is
+  /// skipped, otherwise phase I starts from it.
+  SdpResult Solve(const SdpProblem& problem, const SdpSolverOptions& options = {},
+                  const Eigen::VectorXd& x0 = Eigen::VectorXd()) const;
   virtual std::string name() const = 0;
 
  protected:
-  virtual SdpResult DoSolve(const SdpProblem& problem, const SdpSolverOptions& options) const = 0;
+  virtual SdpResult DoSolve(const SdpProblem& problem, const SdpSolverOptions& options,
+                            const Eigen::VectorXd& x0) const = 0;
 };
 
 /// The barrier (central) path: for mu_k -> 0, Ipopt minimizes
@@ -84,7 +88,8 @@ class IpoptSdpSolver : public SdpSolver {
   std::string name() const override { return "ipopt-barrier"; }
 
  protected:
-  SdpResult DoSolve(const SdpProblem& problem, const SdpSolverOptions& options) const override;
+  SdpResult DoSolve(const SdpProblem& problem, const SdpSolverOptions& options,
+                    const Eigen::VectorXd& x0) const override;
 };
 
 }  // namespace hinfdob::lmi

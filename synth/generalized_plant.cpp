@@ -6,6 +6,7 @@
 
 #include "lft/analysis.h"
 #include "lft/interconnect.h"
+#include "lft/transfer_function.h"
 
 namespace hinfdob::synth {
 
@@ -38,6 +39,10 @@ std::string FormatRoot(const lft::Complex& r) {
   return buf;
 }
 
+StateSpace Canonical(const StateSpace& s) { return lft::ZpkToSs(lft::SsToZpk(s)); }
+
+GeneralizedPlant BuildFromCanonical(const DobModels& m);
+
 StateSpace BaselineLoop(const DobModels& m) {
   return lft::Feedback(m.plant, m.baseline, -1);
 }
@@ -47,6 +52,16 @@ GeneralizedPlant BuildGeneralizedPlant(const DobModels& m) {
   RequireSiso(m.baseline, "baseline");
   RequireSiso(m.noise_weight, "noise weight");
   RequireSiso(m.disturbance_weight, "disturbance weight");
+  // Canonical realizations: every model goes through its zeros, poles and gain
+  // and back to the cascade-of-sections form, so P (and with it the LMI and the
+  // solver's path) depends on the transfer functions only, not on the basis the
+  // user wrote an ss model in (notes.md: CSDP's answer changed with the basis).
+  const DobModels c{Canonical(m.plant), Canonical(m.baseline), Canonical(m.noise_weight),
+                    Canonical(m.disturbance_weight)};
+  return BuildFromCanonical(c);
+}
+
+GeneralizedPlant BuildFromCanonical(const DobModels& m) {
   GeneralizedPlant gp;
   gp.expected_order = static_cast<int>(m.plant.order() + m.baseline.order() + m.noise_weight.order() +
                                        m.disturbance_weight.order());

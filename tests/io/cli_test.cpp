@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -62,6 +63,50 @@ TEST(Cli, BadSpecExitsTwoWithOneLine) {
   EXPECT_NE(r.err.find("sample_time: must be > 0"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_TRUE(r.out.empty());
+}
+
+TEST(Cli, SynthWritesVerifiedResult) {
+  const std::string out = ::testing::TempDir() + "/synth_out";
+  std::filesystem::remove_all(out);
+  const CmdResult r = Exec("synth " + kExample + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("gamma (verified)"), std::string::npos) << r.out;
+  std::ifstream in(out + "/result.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_LE(j.at("gamma").get<double>(), 0.9535);
+  EXPECT_TRUE(j.at("closed_loop").at("stable").get<bool>());
+  EXPECT_EQ(j.at("dob").at("inputs"), nlohmann::json({"u_e", "y_m"}));
+  EXPECT_EQ(j.at("provenance").at("spec_sha256").get<std::string>().size(), 64u);
+  EXPECT_LT(j.at("gamma").get<double>(), j.at("gamma_baseline").get<double>());
+}
+
+TEST(Cli, SynthFailureWritesNothing) {
+  const std::string out = ::testing::TempDir() + "/synth_fail";
+  std::filesystem::remove_all(out);
+  auto doc = nlohmann::json::parse(std::ifstream(kExample));
+  doc["synthesis"] = {{"max_iterations", 1}};
+  const std::string spec = ::testing::TempDir() + "/starved.json";
+  std::ofstream(spec) << doc.dump();
+  const CmdResult r = Exec("synth " + spec + " --out " + out);
+  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("synthesis failed"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // bad spec: exit 2, nothing written
+  doc["sample_time"] = 0;
+  std::ofstream(spec) << doc.dump();
+  EXPECT_EQ(Exec("synth " + spec + " --out " + out).status, 2);
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(Cli, ExportSdpaSolvesToTheSameGamma) {
+  const std::string file = ::testing::TempDir() + "/ex.dat-s";
+  ASSERT_EQ(Exec("export-sdpa " + kExample + " --out " + file).status, 0);
+  const CmdResult r = Exec("sdp --json " + file);
+  const auto j = nlohmann::json::parse(r.out);
+  // gamma is the last variable; the LMI's infimum is about 0.9523 (notes.md)
+  const double g = j.at("x").back().get<double>();
+  EXPECT_GT(g, 0.9515);
+  EXPECT_LT(g, 0.9535);
 }
 
 TEST(Cli, MissingFileAndUsageErrors) {

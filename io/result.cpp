@@ -1,0 +1,116 @@
+#include "io/result.h"
+
+#include <cmath>
+
+#include "io/json_path.h"
+#include "io/report.h"
+
+namespace hinfdob::io {
+
+using nlohmann::json;
+
+namespace {
+json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json Vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+json SolveJson(const lmi::SdpResult& r) {
+  json d = json::object();
+  static const char* names[6] = {"err1", "err2", "err3", "err4", "err5", "err6"};
+  for (size_t k = 0; k < r.dimacs.size(); ++k) d[names[k]] = Num(r.dimacs[k]);
+  return {{"status", lmi::ToString(r.status)}, {"message", r.message}, {"objective", Num(r.primal_objective)},
+          {"dual_objective", Num(r.dual_objective)}, {"iterations", r.iterations}, {"time_s", r.time_s},
+          {"dimacs", d}};
+}
+}  // namespace
+
+json SisoJson(const synth::SisoPart& p) {
+  json j;
+  j["proper"] = p.proper;
+  if (p.proper) {
+    const lft::Tf tf = lft::ZpkToTf(p.zpk);
+    j["num"] = Vec(tf.num);
+    j["den"] = Vec(tf.den);
+  }
+  j["zeros"] = RootsJson(p.zpk.zeros);
+  j["poles"] = RootsJson(p.zpk.poles);
+  j["gain"] = p.zpk.gain;
+  j["stable"] = p.stable;
+  j["spectral_radius"] = p.spectral_radius;
+  return j;
+}
+
+json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth::SynthesisResult& r,
+                const synth::DobParts& parts, const Timing& t) {
+  json j;
+  j["name"] = spec.name;
+  j["gamma"] = r.gamma;
+  j["gamma_peak_rad_s"] = r.gamma_peak_w;
+  j["gamma_lmi"] = r.gamma_lmi;
+  j["gamma_min_lmi"] = r.gamma_min_lmi;
+  j["gamma_min_certified"] = r.gamma_min_certified;
+  j["gamma_lower_bound"] = r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound) : json(nullptr);
+  j["gamma_baseline"] = nullptr;
+  const auto& K = r.dob;
+  j["dob"] = {{"sample_time", K.Ts},   {"inputs", {"u_e", "y_m"}}, {"output", "d_hat"},
+              {"order", K.order()},    {"A", MatrixJson(K.A)},     {"B", MatrixJson(K.B)},
+              {"C", MatrixJson(K.C)},  {"D", MatrixJson(K.D)}};
+  j["D1"] = SisoJson(parts.D1);
+  j["D2"] = SisoJson(parts.D2);
+  j["Q"] = SisoJson(parts.Q);
+  j["Gn_inv"] = SisoJson(parts.Gn_inv);
+  j["closed_loop"] = {{"spectral_radius", r.closed_loop_spectral_radius}, {"stable", r.closed_loop_stable}};
+  j["conditioning"] = {{"cond_X", Num(r.conditioning.cond_X)},
+                       {"cond_Y", Num(r.conditioning.cond_Y)},
+                       {"cond_I_minus_XY", Num(r.conditioning.cond_I_minus_XY)},
+                       {"kappa", r.conditioning.kappa},
+                       {"backoff", r.conditioning.backoff},
+                       {"loop_shift_rcond", r.loop_shift_rcond},
+                       {"retries", r.retries}};
+  j["solver"] = {{"name", "ipopt-barrier"},
+                 {"status", lmi::ToString(r.gamma_solve.status)},
+                 {"iterations", r.gamma_solve.iterations + r.conditioning_solve.iterations},
+                 {"time_s", r.gamma_solve.time_s + r.conditioning_solve.time_s},
+                 {"gamma_solve", SolveJson(r.gamma_solve)},
+                 {"conditioning_solve", SolveJson(r.conditioning_solve)}};
+  j["plant"] = {{"order", gp.P.order()}, {"rank_D21", gp.checks.rank_D21}, {"norm_D22", gp.checks.norm_D22}};
+  j["synthesis_options"] = {{"tolerance", spec.synthesis.tolerance},
+                            {"backoff", spec.synthesis.backoff},
+                            {"verify_tolerance", spec.synthesis.verify_tolerance},
+                            {"max_iterations", spec.synthesis.max_iterations},
+                            {"time_limit_s", spec.synthesis.time_limit_s}};
+  j["timing"] = {{"parse_s", t.parse_s}, {"plant_s", t.plant_s}, {"solve_s", t.solve_s},
+                 {"verify_s", t.verify_s}, {"total_s", t.total_s}};
+  j["provenance"] = {{"generator_version", HINFDOB_VERSION}, {"spec_sha256", spec.sha256}};
+  return j;
+}
+
+lft::StateSpace DobFromResult(const json& result, const std::string& source) {
+  try {
+    const json& d = GetObject(result.at("dob"), "dob");
+    auto mat = [&](const char* k) {
+      const json& a = GetArray(d.at(k), std::string("dob.") + k);
+      const size_t r = a.size(), c = r ? a[0].size() : 0;
+      Eigen::MatrixXd m(r, c);
+      for (size_t i = 0; i < r; ++i) {
+        if (a[i].size() != c) Fail(IndexPath(std::string("dob.") + k, i), "ragged matrix");
+        for (size_t jj = 0; jj < c; ++jj) m(i, jj) = GetNumber(a[i][jj], IndexPath(IndexPath(std::string("dob.") + k, i), jj));
+      }
+      return m;
+    };
+    const double ts = GetNumber(d.at("sample_time"), "dob.sample_time");
+    Eigen::MatrixXd A = mat("A"), B = mat("B"), C = mat("C"), D = mat("D");
+    const auto n = A.rows();
+    if (n == 0) {
+      B.resize(0, D.cols());
+      C.resize(D.rows(), 0);
+    }
+    return lft::StateSpace(A, B, C, D, ts);
+  } catch (const json::out_of_range& e) {
+    throw InputError(source + ": missing key in result: " + std::string(e.what()));
+  } catch (const std::invalid_argument& e) {
+    throw InputError(source + ": dob: " + e.what());
+  }
+}
+
+}  // namespace hinfdob::io

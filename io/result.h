@@ -1,0 +1,25 @@
+// result.json of `hinfdob synth` (contract.md).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "io/spec.h"
+#include "synth/dob_parts.h"
+#include "synth/hinf_synthesis.h"
+
+namespace hinfdob::io {
+
+struct Timing {
+  double parse_s = 0, plant_s = 0, solve_s = 0, verify_s = 0, total_s = 0;
+};
+
+nlohmann::json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth::SynthesisResult& r,
+                          const synth::DobParts& parts, const Timing& t);
+
+/// Model description: num/den (descending z), zeros, poles, gain, stable, proper.
+nlohmann::json SisoJson(const synth::SisoPart& p);
+
+/// The DOB state space back from result.json["dob"] (for bode/check/simulate).
+lft::StateSpace DobFromResult(const nlohmann::json& result, const std::string& source);
+
+}  // namespace hinfdob::io

@@ -1,0 +1,329 @@
+#include "synth/hinf_synthesis.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "lft/analysis.h"
+#include "lft/hinf_norm.h"
+#include "lft/interconnect.h"
+
+namespace hinfdob::synth {
+
+namespace {
+using Eigen::MatrixXd;
+using lmi::Expr;
+using Clock = std::chrono::steady_clock;
+
+// kappa values tried in the conditioning step, [Y, kappa I; kappa I, X] >= 0:
+// it keeps |eig(I - XY)| >= kappa^2 - 1, so the factors N, M of I - XY stay
+// invertible. Tried from the most conditioning down to none (kappa = 1 is
+// implied by the main LMI and always feasible).
+constexpr double kKappas[] = {1.1, 1.01, 1.001, 1.0};
+// Norm bound on the LMI variables in the balanced coordinates of P (see
+// BuildSynthesisLmi). gamma_min(R) decreases towards the infimum as R grows.
+// Measured on the example (backoff 1e-4): R = 1e5 infeasible for any useful
+// gamma (the Wd mode at 0.9996 needs X ~ 1e5..1e6), 1e6 gives 0.95224,
+// 1e7 gives 0.95229 with more margin from that edge; larger R let the path
+// wander again (1e12: 173).
+constexpr double kVariableNormBound = 1e7;
+// Retries of the verification with 10x the backoff before giving up.
+constexpr int kMaxRetries = 3;
+
+struct PlantParts {
+  MatrixXd A, B1, B2, C1, C2, D11, D12, D21, D22;
+};
+
+PlantParts Split(const lft::StateSpace& P, int nw, int nu, int nz, int ny) {
+  PlantParts s;
+  s.A = P.A;
+  s.B1 = P.B.leftCols(nw);
+  s.B2 = P.B.middleCols(nw, nu);
+  s.C1 = P.C.topRows(nz);
+  s.C2 = P.C.middleRows(nz, ny);
+  s.D11 = P.D.block(0, 0, nz, nw);
+  s.D12 = P.D.block(0, nw, nz, nu);
+  s.D21 = P.D.block(nz, 0, ny, nw);
+  s.D22 = P.D.block(nz, nw, ny, nu);
+  return s;
+}
+
+double Cond(const MatrixXd& m) {
+  Eigen::JacobiSVD<MatrixXd> svd(m);
+  const auto& s = svd.singularValues();
+  return s(s.size() - 1) > 0 ? s(0) / s(s.size() - 1) : std::numeric_limits<double>::infinity();
+}
+
+struct Controller {
+  lft::StateSpace K;  // loop-shifted: inputs y (with D22), output u
+  Conditioning cond;
+  double shift_rcond = 1.0;
+  bool ok = false;
+  std::string why;
+};
+
+// Rebuilds (Ak, Bk, Ck, Dk) from the LMI variables and applies the loop shift.
+Controller Reconstruct(const SynthesisLmi& L, const Eigen::VectorXd& x, const PlantParts& s, double ts) {
+  Controller c;
+  const MatrixXd X = L.problem.Value(L.X, x), Y = L.problem.Value(L.Y, x);
+  const MatrixXd Ah = L.problem.Value(L.Ah, x), Bh = L.problem.Value(L.Bh, x);
+  const MatrixXd Ch = L.problem.Value(L.Ch, x), Dh = L.problem.Value(L.Dh, x);
+  const int n = static_cast<int>(X.rows());
+  const MatrixXd IXY = MatrixXd::Identity(n, n) - X * Y;
+  c.cond.cond_X = Cond(X);
+  c.cond.cond_Y = Cond(Y);
+  c.cond.cond_I_minus_XY = Cond(IXY);
+  c.cond.norm_X = X.norm();
+  c.cond.norm_Y = Y.norm();
+  // I - XY = N M^T with balanced factors N = U S^1/2, M = V S^1/2.
+  Eigen::JacobiSVD<MatrixXd> svd(IXY, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::VectorXd sq = svd.singularValues().cwiseSqrt();
+  if (sq.minCoeff() <= 0.0) {
+    c.why = "I - XY is singular";
+    return c;
+  }
+  const MatrixXd N = svd.matrixU() * sq.asDiagonal();
+  const MatrixXd Ninv = sq.cwiseInverse().asDiagonal() * svd.matrixU().transpose();
+  const MatrixXd MT = sq.asDiagonal() * svd.matrixV().transpose();          // M^T
+  const MatrixXd MinvT = svd.matrixV() * sq.cwiseInverse().asDiagonal();    // M^-T
+  const MatrixXd Dk = Dh;
+  const MatrixXd Ck = (Ch - Dk * s.C2 * Y) * MinvT;
+  const MatrixXd Bk = Ninv * (Bh - X * s.B2 * Dk);
+  const MatrixXd Ak = Ninv * (Ah - X * (s.A + s.B2 * Dk * s.C2) * Y - X * s.B2 * Ck * MT - N * Bk * s.C2 * Y) * MinvT;
+  // Loop shift: the LMI controller Kt sees y~ = y - D22 u; K = Kt (I + D22 Kt)^-1.
+  const int nu = static_cast<int>(Dk.rows());
+  const MatrixXd Iu = MatrixXd::Identity(nu, nu) + Dk * s.D22;
+  c.shift_rcond = 1.0 / Cond(Iu);
+  if (!(c.shift_rcond > lft::kWellPosedRcond)) {
+    c.why = "loop shift ill-posed: I + D_K D22 is singular";
+    return c;
+  }
+  const MatrixXd Mi = Iu.inverse();
+  const MatrixXd A = Ak - Bk * s.D22 * Mi * Ck;
+  const MatrixXd B = Bk - Bk * s.D22 * Mi * Dk;
+  const MatrixXd C = Mi * Ck;
+  const MatrixXd D = Mi * Dk;
+  c.K = lft::Balance(lft::StateSpace(A, B, C, D, ts));
+  c.ok = A.allFinite() && B.allFinite() && C.allFinite() && D.allFinite();
+  if (!c.ok) c.why = "controller reconstruction produced non-finite matrices";
+  return c;
+}
+
+lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
+  lmi::SdpSolverOptions so;
+  so.gap_tol = std::min(1e-8, 0.01 * o.tolerance);
+  so.max_iterations = o.max_iterations;
+  so.time_limit_s = o.time_limit_s;
+  // The LMI variables grow without bound as gamma approaches its infimum
+  // (notes.md section 2); the bound is far above what a usable DOB needs.
+  so.variable_bound = 1e9;
+  so.divergence_bound = 1e14;
+  return so;
+}
+
+std::string Describe(const lmi::SdpResult& r) {
+  char buf[512];
+  const double e = r.dimacs.empty() ? -1 : *std::max_element(r.dimacs.begin(), r.dimacs.end());
+  std::snprintf(buf, sizeof buf, "SDP %s (%s; max DIMACS error %.2g, %d iterations)", lmi::ToString(r.status).c_str(),
+                r.message.c_str(), e, r.iterations);
+  return buf;
+}
+
+// A strictly feasible primal point (the LMIs hold with margin) is usable whatever
+// the dual side reached; infeasible, unbounded and point-less outcomes are not.
+bool PrimalUsable(const lmi::SdpProblem& p, const lmi::SdpResult& r) {
+  if (r.status == lmi::SdpStatus::kInfeasible || r.status == lmi::SdpStatus::kUnbounded) return false;
+  if (r.x.size() != p.num_vars() || !r.x.allFinite()) return false;
+  // Feasible to rounding (the verification of the DOB is independent anyway).
+  return lmi::MinEigenvalue(p, lmi::EvaluateSlack(p, r.x)) > -1e-9 * (1.0 + lmi::MaxAbsF0(p));
+}
+
+}  // namespace
+
+SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed) {
+  const PlantParts s = Split(P, nw, nu, nz, ny);
+  const int n = static_cast<int>(P.order());
+  SynthesisLmi L;
+  auto& lmi = L.problem;
+  L.X = lmi.Symmetric(n, "X");
+  L.Y = lmi.Symmetric(n, "Y");
+  L.Ah = lmi.Full(n, n, "A_hat");
+  L.Bh = lmi.Full(n, ny, "B_hat");
+  L.Ch = lmi.Full(nu, n, "C_hat");
+  L.Dh = lmi.Full(nu, ny, "D_hat");
+  L.gamma_is_variable = gamma_fixed < 0;
+  const MatrixXd In = MatrixXd::Identity(n, n);
+  const Expr X(L.X), Y(L.Y), Ah(L.Ah), Bh(L.Bh), Ch(L.Ch), Dh(L.Dh);
+  const Expr S = lmi::SymBlock({{Y, Expr(In)}, {Expr(), X}});
+  const Expr AclT = lmi::Block({{s.A * Y + s.B2 * Ch, Expr(s.A) + s.B2 * Dh * s.C2}, {Ah, X * s.A + Bh * s.C2}});
+  const Expr Bcl = lmi::Block({{Expr(s.B1) + s.B2 * Dh * s.D21}, {X * s.B1 + Bh * s.D21}});
+  const Expr Ccl = lmi::Block({{s.C1 * Y + s.D12 * Ch, Expr(s.C1) + s.D12 * Dh * s.C2}});
+  const Expr Dcl = Expr(s.D11) + s.D12 * Dh * s.D21;
+  Expr gw, gz;
+  if (L.gamma_is_variable) {
+    L.gamma = lmi.Scalar("gamma");
+    gw = L.gamma * MatrixXd::Identity(nw, nw);
+    gz = L.gamma * MatrixXd::Identity(nz, nz);
+  } else {
+    gw = Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nw, nw)));
+    gz = Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nz, nz)));
+  }
+  const Expr brl = lmi::SymBlock({{S, AclT, Bcl, Expr(MatrixXd::Zero(2 * n, nz))},
+                                  {Expr(), S, Expr(MatrixXd::Zero(2 * n, nw)), Ccl.T()},
+                                  {Expr(), Expr(), gw, Dcl.T()},
+                                  {Expr(), Expr(), Expr(), gz}});
+  L.main_lmi = lmi.AddLmi(brl, "bounded real (change of variables)");
+  // Compact feasible set: X, Y <= R I and ||[A_hat B_hat; C_hat D_hat]|| <= R.
+  // The infimum over unbounded variables is not attained (notes.md section 2):
+  // without the bound the barrier path wanders off along the unbounded face and
+  // its end point depends on rounding (4.79 instead of 0.953 for one basis).
+  const double R = kVariableNormBound;
+  lmi.AddLmi(Expr(MatrixXd(R * In)) - X, "X <= R I");
+  lmi.AddLmi(Expr(MatrixXd(R * In)) - Y, "Y <= R I");
+  const Expr W = lmi::Block({{Ah, Bh}, {Ch, Dh}});
+  lmi.AddLmi(lmi::SymBlock({{Expr(MatrixXd(R * MatrixXd::Identity(W.rows(), W.rows()))), W},
+                            {Expr(), Expr(MatrixXd(R * MatrixXd::Identity(W.cols(), W.cols())))}}),
+             "controller variables bounded");
+  if (L.gamma_is_variable) lmi.Minimize(Expr(L.gamma));
+  return L;
+}
+
+lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index) {
+  using Ch = PlantChannels;
+  SynthesisLmi L = BuildSynthesisLmi(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+  if (gamma_index) *gamma_index = L.gamma.offset;
+  return L.problem.ToSdp();
+}
+
+double CertifiedLowerBound(const lmi::SdpProblem& p, const lmi::BlockMatrix& Z) {
+  const int m = p.num_vars();
+  if (Z.size() != static_cast<size_t>(p.num_blocks())) return -1.0;
+  // Minimum-norm correction dZ = sum_j l_j F_j with F_i . dZ = r_i: Gram system.
+  const Eigen::VectorXd r = p.c - lmi::ApplyAdjoint(p, Z);
+  std::vector<lmi::BlockMatrix> F(m);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m);
+  const lmi::BlockMatrix F0neg = lmi::EvaluateSlack(p, zero);
+  for (int i = 0; i < m; ++i) {
+    Eigen::VectorXd e = zero;
+    e[i] = 1.0;
+    F[i] = lmi::EvaluateSlack(p, e);
+    for (int b = 0; b < p.num_blocks(); ++b) F[i][b] -= F0neg[b];
+  }
+  MatrixXd G(m, m);
+  for (int i = 0; i < m; ++i)
+    for (int j = i; j < m; ++j) G(i, j) = G(j, i) = lmi::Inner(p, F[i], F[j]);
+  const Eigen::VectorXd l = G.ldlt().solve(r);
+  lmi::BlockMatrix Zc = Z;
+  for (int j = 0; j < m; ++j)
+    for (int b = 0; b < p.num_blocks(); ++b) Zc[b] += l[j] * F[j][b];
+  if (lmi::MinEigenvalue(p, Zc) < 0.0) return -1.0;
+  return lmi::InnerWithF(p, 0, Zc);
+}
+
+SynthesisResult SynthesizeDob(const GeneralizedPlant& gp, const SynthesisOptions& options) {
+  using Ch = PlantChannels;
+  SynthesisResult res;
+  const auto t0 = Clock::now();
+  const PlantParts s = Split(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+  const lmi::IpoptSdpSolver solver;
+  const lmi::SdpSolverOptions so = SolverOptions(options);
+
+  // 1. gamma_min.
+  SynthesisLmi L0 = BuildSynthesisLmi(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+  const lmi::SdpProblem sdp0 = L0.problem.ToSdp();
+  res.gamma_solve = solver.Solve(sdp0, so);
+  // gamma_min must come from the end of the barrier path (a centered primal-dual
+  // pair, dimacs filled in); a solve that never centered (iteration or time
+  // limit) gives a feasible but far-from-optimal gamma and is refused. Whether
+  // the pair met the solver's accuracy is reported as gamma_min_certified.
+  const auto st0 = res.gamma_solve.status;
+  res.gamma_min_certified = st0 == lmi::SdpStatus::kOptimal || st0 == lmi::SdpStatus::kInaccurate;
+  if (res.gamma_solve.dimacs.size() != 6 || !PrimalUsable(sdp0, res.gamma_solve)) {
+    res.message = "gamma minimization failed: " + Describe(res.gamma_solve);
+    return res;
+  }
+  res.gamma_min_lmi = res.gamma_solve.x[L0.gamma.offset];
+  res.gamma_lower_bound = CertifiedLowerBound(sdp0, res.gamma_solve.Z);
+
+  // 2. Conditioning at gamma = (1 + backoff) gamma_min, then 3. reconstruction and verification.
+  double backoff = options.backoff;
+  const lft::StateSpace& P = gp.P;
+  for (int attempt = 0; attempt <= kMaxRetries; ++attempt, backoff = std::max(10.0 * backoff, 1e-4)) {
+    res.retries = attempt;
+    Controller ctl;
+    double gamma_used = res.gamma_min_lmi;
+    if (backoff > 0.0) {
+      gamma_used = res.gamma_min_lmi * (1.0 + backoff);
+      for (double kappa : kKappas) {
+        SynthesisLmi L = BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, gamma_used);
+        auto& lmi = L.problem;
+        const int n = static_cast<int>(P.order());
+        const MatrixXd In = MatrixXd::Identity(n, n);
+        if (kappa > 1.0)
+          lmi.AddLmi(lmi::SymBlock({{Expr(L.Y), Expr(MatrixXd(kappa * In))}, {Expr(), Expr(L.X)}}), "kappa");
+        // Gains of the controller variables: ||[A_hat B_hat; C_hat D_hat]|| <= t.
+        const lmi::Variable t = lmi.Scalar("t");
+        const Expr W = lmi::Block({{Expr(L.Ah), Expr(L.Bh)}, {Expr(L.Ch), Expr(L.Dh)}});
+        const int wr = W.rows(), wc = W.cols();
+        lmi.AddLmi(lmi::SymBlock({{t * MatrixXd::Identity(wr, wr), W}, {Expr(), t * MatrixXd::Identity(wc, wc)}}),
+                   "gain bound");
+        lmi.Minimize(lmi::Trace(Expr(L.X)) + lmi::Trace(Expr(L.Y)) + Expr(t));
+        const lmi::SdpProblem sdp1 = lmi.ToSdp();
+        // Start from the gamma_min point: strictly feasible for the main LMI at gamma > gamma_min.
+        Eigen::VectorXd x1 = Eigen::VectorXd::Zero(sdp1.num_vars());
+        x1.head(L0.gamma.offset) = res.gamma_solve.x.head(L0.gamma.offset);
+        const MatrixXd W0 = W.Evaluate(x1);
+        x1[t.offset] = 2.0 * (W0.size() ? W0.norm() : 0.0) + 1.0;
+        res.conditioning_solve = solver.Solve(sdp1, so, x1);
+        if (!PrimalUsable(sdp1, res.conditioning_solve)) continue;
+        ctl = Reconstruct(L, res.conditioning_solve.x, s, P.Ts);
+        ctl.cond.kappa = kappa;
+        if (ctl.ok) break;
+      }
+    }
+    if (!ctl.ok) {
+      // backoff 0, or every conditioning solve failed: the gamma_min point itself.
+      ctl = Reconstruct(L0, res.gamma_solve.x, s, P.Ts);
+      gamma_used = res.gamma_min_lmi;
+    }
+    ctl.cond.backoff = gamma_used / res.gamma_min_lmi - 1.0;
+    if (!ctl.ok) {
+      res.message = "controller reconstruction failed: " + ctl.why;
+      continue;
+    }
+    const auto tv = Clock::now();
+    const lft::StateSpace cl = lft::LftLower(P, ctl.K);
+    const double rho = lft::SpectralRadius(cl);
+    const lft::HinfNormResult hn = lft::HinfNorm(cl);
+    res.time_verify_s += std::chrono::duration<double>(Clock::now() - tv).count();
+    res.dob = ctl.K;
+    res.conditioning = ctl.cond;
+    res.loop_shift_rcond = ctl.shift_rcond;
+    res.gamma_lmi = gamma_used;
+    res.gamma = hn.value;
+    res.gamma_peak_w = hn.peak_w;
+    res.closed_loop_spectral_radius = rho;
+    res.closed_loop_stable = rho < 1.0;
+    char buf[256];
+    if (!res.closed_loop_stable) {
+      std::snprintf(buf, sizeof buf, "closed loop unstable (spectral radius %.6g) at backoff %.3g", rho,
+                    ctl.cond.backoff);
+      res.message = buf;
+      continue;
+    }
+    if (hn.value > gamma_used * (1.0 + options.verify_tolerance)) {
+      std::snprintf(buf, sizeof buf, "verified norm %.8g exceeds the LMI's gamma %.8g (backoff %.3g)", hn.value,
+                    gamma_used, ctl.cond.backoff);
+      res.message = buf;
+      continue;
+    }
+    res.ok = true;
+    res.message = "verified";
+    break;
+  }
+  res.time_solve_s = std::chrono::duration<double>(Clock::now() - t0).count() - res.time_verify_s;
+  return res;
+}
+
+}  // namespace hinfdob::synth

@@ -1,0 +1,72 @@
+// Discrete-time H-infinity synthesis of the full-order DOB by LMI
+// (change of variables: Scherer, Gahinet, Chilali 1997; discrete form as in
+// Masubuchi et al. 1998), with loop shift for D22 != 0, a conditioning step,
+// controller reconstruction and independent verification.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "lft/state_space.h"
+#include "lmi/lmi_model.h"
+#include "lmi/sdp_solver.h"
+#include "synth/generalized_plant.h"
+#include "synth/options.h"
+
+namespace hinfdob::synth {
+
+/// The LMI of the synthesis for a plant with D22 = 0, its variables, and the
+/// gamma it was built for (gamma_fixed < 0: gamma is a variable).
+struct SynthesisLmi {
+  lmi::LmiProblem problem;
+  lmi::Variable X, Y, Ah, Bh, Ch, Dh, gamma;
+  bool gamma_is_variable = true;
+  int main_lmi = -1;  ///< index of the bounded-real LMI
+};
+
+/// The change-of-variables LMI (size 4n + nw + nz) of plant `P` (channels as in
+/// PlantChannels, D22 ignored: the caller loop-shifts). With gamma_fixed < 0 the
+/// objective is gamma; otherwise gamma is the constant gamma_fixed.
+SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed = -1.0);
+
+struct Conditioning {
+  double cond_X = 0.0, cond_Y = 0.0, cond_I_minus_XY = 0.0;
+  double norm_X = 0.0, norm_Y = 0.0;
+  double kappa = 1.0;    ///< [Y, kappa I; kappa I, X] >= 0 was imposed (1 = none)
+  double backoff = 0.0;  ///< relative backoff from gamma_min actually used
+};
+
+struct SynthesisResult {
+  bool ok = false;
+  std::string message;             ///< what failed, with solver status and residuals
+  lft::StateSpace dob;             ///< D = [D1 D2]: inputs [u_e, y_m], output d_hat (loop-shifted)
+  double gamma = 0.0;              ///< verified closed-loop H-inf norm of `dob`
+  double gamma_peak_w = 0.0;       ///< rad/s where it peaks
+  double gamma_lmi = 0.0;          ///< the LMI's gamma at the point the controller came from
+  double gamma_min_lmi = 0.0;      ///< the gamma-minimizing solve's objective
+  bool gamma_min_certified = false;  ///< its pair met the SDP solver's (inaccurate) accuracy
+  double gamma_lower_bound = -1.0; ///< certified from the dual; < 0 when none
+  double closed_loop_spectral_radius = 0.0;
+  bool closed_loop_stable = false;
+  double loop_shift_rcond = 1.0;   ///< 1/cond(I + D22 D_K)
+  Conditioning conditioning;
+  lmi::SdpResult gamma_solve, conditioning_solve;
+  int retries = 0;
+  double time_solve_s = 0.0, time_verify_s = 0.0;
+};
+
+/// Synthesizes the DOB for the generalized plant (GeneralizedPlant::P).
+/// Never returns ok for a DOB whose verified norm exceeds gamma_lmi by more
+/// than options.verify_tolerance (it retries with 10x the backoff first).
+SynthesisResult SynthesizeDob(const GeneralizedPlant& gp, const SynthesisOptions& options);
+
+/// The gamma-minimizing SDP exactly as SynthesizeDob solves it (for export-sdpa),
+/// and the index of gamma among its variables (0-based).
+lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index);
+
+/// Lower bound from a dual matrix: Z is corrected to exact dual feasibility
+/// (minimum-norm correction in span{F_i}) and accepted if still PSD; returns
+/// F_0 . Z' or -1 when the correction breaks positivity.
+double CertifiedLowerBound(const lmi::SdpProblem& p, const lmi::BlockMatrix& Z);
+
+}  // namespace hinfdob::synth
