@@ -58,7 +58,8 @@ add_library(hinfdob_io STATIC
   io/spec.cpp
   io/report.cpp
   io/result.cpp
-  io/staged_dir.cpp)
+  io/staged_dir.cpp
+  io/c_header.cpp)
 target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json OpenSSL::Crypto)
 target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}")
 target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})

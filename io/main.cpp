@@ -11,6 +11,7 @@
 #include "io/spec.h"
 #include "synth/generalized_plant.h"
 #include "io/result.h"
+#include "io/c_header.h"
 #include "io/staged_dir.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
@@ -85,11 +86,25 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
       lft::HinfNorm(lft::Select(gp.P, {synth::PlantChannels::kZ},
                                 {synth::PlantChannels::kNoise, synth::PlantChannels::kDisturbance}))
           .value;
+  std::vector<int> integrators;
+  const lft::StateSpace modal = io::ModalForm(r.dob, &integrators);
+  const io::Float32Check f32 = io::CheckFloat32(gp, modal, r.gamma);
+  // float32 acceptance: stable and gamma within 1% of the double-precision DOB's.
+  constexpr double kFloat32GammaTol = 0.01;
+  if (!f32.stable || f32.gamma_rel_change > kFloat32GammaTol) {
+    std::fprintf(stderr, "hinfdob: synthesis failed: the float32-rounded DOB %s (gamma %.6g vs %.6g)\n",
+                 f32.stable ? "loses more than 1% of gamma" : "destabilizes the loop", f32.gamma, r.gamma);
+    return kExitUnsolved;
+  }
   timing.total_s = Since(t0);
   nlohmann::json j = io::ResultJson(spec, gp, r, parts, timing);
   j["gamma_baseline"] = gamma_baseline;
+  j["float32"] = {{"stable", f32.stable}, {"spectral_radius", f32.spectral_radius}, {"gamma", f32.gamma},
+                  {"gamma_rel_change", f32.gamma_rel_change}, {"max_pole_shift", f32.max_pole_shift}};
+  j["header"] = {{"file", spec.name + "_dob.h"}, {"realization", "modal"}, {"integrator_states", integrators}};
   io::StagedDir out(out_dir);
   out.WriteText("result.json", j.dump(2) + "\n");
+  out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, modal, integrators, parts, r.gamma, f32));
   out.Commit();
   if (as_json) {
     std::cout << j.dump(2) << "\n";
@@ -113,7 +128,10 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
               !parts.Gn_inv.proper ? "improper" : parts.Gn_inv.stable ? "stable" : "unstable");
   std::printf("  time                 %.2f s (parse %.3f, plant %.3f, solve %.2f, verify %.3f)\n", timing.total_s,
               timing.parse_s, timing.plant_s, timing.solve_s, timing.verify_s);
-  std::printf("  wrote                %s/result.json\n", out_dir.c_str());
+  std::printf("  float32              %s, gamma %.6f (%.2g relative change)\n", f32.stable ? "stable" : "UNSTABLE",
+              f32.gamma, f32.gamma_rel_change);
+  std::printf("  wrote                %s/result.json, %s/%s_dob.h\n", out_dir.c_str(), out_dir.c_str(),
+              spec.name.c_str());
   return kExitOk;
 }
 

@@ -1,0 +1,144 @@
+// The generated header: compiles as strict C99 and C++17, matches the double
+// precision DOB on 1e5 random samples, self-test vectors hold, SOS tables match.
+#include "io/c_header.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "lft/freq_response.h"
+#include "synth/hinf_synthesis.h"
+
+namespace hinfdob::io {
+namespace {
+
+struct Generated {
+  Spec spec;
+  lft::StateSpace dob, modal;
+  std::string header_path;
+};
+
+const Generated& Example() {
+  static Generated g = [] {
+    Generated x;
+    x.spec = ParseSpecFile(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
+    const auto gp = synth::BuildGeneralizedPlant(x.spec.Models());
+    const auto r = synth::SynthesizeDob(gp, x.spec.synthesis);
+    EXPECT_TRUE(r.ok) << r.message;
+    x.dob = r.dob;
+    std::vector<int> integ;
+    x.modal = ModalForm(r.dob, &integ);
+    const auto f32 = CheckFloat32(gp, x.modal, r.gamma);
+    EXPECT_TRUE(f32.stable);
+    EXPECT_LE(f32.gamma_rel_change, 0.01);
+    const auto parts = synth::SplitDob(r.dob);
+    const std::string dir = ::testing::TempDir() + "/hdr";
+    std::filesystem::create_directories(dir);
+    x.header_path = dir + "/" + x.spec.name + "_dob.h";
+    std::ofstream(x.header_path) << GenerateHeader(x.spec, x.modal, integ, parts, r.gamma, f32);
+    return x;
+  }();
+  return g;
+}
+
+// Deterministic input sequence shared by the C program and the double reference.
+double Lcg(uint32_t& s) {
+  s = s * 1664525u + 1013904223u;
+  return (s >> 8) * (1.0 / 16777216.0) - 0.5;
+}
+
+int Shell(const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1").c_str()); }
+
+TEST(Header, CompilesStrictlyAsC99AndCpp17) {
+  const auto& g = Example();
+  const std::string dir = std::filesystem::path(g.header_path).parent_path();
+  const std::string src = dir + "/inc.c";
+  std::ofstream(src) << "#include \"" << g.header_path << "\"\nint main(void) { " << g.spec.name
+                     << "_dob_state s; " << g.spec.name << "_dob_reset(&s); return (int)" << g.spec.name
+                     << "_dob_step(&s, 0.0f, 0.0f); }\n";
+  EXPECT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic -o " + dir + "/inc_c " + src), 0);
+  EXPECT_EQ(Shell("c++ -std=c++17 -Wall -Wextra -Werror -pedantic -x c++ -o " + dir + "/inc_cpp " + src), 0);
+}
+
+TEST(Header, Float32StepMatchesDoublePrecisionDob) {
+  const auto& g = Example();
+  const std::string dir = std::filesystem::path(g.header_path).parent_path();
+  const std::string src = dir + "/run.c", exe = dir + "/run", out = dir + "/run.txt";
+  const std::string n = g.spec.name;
+  std::ofstream(src) << "#include <stdio.h>\n#include <stdint.h>\n#include \"" << g.header_path << "\"\n"
+                     << "static double lcg(uint32_t *s) { *s = *s * 1664525u + 1013904223u; return (*s >> 8) * (1.0 / 16777216.0) - 0.5; }\n"
+                     << "int main(void) {\n  " << n << "_dob_state s; uint32_t r = 12345u; long k; int bad = 0;\n"
+                     << "  " << n << "_dob_reset(&s);\n"
+                     << "  for (k = 0; k < " << g.spec.export_options.self_test_samples << "; ++k) {\n"
+                     << "    float d = " << n << "_dob_step(&s, " << n << "_dob_self_test_u[k], " << n << "_dob_self_test_y_m[k]);\n"
+                     << "    float e = d - " << n << "_dob_self_test_d_hat[k]; if (e < 0) e = -e; if (e > 1e-4f) bad = 1;\n  }\n"
+                     << "  printf(\"%d\\n\", bad);\n  " << n << "_dob_reset(&s);\n"
+                     << "  for (k = 0; k < 100000; ++k) { float u = (float)lcg(&r), y = (float)lcg(&r);\n"
+                     << "    printf(\"%.9g\\n\", (double)" << n << "_dob_step(&s, u, y)); }\n  return 0;\n}\n";
+  ASSERT_EQ(Shell("cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -o " + exe + " " + src), 0);
+  ASSERT_EQ(std::system((exe + " > " + out).c_str()), 0);
+  std::ifstream in(out);
+  int bad = 1;
+  in >> bad;
+  EXPECT_EQ(bad, 0) << "self-test vectors do not hold";
+  // Double-precision reference: result's DOB (not the modal form), same inputs (rounded to float as in C).
+  const lft::StateSpace& K = g.dob;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(K.order());
+  uint32_t r = 12345u;
+  double peak = 0.0, err = 0.0, err_last = 0.0;
+  const double d1 = K.D(0, 0), d2 = K.D(0, 1);
+  for (int k = 0; k < 100000; ++k) {
+    const double u = static_cast<float>(Lcg(r)), y = static_cast<float>(Lcg(r));
+    const double dh = ((K.C * x)(0) + d1 * u + d2 * y) / (1.0 + d1);
+    x = K.A * x + K.B * Eigen::Vector2d(u - dh, y);
+    double f = 0;
+    in >> f;
+    peak = std::max(peak, std::abs(dh));
+    err = std::max(err, std::abs(f - dh));
+    if (k >= 90000) err_last = std::max(err_last, std::abs(f - dh));
+  }
+  EXPECT_LE(err, 1e-4 * peak) << "max error " << err << " peak " << peak;
+  EXPECT_LE(err_last, 1e-4 * peak) << "drift at the end";
+}
+
+TEST(Header, SosTablesMatchTheirModels) {
+  const auto& g = Example();
+  const auto parts = synth::SplitDob(g.dob);
+  for (const auto* part : {&parts.D1, &parts.D2, &parts.Q}) {
+    const auto sos = ZpkToSos(part->zpk);
+    const lft::FrequencyEvaluator ev(part->ss);
+    for (double th : {0.001, 0.1, 1.0, 3.0}) {
+      const lft::Complex zi = std::polar(1.0, -th);  // z^-1
+      lft::Complex h = 1.0;
+      for (const auto& s : sos) h *= (s[0] + s[1] * zi + s[2] * zi * zi) / (1.0 + s[3] * zi + s[4] * zi * zi);
+      const lft::Complex ref = ev(std::polar(1.0, th))(0, 0);
+      EXPECT_LE(std::abs(h - ref), 1e-8 * (1 + std::abs(ref))) << th;
+    }
+    // poles nearest the unit circle in the last section (scipy's order)
+    if (sos.size() >= 2) {
+      auto rad = [](const std::array<double, 5>& s) { return std::sqrt(std::abs(s[4])); };
+      EXPECT_GE(rad(sos.back()) + 1e-12, rad(sos.front()));
+    }
+  }
+}
+
+TEST(Header, ByteIdenticalForTheSameSpec) {
+  const auto& g = Example();
+  std::ifstream a(g.header_path);
+  const std::string first((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(first.find("timestamp"), std::string::npos);
+  EXPECT_NE(first.find(g.spec.sha256), std::string::npos);
+  const auto gp = synth::BuildGeneralizedPlant(g.spec.Models());
+  const auto r = synth::SynthesizeDob(gp, g.spec.synthesis);
+  std::vector<int> integ;
+  const auto modal = ModalForm(r.dob, &integ);
+  const std::string second =
+      GenerateHeader(g.spec, modal, integ, synth::SplitDob(r.dob), r.gamma, CheckFloat32(gp, modal, r.gamma));
+  EXPECT_EQ(first, second);
+}
+
+}  // namespace
+}  // namespace hinfdob::io
