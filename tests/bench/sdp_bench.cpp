@@ -11,7 +11,9 @@
 #include <vector>
 
 #include "lmi/sdp_solver.h"
+#include "io/spec.h"
 #include "lmi/sdpa_io.h"
+#include "synth/hinf_synthesis.h"
 
 namespace {
 
@@ -49,8 +51,19 @@ double Median(std::vector<double> v) {
 
 }  // namespace
 
+// The example's gamma-minimizing synthesis LMI, exported as an SDPA file so
+// that CSDP solves exactly the same problem.
+std::string ExampleLmiFile() {
+  const auto spec = hinfdob::io::ParseSpecFile(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
+  const auto gp = hinfdob::synth::BuildGeneralizedPlant(spec.Models());
+  const std::string file = std::filesystem::temp_directory_path() / "hinfdob_example_gamma.dat-s";
+  hinfdob::lmi::WriteSdpaFile(hinfdob::synth::GammaSdp(gp, nullptr), file);
+  return file;
+}
+
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
+  const std::string example = ExampleLmiFile();
   const bool data = std::filesystem::exists(Dir());
   const bool csdp = HaveCsdp();
   if (data) {
@@ -67,6 +80,11 @@ int main(int argc, char** argv) {
         })->Unit(benchmark::kMillisecond);
     }
   }
+  benchmark::RegisterBenchmark("sdp/ipopt-barrier/example_synthesis_lmi", [example](benchmark::State& st) {
+    const auto p = ReadSdpaFile(example);
+    const IpoptSdpSolver solver;
+    for (auto _ : st) benchmark::DoNotOptimize(solver.Solve(p).primal_objective);
+  })->Unit(benchmark::kMillisecond);
   benchmark::RunSpecifiedBenchmarks();
 
   if (!data) {
@@ -76,8 +94,11 @@ int main(int argc, char** argv) {
   // Side-by-side table: medians of 7 alternating runs, so both see the same machine load.
   std::printf("\n| problem | ours s | status | objective | max DIMACS | CSDP s | CSDP | ratio ours/CSDP |\n");
   std::printf("|---|---:|---|---:|---:|---:|---|---:|\n");
-  for (const char* name : kProblems) {
-    const std::string file = Dir() + "/" + name + ".dat-s";
+  std::vector<std::pair<std::string, std::string>> rows;
+  for (const char* name : kProblems) rows.push_back({name, Dir() + "/" + name + ".dat-s"});
+  rows.push_back({"example synthesis LMI", example});
+  for (const auto& [label, file] : rows) {
+    const char* name = label.c_str();
     const auto p = ReadSdpaFile(file);
     const IpoptSdpSolver solver;
     std::vector<double> ours, theirs;
