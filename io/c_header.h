@@ -40,8 +40,13 @@ struct Float32Check {
 Float32Check CheckFloat32(const synth::GeneralizedPlant& gp, const lft::StateSpace& modal_dob, double gamma);
 
 /// The header text. Deterministic: the same inputs give the same bytes.
+/// Identifiers start with <name>_dob (float) or <name>_dob_f64 (f64 = true,
+/// literals "%.17g", for flight computers with a double FPU).
 std::string GenerateHeader(const Spec& spec, const lft::StateSpace& modal_dob, const std::vector<int>& integrators,
-                           const synth::DobParts& parts, double gamma, const Float32Check& f32);
+                           const synth::DobParts& parts, double gamma, const Float32Check& f32, bool f64 = false);
+
+/// "%.9g" of v rounded to float, as a C float literal (always a '.' or exponent, 'f' suffix).
+std::string F(double v);
 
 /// The self-test input sequence (k = 0..n-1) used in the header and its tests.
 void SelfTestInput(int k, double* u, double* y_m);

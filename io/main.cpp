@@ -105,6 +105,8 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   io::StagedDir out(out_dir);
   out.WriteText("result.json", j.dump(2) + "\n");
   out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, modal, integrators, parts, r.gamma, f32));
+  if (spec.export_options.double_precision)
+    out.WriteText(spec.name + "_dob_f64.h", io::GenerateHeader(spec, modal, integrators, parts, r.gamma, f32, true));
   out.Commit();
   if (as_json) {
     std::cout << j.dump(2) << "\n";

@@ -2,6 +2,8 @@
 // precision DOB on 1e5 random samples, self-test vectors hold, SOS tables match.
 #include "io/c_header.h"
 
+#include <cctype>
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -48,6 +50,11 @@ const Generated& Example() {
 double Lcg(uint32_t& s) {
   s = s * 1664525u + 1013904223u;
   return (s >> 8) * (1.0 / 16777216.0) - 0.5;
+}
+
+std::string Upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
 }
 
 int Shell(const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1").c_str()); }
@@ -102,6 +109,64 @@ TEST(Header, Float32StepMatchesDoublePrecisionDob) {
   }
   EXPECT_LE(err, 1e-4 * peak) << "max error " << err << " peak " << peak;
   EXPECT_LE(err_last, 1e-4 * peak) << "drift at the end";
+}
+
+TEST(Header, DoubleVariantCompilesBesideTheFloatOne) {
+  const auto& g = Example();
+  const std::string dir = std::filesystem::path(g.header_path).parent_path();
+  const auto gp = synth::BuildGeneralizedPlant(g.spec.Models());
+  const auto parts = synth::SplitDob(g.dob);
+  std::vector<int> integ;
+  const auto modal = ModalForm(g.dob, &integ);
+  const std::string h64 = dir + "/" + g.spec.name + "_dob_f64.h";
+  std::ofstream(h64) << GenerateHeader(g.spec, modal, integ, parts, 1.0, CheckFloat32(gp, modal, 1.0), true);
+  const std::string n = g.spec.name, src = dir + "/both.c";
+  std::ofstream(src) << "#include \"" << g.header_path << "\"\n#include \"" << h64 << "\"\n"
+                     << "int main(void) { " << n << "_dob_f64_state s; int k, bad = 0; " << n << "_dob_f64_reset(&s);\n"
+                     << "  for (k = 0; k < " << Upper(n) << "_DOB_F64_SELF_TEST_N; ++k) { double d = " << n << "_dob_f64_step(&s, "
+                     << n << "_dob_f64_self_test_u[k], " << n << "_dob_f64_self_test_y_m[k]) - " << n
+                     << "_dob_f64_self_test_d_hat[k]; if (d > 1e-12 || d < -1e-12) bad = 1; }\n  return bad; }\n";
+  ASSERT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic -o " + dir + "/both " + src), 0);
+  EXPECT_EQ(std::system((dir + "/both").c_str()), 0) << "double self test";
+}
+
+TEST(Header, SosTablesRunInFloatLikeD1AndD2) {
+  // The CMSIS tables, run as a float DF1 cascade in C on 1e5 random samples,
+  // against the double-precision simulation of D1 and D2.
+  const auto& g = Example();
+  const std::string dir = std::filesystem::path(g.header_path).parent_path();
+  const std::string n = g.spec.name, src = dir + "/sos.c", exe = dir + "/sos", out = dir + "/sos.txt";
+  std::ofstream(src) << "#include <stdio.h>\n#include <stdint.h>\n#include \"" << g.header_path << "\"\n"
+                     << "static double lcg(uint32_t *s) { *s = *s * 1664525u + 1013904223u; return (*s >> 8) * (1.0 / 16777216.0) - 0.5; }\n"
+                     << "static float run(const float (*c)[5], int ns, float w[][4], float x) {\n"
+                     << "  int k; for (k = 0; k < ns; ++k) { float y = c[k][0]*x + c[k][1]*w[k][0] + c[k][2]*w[k][1] + c[k][3]*w[k][2] + c[k][4]*w[k][3];\n"
+                     << "    w[k][1] = w[k][0]; w[k][0] = x; w[k][3] = w[k][2]; w[k][2] = y; x = y; } return x; }\n"
+                     << "int main(void) { float w1[16][4] = {{0}}, w2[16][4] = {{0}}; uint32_t r = 777u; long k;\n"
+                     << "  for (k = 0; k < 100000; ++k) { float u = (float)lcg(&r), y = (float)lcg(&r);\n"
+                     << "    printf(\"%.9g %.9g\\n\", (double)run(" << n << "_dob_D1_sos, " << Upper(n) << "_DOB_D1_SECTIONS, w1, u), (double)run("
+                     << n << "_dob_D2_sos, " << Upper(n) << "_DOB_D2_SECTIONS, w2, y)); }\n  return 0; }\n";
+  ASSERT_EQ(Shell("cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -o " + exe + " " + src), 0);
+  ASSERT_EQ(std::system((exe + " > " + out).c_str()), 0);
+  const auto parts = synth::SplitDob(g.dob);
+  std::ifstream in(out);
+  uint32_t r = 777u;
+  const lft::StateSpace &a = parts.D1.ss, &b = parts.D2.ss;
+  Eigen::VectorXd xa = Eigen::VectorXd::Zero(a.order()), xb = Eigen::VectorXd::Zero(b.order());
+  double pa = 0, pb = 0, ea = 0, eb = 0;
+  for (int k = 0; k < 100000; ++k) {
+    const double u = static_cast<float>(Lcg(r)), y = static_cast<float>(Lcg(r));
+    const double ya = (a.C * xa)(0) + a.D(0, 0) * u, yb = (b.C * xb)(0) + b.D(0, 0) * y;
+    xa = (a.A * xa + a.B * u).eval();
+    xb = (b.A * xb + b.B * y).eval();
+    double fa = 0, fb = 0;
+    in >> fa >> fb;
+    pa = std::max(pa, std::abs(ya));
+    pb = std::max(pb, std::abs(yb));
+    ea = std::max(ea, std::abs(fa - ya));
+    eb = std::max(eb, std::abs(fb - yb));
+  }
+  EXPECT_LE(ea, 1e-4 * pa) << "D1 sos";
+  EXPECT_LE(eb, 1e-4 * pb) << "D2 sos";
 }
 
 TEST(Header, SosTablesMatchTheirModels) {
