@@ -537,7 +537,9 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
         break;
       }
       // next mu from the measured gap (at the center gap = mu * n)
-      const double mu_next = std::min(mu, (pobj - dobj) / ntot) * opt.mu_factor;
+      // (a rounding-polluted pair can show pobj <= dobj: then just reduce mu)
+      const double measured = (pobj - dobj) / ntot;
+      const double mu_next = (measured > 0 ? std::min(mu, measured) : mu) * opt.mu_factor;
       mu = mu_next;
     } else {
       if (certified && ++stalled >= kStallStages) break;
