@@ -141,6 +141,8 @@ bool PrimalUsable(const lmi::SdpProblem& p, const lmi::SdpResult& r) {
 
 }  // namespace
 
+SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOptions& options);
+
 SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed) {
   const PlantParts s = Split(P, nw, nu, nz, ny);
   const int n = static_cast<int>(P.order());
@@ -221,7 +223,32 @@ double CertifiedLowerBound(const lmi::SdpProblem& p, const lmi::BlockMatrix& Z) 
   return lmi::InnerWithF(p, 0, Zc);
 }
 
-SynthesisResult SynthesizeDob(const GeneralizedPlant& gp, const SynthesisOptions& options) {
+SynthesisResult SynthesizeDob(const GeneralizedPlant& gp_in, const SynthesisOptions& options) {
+  using Ch = PlantChannels;
+  // Signal scaling of the measurements and the control (free: the DOB absorbs it):
+  // y_i <- y_i / ||row i of [C2 D21 D22]||, u <- u / ||[B2; D12]||. Undone on K below.
+  GeneralizedPlant gp = gp_in;
+  Eigen::VectorXd sy(Ch::ny);
+  for (int i = 0; i < Ch::ny; ++i) {
+    const double r = std::sqrt(gp.P.C.row(Ch::nz + i).squaredNorm() + gp.P.D.row(Ch::nz + i).squaredNorm());
+    sy[i] = r > 0 ? 1.0 / r : 1.0;
+    gp.P.C.row(Ch::nz + i) *= sy[i];
+    gp.P.D.row(Ch::nz + i) *= sy[i];
+  }
+  const double cu = std::sqrt(gp.P.B.col(Ch::nw).squaredNorm() + gp.P.D.col(Ch::nw).squaredNorm());
+  const double su = cu > 0 ? 1.0 / cu : 1.0;
+  gp.P.B.col(Ch::nw) *= su;
+  gp.P.D.col(Ch::nw) *= su;
+  SynthesisResult res = SynthesizeScaled(gp, options);
+  if (res.dob.D.size()) {
+    res.dob.B = res.dob.B * sy.asDiagonal();
+    res.dob.D = su * res.dob.D * sy.asDiagonal();
+    res.dob.C *= su;
+  }
+  return res;
+}
+
+SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOptions& options) {
   using Ch = PlantChannels;
   SynthesisResult res;
   const auto t0 = Clock::now();

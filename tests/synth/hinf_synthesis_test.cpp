@@ -21,9 +21,9 @@ namespace {
 
 using nlohmann::json;
 using Ch = PlantChannels;
-// Relative spread of the verified gamma over realizations of one plant (measured
-// 2.3e-4 at most on the four bases of SameAnswerForEveryRealization).
-constexpr double kRealizationSpread = 5e-4;
+// Relative spread of the verified gamma over realizations of one plant: issue 4
+// asks for 1e-4 (measured 2.0e-5 on the four bases of SameAnswerForEveryRealization).
+constexpr double kRealizationSpread = 1e-4;
 
 json ExampleJson() {
   std::ifstream in(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
@@ -118,9 +118,7 @@ TEST(HinfSynthesis, SameAnswerForEveryRealization) {
   for (const auto& [label, doc] : std::vector<std::pair<std::string, json>>{{"zpk", z}, {"tf", t}, {"ss", ss}}) {
     const SynthesisResult r = Synth(doc);
     ASSERT_TRUE(r.ok) << label << ": " << r.message;
-    // Issue 4 asks for 1e-4; the gamma_min solves end up to 3e-4 apart on these
-    // bases (the infimum is not attained), so this asserts what is reached:
-    // every basis meets the 0.9535 target and agrees to kRealizationSpread.
+    // every basis meets the 0.9535 target and agrees to kRealizationSpread
     std::printf("realization %s: gamma %.7f (factors %.7f), gamma_min %.7f\n", label.c_str(), r.gamma, g0, r.gamma_min_lmi);
     EXPECT_LE(r.gamma, 0.9535) << label;
     EXPECT_NEAR(r.gamma, g0, kRealizationSpread * g0) << label << " gamma_min " << r.gamma_min_lmi;
