@@ -1,6 +1,8 @@
 // End-to-end tests of the command line: exit codes, one-line errors, JSON reports.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -18,7 +20,10 @@ struct CmdResult {
 };
 
 CmdResult Exec(const std::string& args) {
-  const std::string err_file = ::testing::TempDir() + "/hinfdob_cli_err.txt";
+  // per process and call: ctest runs the tests of this file in parallel processes
+  static int calls = 0;
+  const std::string err_file = ::testing::TempDir() + "/hinfdob_cli_err_" + std::to_string(::getpid()) + "_" +
+                               std::to_string(calls++) + ".txt";
   const std::string cmd = std::string(HINFDOB_BINARY) + " " + args + " 2>" + err_file;
   CmdResult r;
   FILE* p = popen(cmd.c_str(), "r");

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -37,7 +39,8 @@ const Generated& Example() {
     EXPECT_TRUE(f32.stable);
     EXPECT_LE(f32.gamma_rel_change, 0.01);
     const auto parts = synth::SplitDob(r.dob);
-    const std::string dir = ::testing::TempDir() + "/hdr";
+    // per process: ctest runs these tests in parallel processes
+    const std::string dir = ::testing::TempDir() + "/hdr_" + std::to_string(::getpid());
     std::filesystem::create_directories(dir);
     x.header_path = dir + "/" + x.spec.name + "_dob.h";
     std::ofstream(x.header_path) << GenerateHeader(x.spec, x.modal, integ, parts, r.gamma, f32);
