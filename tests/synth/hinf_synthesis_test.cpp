@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <unistd.h>
+
 #include <fstream>
 #include <random>
 
@@ -159,6 +161,22 @@ json RandomSpec(std::mt19937& rng, int order) {
   return json();
 }
 
+// CSDP's objective on an SDPA file, or NaN when CSDP is absent or did not solve
+// it (codes other than 0 / 3, or a relative gap above 1e-3).
+double CsdpObjective(const std::string& file) {
+  if (std::system("command -v csdp >/dev/null 2>&1") != 0) return std::nan("");
+  const std::string log = file + ".csdp.txt";
+  const int rc = std::system(("csdp " + file + " > " + log + " 2>&1").c_str());
+  const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto pos = text.find("Dual objective value:");
+  const auto gpos = text.find("Real Relative Gap:");
+  const double gap = gpos == std::string::npos ? 1.0 : std::atof(text.c_str() + gpos + 18);
+  if ((code != 0 && code != 3) || pos == std::string::npos || std::abs(gap) > 1e-3) return std::nan("");
+  return std::atof(text.c_str() + pos + 21);
+}
+
 TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
   std::mt19937 rng(4242);
   for (int order = 1; order <= 8; ++order) {
@@ -171,31 +189,33 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
     const double wd = lft::HinfNorm(spec.disturbance_weight.ss).value;
     EXPECT_LE(r.gamma, wd * (1 + 1e-9)) << "order " << order;
     EXPECT_TRUE(r.closed_loop_stable) << "order " << order;
+    // at least as good as CSDP on the exported LMI, where CSDP solves it
+    const std::string file = ::testing::TempDir() + "/random_" + std::to_string(order) + "_" +
+                             std::to_string(::getpid()) + ".dat-s";
+    lmi::WriteSdpaFile(GammaSdp(gp, nullptr), file);
+    const double csdp = CsdpObjective(file);
+    if (std::isnan(csdp)) {
+      std::printf("order %d: CSDP did not solve the exported LMI, nothing to compare\n", order);
+      continue;
+    }
+    std::printf("order %d: gamma_min %.7f, CSDP %.7f, verified %.7f\n", order, r.gamma_min_lmi, csdp, r.gamma);
+    EXPECT_LE(r.gamma_min_lmi, csdp * (1 + 1e-4)) << "order " << order;
+    EXPECT_LE(r.gamma, csdp * (1 + spec.synthesis.backoff + 1e-4)) << "order " << order;
   }
 }
 
 TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
-  if (std::system("command -v csdp >/dev/null 2>&1") != 0) GTEST_SKIP() << "csdp not installed";
   const json doc = ExampleJson();
   const io::Spec spec = io::ParseSpec(doc);
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
   int gi = -1;
   const std::string file = ::testing::TempDir() + "/example_gamma.dat-s";
   lmi::WriteSdpaFile(GammaSdp(gp, &gi), file);
-  const std::string log = ::testing::TempDir() + "/example_gamma.csdp.txt";
-  const int rc = std::system(("csdp " + file + " > " + log + " 2>&1").c_str());
-  const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  std::ifstream in(log);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto pos = text.find("Dual objective value:");
-  const auto gpos = text.find("Real Relative Gap:");
-  const double gap = gpos == std::string::npos ? 1.0 : std::atof(text.c_str() + gpos + 18);
-  // CSDP codes 0 (solved) and 3 (partial success) with a small gap give an objective to compare with.
-  if ((code != 0 && code != 3) || pos == std::string::npos || std::abs(gap) > 1e-3) {
-    std::printf("CSDP did not solve the exported LMI (code %d, relative gap %.3g): nothing to compare\n", code, gap);
+  const double csdp = CsdpObjective(file);
+  if (std::isnan(csdp)) {
+    std::printf("CSDP did not solve the exported LMI: nothing to compare\n");
     return;
   }
-  const double csdp = std::atof(text.c_str() + pos + 21);
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_LE(r.gamma_min_lmi, csdp * (1 + 1e-4)) << "CSDP " << csdp;
