@@ -20,8 +20,10 @@ struct SdpSolverOptions {
   /// pair above it but with gap below inaccurate_gap_tol is "inaccurate".
   double dimacs_tol = 1e-7;
   double inaccurate_gap_tol = 1e-4;
-  /// Barrier reduction mu <- mu_factor * mu per stage (long-step path).
-  double mu_factor = 0.1;
+  /// Barrier reduction mu <- mu_factor * mu per stage (long-step path). Measured
+  /// on SDPLIB: 0.1 left control2 and hinf1/2 at DIMACS 1e-7..2e-7; 0.02 reaches
+  /// 3.7e-8 on control2 (and 5e-8 on hinf1) for 40% more time in total.
+  double mu_factor = 0.02;
   /// A stage is centered when the Newton decrement delta = sqrt(g^T H^-1 g) is
   /// below this; delta < 1 makes the Newton-corrected dual matrix positive definite.
   double centering_delta = 0.5;

@@ -124,9 +124,7 @@ struct Sdplib {
   double dimacs;    // bound on every DIMACS error where the problem allows it
 };
 const Sdplib kSdplib[] = {
-    // control2: the barrier path's dual residual floors at ~1e-7 (err5/err6 1.04e-7
-    // measured): the 1e-7 target is missed by that much; CSDP reaches 2e-9 here.
-    {"control1", 17.78463, 1e-6, 1e-7}, {"control2", 8.300000, 1e-6, 2e-7},
+    {"control1", 17.78463, 1e-6, 1e-7}, {"control2", 8.300000, 1e-6, 1e-7},
     {"truss1", -8.999996, 1e-6, 1e-7},  {"theta1", 23.00000, 1e-6, 1e-7},
     // The hinf problems are degenerate (solvers stall); SDPLIB gives 5 digits.
     // CSDP reaches gap 4.7e-6 on hinf1 and stalls on hinf2, hinf9 (README of the data):
