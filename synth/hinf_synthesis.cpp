@@ -141,7 +141,7 @@ bool PrimalUsable(const lmi::SdpProblem& p, const lmi::SdpResult& r) {
 
 // Signal scaling of the measurements and the control (free: the DOB absorbs it):
 // y_i <- y_i / ||row i of [C2 D21 D22]||, u <- u / ||[B2; D12]||. Measured on the
-// example: the verified gamma then varies 2.0e-5 over four realizations of the
+// example: the verified gamma then varies 1.1e-5 over four realizations of the
 // plant instead of 2.3e-4.
 struct ScaledPlant {
   GeneralizedPlant gp;

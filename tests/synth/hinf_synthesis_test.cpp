@@ -24,7 +24,7 @@ namespace {
 using nlohmann::json;
 using Ch = PlantChannels;
 // Relative spread of the verified gamma over realizations of one plant: issue 4
-// asks for 1e-4 (measured 2.0e-5 on the four bases of SameAnswerForEveryRealization).
+// asks for 1e-4 (measured 1.1e-5 on the four bases of SameAnswerForEveryRealization).
 constexpr double kRealizationSpread = 1e-4;
 
 json ExampleJson() {
