@@ -124,7 +124,8 @@ lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
 
 std::string Describe(const lmi::SdpResult& r) {
   char buf[512];
-  const double e = r.dimacs.empty() ? -1 : *std::max_element(r.dimacs.begin(), r.dimacs.end());
+  double e = r.dimacs.empty() ? -1.0 : 0.0;
+  for (double d : r.dimacs) e = std::max(e, std::abs(d));  // err5/err6 can be negative
   std::snprintf(buf, sizeof buf, "SDP %s (%s; max DIMACS error %.2g, %d iterations)", lmi::ToString(r.status).c_str(),
                 r.message.c_str(), e, r.iterations);
   return buf;
