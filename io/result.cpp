@@ -50,6 +50,7 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
   j["gamma_min_lmi"] = r.gamma_min_lmi;
   j["gamma_min_certified"] = r.gamma_min_certified;
   j["gamma_lower_bound"] = r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound) : json(nullptr);
+  j["gamma_lower_bound_method"] = r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound_method) : json(nullptr);
   const auto& K = r.dob;
   j["dob"] = {{"sample_time", K.Ts},   {"inputs", {"u_e", "y_m"}}, {"output", "d_hat"},
               {"order", K.order()},    {"A", MatrixJson(K.A)},     {"B", MatrixJson(K.B)},

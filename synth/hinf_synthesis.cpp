@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "lft/analysis.h"
+#include "lft/freq_response.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
 
@@ -171,7 +172,8 @@ ScaledPlant ScaleSignals(const GeneralizedPlant& in) {
 
 SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOptions& options);
 
-SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed) {
+SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed,
+                              bool bounded) {
   const PlantParts s = Split(P, nw, nu, nz, ny);
   const int n = static_cast<int>(P.order());
   SynthesisLmi L;
@@ -209,6 +211,10 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz,
   // without the bound the barrier path wanders off along the unbounded face and
   // its end point depends on rounding (4.79 instead of 0.953 for one basis).
   const double R = kVariableNormBound;
+  if (!bounded) {
+    if (L.gamma_is_variable) lmi.Minimize(Expr(L.gamma));
+    return L;
+  }
   lmi.AddLmi(Expr(MatrixXd(R * In)) - X, "X <= R I");
   lmi.AddLmi(Expr(MatrixXd(R * In)) - Y, "Y <= R I");
   const Expr W = lmi::Block({{Ah, Bh}, {Ch, Dh}});
@@ -219,9 +225,9 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz,
   return L;
 }
 
-lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index) {
+lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index, bool bounded) {
   using Ch = PlantChannels;
-  SynthesisLmi L = BuildSynthesisLmi(ScaleSignals(gp).gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+  SynthesisLmi L = BuildSynthesisLmi(ScaleSignals(gp).gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, -1.0, bounded);
   if (gamma_index) *gamma_index = L.gamma.offset;
   return L.problem.ToSdp();
 }
@@ -249,6 +255,38 @@ double CertifiedLowerBound(const lmi::SdpProblem& p, const lmi::BlockMatrix& Z) 
     for (int b = 0; b < p.num_blocks(); ++b) Zc[b] += l[j] * F[j][b];
   if (lmi::MinEigenvalue(p, Zc) < 0.0) return -1.0;
   return lmi::InnerWithF(p, 0, Zc);
+}
+
+double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int points, double* peak_w) {
+  const lft::FrequencyEvaluator ev(P);
+  const double nyquist = M_PI / P.Ts;
+  double best = 0.0, best_w = 0.0;
+  for (double w : lft::LogGrid(nyquist * 1e-6, nyquist, points)) {
+    const Eigen::MatrixXcd H = ev.AtFrequency(w);
+    if (!H.allFinite()) continue;
+    const Eigen::MatrixXcd P11 = H.topLeftCorner(nz, nw);
+    double v = 0.0;
+    {  // directions xi with P21 xi = 0
+      Eigen::JacobiSVD<Eigen::MatrixXcd> sv(H.bottomLeftCorner(ny, nw), Eigen::ComputeFullV);
+      const auto& sg = sv.singularValues();
+      const double tol = kNullRankTol * (sg.size() ? sg[0] : 0.0);
+      int rank = 0;
+      for (int i = 0; i < sg.size(); ++i) rank += sg[i] > tol;
+      if (rank < nw) v = std::max(v, lft::MaxSingularValue(Eigen::MatrixXcd(P11 * sv.matrixV().rightCols(nw - rank))));
+    }
+    {  // directions eta with eta^* P12 = 0
+      Eigen::JacobiSVD<Eigen::MatrixXcd> sv(H.topRightCorner(nz, nu), Eigen::ComputeFullU);
+      const auto& sg = sv.singularValues();
+      const double tol = kNullRankTol * (sg.size() ? sg[0] : 0.0);
+      int rank = 0;
+      for (int i = 0; i < sg.size(); ++i) rank += sg[i] > tol;
+      if (rank < nz)
+        v = std::max(v, lft::MaxSingularValue(Eigen::MatrixXcd(sv.matrixU().rightCols(nz - rank).adjoint() * P11)));
+    }
+    if (v > best) best = v, best_w = w;
+  }
+  if (peak_w) *peak_w = best_w;
+  return best;
 }
 
 SynthesisResult SynthesizeDob(const GeneralizedPlant& gp_in, const SynthesisOptions& options) {
@@ -286,6 +324,13 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   }
   res.gamma_min_lmi = res.gamma_solve.x[L0.gamma.offset];
   res.gamma_lower_bound = CertifiedLowerBound(sdp0, res.gamma_solve.Z);
+  res.gamma_lower_bound_method = "lmi_dual";
+  if (res.gamma_lower_bound < 0.0) {
+    // The dual certificate cannot be made exactly feasible (the example's dual
+    // has no interior); fall back to the pointwise bound, rigorous but weak.
+    res.gamma_lower_bound = PointwiseLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+    res.gamma_lower_bound_method = "pointwise_parrott";
+  }
 
   // 2. Conditioning at gamma = (1 + backoff) gamma_min, then 3. reconstruction and verification.
   double backoff = options.backoff;

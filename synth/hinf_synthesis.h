@@ -27,7 +27,9 @@ struct SynthesisLmi {
 /// The change-of-variables LMI (size 4n + nw + nz) of plant `P` (channels as in
 /// PlantChannels, D22 ignored: the caller loop-shifts). With gamma_fixed < 0 the
 /// objective is gamma; otherwise gamma is the constant gamma_fixed.
-SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed = -1.0);
+/// bounded = false leaves out the variable bounds (the LMI whose infimum is gamma_opt).
+SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed = -1.0,
+                              bool bounded = true);
 
 struct Conditioning {
   double cond_X = 0.0, cond_Y = 0.0, cond_I_minus_XY = 0.0;
@@ -45,7 +47,8 @@ struct SynthesisResult {
   double gamma_lmi = 0.0;          ///< the LMI's gamma at the point the controller came from
   double gamma_min_lmi = 0.0;      ///< the gamma-minimizing solve's objective
   bool gamma_min_certified = false;  ///< its pair met the SDP solver's (inaccurate) accuracy
-  double gamma_lower_bound = -1.0; ///< certified from the dual; < 0 when none
+  double gamma_lower_bound = -1.0; ///< a certified lower bound on gamma_opt; < 0 when none
+  std::string gamma_lower_bound_method;  ///< "lmi_dual" or "pointwise_parrott" (see PointwiseLowerBound)
   double closed_loop_spectral_radius = 0.0;
   bool closed_loop_stable = false;
   double loop_shift_rcond = 1.0;   ///< 1/cond(I + D22 D_K)
@@ -62,11 +65,27 @@ SynthesisResult SynthesizeDob(const GeneralizedPlant& gp, const SynthesisOptions
 
 /// The gamma-minimizing SDP exactly as SynthesizeDob solves it (for export-sdpa),
 /// and the index of gamma among its variables (0-based).
-lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index);
+lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index, bool bounded = true);
 
 /// Lower bound from a dual matrix: Z is corrected to exact dual feasibility
 /// (minimum-norm correction in span{F_i}) and accepted if still PSD; returns
 /// F_0 . Z' or -1 when the correction breaks positivity.
 double CertifiedLowerBound(const lmi::SdpProblem& p, const lmi::BlockMatrix& Z);
+
+/// A lower bound on the H-infinity norm of the closed loop for EVERY controller
+/// (any order, stabilizing or not): on the unit circle T = P11 + P12 Q P21 for
+/// some Q (Q = K (I - P22 K)^-1), so T xi = P11 xi for xi in null(P21) and
+/// eta^* T = eta^* P11 for eta in null(P12^*) (Parrott). The bound is the largest
+/// of ||P11 xi|| and ||eta^* P11|| over a log grid of `points` frequencies (a grid
+/// maximum is a lower bound of the supremum, so the grid is safe, not approximate).
+/// Null spaces by SVD with singular values below kNullRankTol * sigma_max.
+/// Ignores causality, hence usually far below gamma_opt; it is what can be
+/// certified when the LMI's dual has no interior (notes in the README).
+double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int points = 4000,
+                           double* peak_w = nullptr);
+/// Relative singular-value threshold of PointwiseLowerBound: P21 of the DOB
+/// problem has sigma_2 / sigma_1 <= 1.3e-13 at every frequency (its normal rank
+/// is 1: u_e = -C y_m when d_hat = 0); regular directions are far above 1e-9.
+inline constexpr double kNullRankTol = 1e-9;
 
 }  // namespace hinfdob::synth

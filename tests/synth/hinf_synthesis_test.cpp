@@ -77,13 +77,31 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
   const double sweep = SweepClosedLoop(spec.Models(), r.dob);
   EXPECT_LE(sweep, r.gamma * (1 + 1e-9));
   EXPECT_GE(sweep, r.gamma * (1 - 1e-4));
-  // a lower bound, when certified, sits below the achieved gamma
-  if (r.gamma_lower_bound > 0) {
-    EXPECT_LE(r.gamma_lower_bound, r.gamma_min_lmi);
-  }
+  // The LMI's dual has no interior here (P21 has normal rank 1), so the bound is
+  // the pointwise one: below the achieved gamma, and far from it (0.427).
+  EXPECT_EQ(r.gamma_lower_bound_method, "pointwise_parrott");
+  EXPECT_GT(r.gamma_lower_bound, 0.4);
+  EXPECT_LE(r.gamma_lower_bound, r.gamma_min_lmi);
   const SynthesisResult r4 = Synth(doc, 1e-4);
   ASSERT_TRUE(r4.ok) << r4.message;
   EXPECT_LE(r4.gamma, 0.9527);
+}
+
+// Closed form: static P with P11 = [a b], P12 = 1, P21 = [1 1; 1 1] (rank 1),
+// so T xi = P11 xi for xi = [1 -1]/sqrt(2) whatever the controller: |a - b|/sqrt(2).
+// With P21 = I instead (full rank) and P12 = 1 there is no constraint: 0.
+TEST(HinfSynthesis, PointwiseLowerBoundClosedForm) {
+  const double a = 0.7, b = -0.5, ts = 0.01;
+  Eigen::MatrixXd D(3, 3);
+  D << a, b, 1, 1, 1, 0, 1, 1, 0;
+  // one decoupled state (the evaluator needs an A); it does not reach the outputs
+  const lft::StateSpace P(Eigen::MatrixXd::Constant(1, 1, 0.5), Eigen::MatrixXd::Zero(1, 3),
+                          Eigen::MatrixXd::Zero(3, 1), D, ts);
+  EXPECT_NEAR(PointwiseLowerBound(P, 2, 1, 1, 2), std::abs(a - b) / std::sqrt(2.0), 1e-12);
+  Eigen::MatrixXd D2 = D;
+  D2.block(1, 0, 2, 2).setIdentity();
+  const lft::StateSpace P2(P.A, P.B, P.C, D2, ts);
+  EXPECT_EQ(PointwiseLowerBound(P2, 2, 1, 1, 2), 0.0);
 }
 
 TEST(HinfSynthesis, SameAnswerForEveryRealization) {
@@ -177,6 +195,23 @@ double CsdpObjective(const std::string& file) {
   return std::atof(text.c_str() + pos + 21);
 }
 
+// CSDP's optimum of the gamma LMI as synth solves it (bounded variables, the
+// file export-sdpa writes) or, where CSDP fails on that one (it usually ends in
+// partial success with a gap of order 1), of the same LMI without the bounds,
+// whose infimum is the true gamma_opt and so is a harder comparison for us.
+double CsdpGamma(const GeneralizedPlant& gp, const std::string& stem, std::string* which) {
+  for (bool bounded : {true, false}) {
+    const std::string file = stem + (bounded ? "_bounded" : "_unbounded") + ".dat-s";
+    lmi::WriteSdpaFile(GammaSdp(gp, nullptr, bounded), file);
+    const double v = CsdpObjective(file);
+    if (!std::isnan(v)) {
+      *which = bounded ? "bounded LMI" : "unbounded LMI";
+      return v;
+    }
+  }
+  return std::nan("");
+}
+
 TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
   std::mt19937 rng(4242);
   for (int order = 1; order <= 8; ++order) {
@@ -188,17 +223,18 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
     ASSERT_TRUE(r.ok) << "order " << order << ": " << r.message;
     const double wd = lft::HinfNorm(spec.disturbance_weight.ss).value;
     EXPECT_LE(r.gamma, wd * (1 + 1e-9)) << "order " << order;
+    EXPECT_LE(r.gamma_lower_bound, r.gamma * (1 + 1e-9)) << "order " << order;
     EXPECT_TRUE(r.closed_loop_stable) << "order " << order;
     // at least as good as CSDP on the exported LMI, where CSDP solves it
-    const std::string file = ::testing::TempDir() + "/random_" + std::to_string(order) + "_" +
-                             std::to_string(::getpid()) + ".dat-s";
-    lmi::WriteSdpaFile(GammaSdp(gp, nullptr), file);
-    const double csdp = CsdpObjective(file);
+    std::string which;
+    const double csdp = CsdpGamma(
+        gp, ::testing::TempDir() + "/random_" + std::to_string(order) + "_" + std::to_string(::getpid()), &which);
     if (std::isnan(csdp)) {
-      std::printf("order %d: CSDP did not solve the exported LMI, nothing to compare\n", order);
+      std::printf("order %d: CSDP solved neither LMI, nothing to compare\n", order);
       continue;
     }
-    std::printf("order %d: gamma_min %.7f, CSDP %.7f, verified %.7f\n", order, r.gamma_min_lmi, csdp, r.gamma);
+    std::printf("order %d: gamma_min %.7f, CSDP %.7f (%s), verified %.7f\n", order, r.gamma_min_lmi, csdp,
+                which.c_str(), r.gamma);
     EXPECT_LE(r.gamma_min_lmi, csdp * (1 + 1e-4)) << "order " << order;
     EXPECT_LE(r.gamma, csdp * (1 + spec.synthesis.backoff + 1e-4)) << "order " << order;
   }
@@ -208,14 +244,14 @@ TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
   const json doc = ExampleJson();
   const io::Spec spec = io::ParseSpec(doc);
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
-  int gi = -1;
-  const std::string file = ::testing::TempDir() + "/example_gamma.dat-s";
-  lmi::WriteSdpaFile(GammaSdp(gp, &gi), file);
-  const double csdp = CsdpObjective(file);
+  std::string which;
+  const double csdp =
+      CsdpGamma(gp, ::testing::TempDir() + "/example_gamma_" + std::to_string(::getpid()), &which);
   if (std::isnan(csdp)) {
-    std::printf("CSDP did not solve the exported LMI: nothing to compare\n");
+    std::printf("CSDP solved neither LMI: nothing to compare\n");
     return;
   }
+  std::printf("CSDP %.7f (%s)\n", csdp, which.c_str());
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_LE(r.gamma_min_lmi, csdp * (1 + 1e-4)) << "CSDP " << csdp;
