@@ -15,6 +15,7 @@ find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 
 set(HINFDOB_WARNINGS -Wall -Wextra)
 
@@ -27,6 +28,7 @@ add_library(hinfdob_lft STATIC
   lft/freq_response.cpp
   lft/analysis.cpp
   lft/hinf_norm.cpp
+  lft/margins.cpp
   lft/pid.cpp)
 target_include_directories(hinfdob_lft PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hinfdob_lft PUBLIC Eigen3::Eigen)
@@ -48,7 +50,8 @@ add_library(hinfdob_synth STATIC
   synth/options.cpp
   synth/generalized_plant.cpp
   synth/hinf_synthesis.cpp
-  synth/dob_parts.cpp)
+  synth/dob_parts.cpp
+  synth/dob_analysis.cpp)
 target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi)
 target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})
 
@@ -59,8 +62,11 @@ add_library(hinfdob_io STATIC
   io/report.cpp
   io/result.cpp
   io/staged_dir.cpp
-  io/c_header.cpp)
-target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json OpenSSL::Crypto)
+  io/c_header.cpp
+  io/plot.cpp
+  io/bode.cpp
+  io/check.cpp)
+target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json OpenSSL::Crypto PkgConfig::PLPLOT)
 target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}")
 target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})
 

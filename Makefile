@@ -33,6 +33,8 @@ build: deps $(BUILD)/CMakeCache.txt
 demo: build
 	$(BUILD)/hinfdob plant examples/tailsitter_xc.json
 	$(BUILD)/hinfdob synth examples/tailsitter_xc.json --out out/tailsitter_xc
+	$(BUILD)/hinfdob check out/tailsitter_xc/result.json --write-baseline out/tailsitter_xc_baseline.json
+	$(BUILD)/hinfdob check out/tailsitter_xc/result.json --baseline out/tailsitter_xc_baseline.json
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

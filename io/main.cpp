@@ -1,5 +1,6 @@
 // hinfdob: H-infinity disturbance-observer design for flight controllers.
 #include <cstdio>
+#include <fstream>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -13,6 +14,9 @@
 #include "io/result.h"
 #include "io/c_header.h"
 #include "io/staged_dir.h"
+#include "io/bode.h"
+#include "io/check.h"
+#include "synth/dob_analysis.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
 #include "synth/dob_parts.h"
@@ -59,6 +63,29 @@ double Since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+void PrintMargins(const char* label, const hinfdob::lft::LoopMargins& m) {
+  std::printf("  %-20s PM %.2f deg at %.4g rad/s, GM %.2f dB at %.4g rad/s, DM %.4g s, disk alpha %.4f "
+              "(+-%.2f dB, +-%.2f deg)%s\n",
+              label, m.phase_margin_deg, m.phase_margin_w, m.gain_margin_db, m.gain_margin_w, m.delay_margin_s,
+              m.disk.alpha, m.disk.gain_margin_db, m.disk.phase_margin_deg,
+              m.closed_loop_stable ? "" : "  CLOSED LOOP UNSTABLE");
+  if (m.gain_crossovers.size() > 1 || m.phase_crossovers.size() > 1) {
+    std::printf("  %-20s", "");
+    for (const auto& g : m.gain_crossovers) std::printf(" |L|=1 at %.4g (PM %.1f)", g.w, g.phase_margin_deg);
+    for (const auto& p : m.phase_crossovers) std::printf(" -180 at %.4g (GM %.1f dB)", p.w, p.gain_margin_db);
+    std::printf("\n");
+  }
+}
+
+void PrintAnalysis(const hinfdob::synth::DobAnalysis& a) {
+  PrintMargins("margins, baseline", a.baseline);
+  PrintMargins("margins, with DOB", a.with_dob);
+  const auto& b = a.bandwidth;
+  std::printf("  d -> d_hat           within +-%.0f dB from %.3g to %.3g Hz, -3 dB at %.3f Hz, peak %.2f dB\n",
+              hinfdob::synth::kBandDb, b.band_low_hz, b.band_high_hz, b.bw_3db_hz, b.d_peak_db);
+  std::printf("  n -> d_hat           peak %.2f dB at %.3f Hz\n", b.n_peak_db, b.n_peak_hz);
+}
+
 int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_json) {
   using namespace hinfdob;
   const auto t0 = std::chrono::steady_clock::now();
@@ -102,7 +129,14 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   j["float32"] = {{"stable", f32.stable}, {"spectral_radius", f32.spectral_radius}, {"gamma", f32.gamma},
                   {"gamma_rel_change", f32.gamma_rel_change}, {"max_pole_shift", f32.max_pole_shift}};
   j["header"] = {{"file", spec.name + "_dob.h"}, {"realization", "modal"}, {"integrator_states", integrators}};
+  const synth::DobModels models = spec.Models();
+  const synth::DobAnalysis an = synth::AnalyzeDob(models, r.dob);
+  const nlohmann::json aj = io::AnalysisJson(an);
+  j["margins"] = {{"baseline", aj["baseline"]}, {"dob", aj["dob"]}};
+  j["bandwidth"] = aj["bandwidth"];
+  j["spec"] = spec.json;  // result.json is self-contained: bode, check and simulate need the models
   io::StagedDir out(out_dir);
+  io::WriteBode(out, "plots", synth::BuildDobLoops(models, r.dob), r.dob);
   out.WriteText("result.json", j.dump(2) + "\n");
   out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, modal, integrators, parts, r.gamma, f32));
   if (spec.export_options.double_precision)
@@ -136,8 +170,81 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
               timing.parse_s, timing.plant_s, timing.solve_s, timing.verify_s);
   std::printf("  float32              %s, gamma %.6f (%.2g relative change)\n", f32.stable ? "stable" : "UNSTABLE",
               f32.gamma, f32.gamma_rel_change);
-  std::printf("  wrote                %s/result.json, %s/%s_dob.h\n", out_dir.c_str(), out_dir.c_str(),
-              spec.name.c_str());
+  PrintAnalysis(an);
+  std::printf("  wrote                %s/result.json, %s/%s_dob.h, %s/plots/ (Bode CSV + SVG)\n", out_dir.c_str(),
+              out_dir.c_str(), spec.name.c_str(), out_dir.c_str());
+  return kExitOk;
+}
+
+// Reads result.json written by synth: the document, its spec and its DOB.
+struct LoadedResult {
+  nlohmann::json doc;
+  hinfdob::io::Spec spec;
+  hinfdob::lft::StateSpace dob;
+};
+
+LoadedResult LoadResult(const std::string& path) {
+  using namespace hinfdob;
+  LoadedResult l;
+  l.doc = io::ParseJsonFile(path);
+  if (!l.doc.is_object() || !l.doc.contains("spec"))
+    throw io::InputError(path + ": spec: missing (not a result.json of hinfdob synth " HINFDOB_VERSION "?)");
+  try {
+    l.spec = io::ParseSpec(l.doc["spec"]);
+  } catch (const io::InputError& e) {
+    throw io::InputError(path + ": spec." + e.what());
+  }
+  l.dob = io::DobFromResult(l.doc, path);
+  return l;
+}
+
+int RunBode(const std::string& result_path, const std::string& out_dir, bool as_json) {
+  using namespace hinfdob;
+  const LoadedResult l = LoadResult(result_path);
+  const synth::DobModels models = l.spec.Models();
+  const synth::DobAnalysis an = synth::AnalyzeDob(models, l.dob);
+  const nlohmann::json aj = io::AnalysisJson(an);
+  io::StagedDir out(out_dir);
+  const auto files = io::WriteBode(out, ".", synth::BuildDobLoops(models, l.dob), l.dob);
+  out.WriteText("analysis.json", aj.dump(2) + "\n");
+  out.Commit();
+  if (as_json) {
+    std::cout << aj.dump(2) << "\n";
+    return kExitOk;
+  }
+  PrintAnalysis(an);
+  std::printf("  wrote                %zu files into %s (CSV + SVG per response, analysis.json)\n", files.size() + 1,
+              out_dir.c_str());
+  return kExitOk;
+}
+
+int RunCheck(const std::string& result_path, const std::string& baseline, const std::string& write_baseline) {
+  using namespace hinfdob;
+  const nlohmann::json result = io::ParseJsonFile(result_path);
+  if (!write_baseline.empty()) {
+    const nlohmann::json b = io::WriteBaselineJson(result);
+    io::ParseBaseline(b, write_baseline);  // what we write must read back
+    const std::string tmp = write_baseline + ".tmp";
+    {
+      std::ofstream f(tmp);
+      f << b.dump(2) << "\n";
+      if (!f) throw std::runtime_error("cannot write " + write_baseline);
+    }
+    std::filesystem::rename(tmp, write_baseline);
+    std::printf("wrote %s (%zu metrics)\n", write_baseline.c_str(), b["metrics"].size());
+    if (baseline.empty()) return kExitOk;
+  }
+  const nlohmann::json bdoc = io::ParseJsonFile(baseline);
+  std::vector<io::Bound> bounds;
+  try {
+    bounds = io::ParseBaseline(bdoc, baseline);
+  } catch (const io::InputError& e) {
+    throw io::InputError(baseline + ": " + e.what());
+  }
+  const auto rows = io::CheckResult(result, bounds);
+  std::cout << io::FormatCheckTable(rows);
+  for (const auto& r : rows)
+    if (!r.ok) return kExitUnsolved;
   return kExitOk;
 }
 
@@ -190,8 +297,29 @@ int main(int argc, char** argv) {
   exsdpa->add_option("SPEC", ex_spec, "spec file (JSON)")->required();
   exsdpa->add_option("--out", ex_out, "output file (.dat-s)")->required();
 
+  std::string bode_result, bode_out;
+  bool bode_json = false;
+  CLI::App* bode = app.add_subcommand("bode", "Bode data (CSV), plots (SVG) and margins of a synthesized DOB");
+  bode->add_option("RESULT", bode_result, "result.json written by synth")->required();
+  bode->add_option("--out", bode_out, "output folder")->required();
+  bode->add_flag("--json", bode_json, "print the analysis (margins, bandwidths) as JSON");
+
+  std::string check_result, check_base, check_write;
+  CLI::App* check = app.add_subcommand(
+      "check", "Check a result.json against a baseline of metric bounds: exit 1 when any bound fails");
+  check->add_option("RESULT", check_result, "result.json written by synth")->required();
+  auto* base_opt = check->add_option("--baseline", check_base, "baseline file (JSON): metrics and bounds");
+  auto* write_opt =
+      check->add_option("--write-baseline", check_write, "write a baseline from RESULT with default tolerances");
+  (void)base_opt;
+  (void)write_opt;
+
   try {
     app.parse(argc, argv);
+    if (*check && check_base.empty() && check_write.empty()) {
+      std::cerr << "hinfdob check: needs --baseline BASE.json or --write-baseline BASE.json\n";
+      return kExitBadInput;
+    }
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitBadInput;
@@ -201,6 +329,8 @@ int main(int argc, char** argv) {
     if (*sdp) return RunSdp(sdp_path, sdp_json);
     if (*synth) return RunSynth(synth_spec, synth_out, synth_json);
     if (*exsdpa) return RunExportSdpa(ex_spec, ex_out);
+    if (*bode) return RunBode(bode_result, bode_out, bode_json);
+    if (*check) return RunCheck(check_result, check_base, check_write);
   } catch (const hinfdob::io::InputError& e) {
     std::cerr << "hinfdob: " << e.what() << "\n";
     return kExitBadInput;

@@ -13,9 +13,9 @@ namespace hinfdob::lft {
 namespace {
 using Eigen::MatrixXd;
 constexpr double kPi = 3.14159265358979323846;
+}  // namespace
 
-// Frequencies theta in [0, pi] where gamma is a singular value of G(e^{j theta}).
-std::vector<double> Crossings(const StateSpace& s, double gamma, double uc_tol) {
+std::vector<double> SingularValueCrossings(const StateSpace& s, double gamma, double uc_tol) {
   const auto n = s.order(), m = s.inputs();
   const MatrixXd R = gamma * gamma * MatrixXd::Identity(m, m) - s.D.transpose() * s.D;
   Eigen::LLT<MatrixXd> llt(R);
@@ -43,7 +43,6 @@ std::vector<double> Crossings(const StateSpace& s, double gamma, double uc_tol) 
   std::sort(th.begin(), th.end());
   return th;
 }
-}  // namespace
 
 HinfNormResult HinfNorm(const StateSpace& sys, const HinfNormOptions& options) {
   HinfNormResult res;
@@ -107,7 +106,7 @@ HinfNormResult HinfNorm(const StateSpace& sys, const HinfNormOptions& options) {
   for (int it = 0; it < options.max_iterations; ++it) {
     res.iterations = it + 1;
     gamma = lb * (1.0 + 2.0 * options.rel_tol);
-    std::vector<double> th = Crossings(s, gamma, options.unit_circle_tol);
+    std::vector<double> th = SingularValueCrossings(s, gamma, options.unit_circle_tol);
     if (th.empty()) break;
     std::vector<double> pts{0.0};
     pts.insert(pts.end(), th.begin(), th.end());

@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include <vector>
+
 #include "lft/state_space.h"
 
 namespace hinfdob::lft {
@@ -40,5 +42,11 @@ struct HinfNormResult {
 /// golden-section search polishes the peak. For an unstable model the value is
 /// the L-infinity norm (the supremum on the unit circle) and `stable` is false.
 HinfNormResult HinfNorm(const StateSpace& sys, const HinfNormOptions& options = {});
+
+/// The frequencies theta in [0, pi] (rad/sample, sorted) where gamma is a singular
+/// value of G(e^{j theta}): the generalized eigenvalues of the pencil above with
+/// ||lambda| - 1| <= uc_tol. Requires gamma > sigma_max(D). Eigenvalue accuracy
+/// only: callers that need a crossing to rounding polish it on G itself.
+std::vector<double> SingularValueCrossings(const StateSpace& s, double gamma, double uc_tol);
 
 }  // namespace hinfdob::lft

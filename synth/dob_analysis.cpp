@@ -1,0 +1,91 @@
+#include "synth/dob_analysis.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lft/freq_response.h"
+#include "lft/hinf_norm.h"
+#include "lft/interconnect.h"
+
+namespace hinfdob::synth {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+lft::StateSpace One(double ts) { return lft::StateSpace::Gain(Eigen::MatrixXd::Identity(1, 1), ts); }
+
+lft::StateSpace Negate(lft::StateSpace s) {
+  s.C = -s.C;
+  s.D = -s.D;
+  return s;
+}
+
+double Db(double mag) { return 20.0 * std::log10(mag); }
+}  // namespace
+
+DobLoops BuildDobLoops(const DobModels& m, const lft::StateSpace& dob) {
+  DobLoops l;
+  const double ts = m.plant.Ts;
+  l.G = m.plant;
+  l.C = m.baseline;
+  l.D1 = lft::Select(dob, {0}, {0});
+  l.D2 = lft::Select(dob, {0}, {1});
+  l.L0 = lft::Series(l.G, l.C);
+  l.L_dob = lft::Series(lft::Series(l.G, lft::Parallel(l.C, l.D2)), lft::Feedback(One(ts), l.D1, -1));
+  l.S0 = lft::Feedback(One(ts), l.L0, -1);
+  l.S_dob = lft::Feedback(One(ts), l.L_dob, -1);
+  // The generalized plant with unit weights maps [n, d, d_hat] to [z = d - d_hat, u_e, y_m].
+  const DobModels unit{m.plant, m.baseline, One(ts), One(ts)};
+  const lft::StateSpace cl = lft::LftLower(BuildGeneralizedPlant(unit).P, dob);
+  l.n_to_dhat = Negate(lft::Select(cl, {0}, {0}));
+  l.d_to_dhat = lft::Parallel(One(ts), Negate(lft::Select(cl, {0}, {1})));
+  return l;
+}
+
+EstimationBandwidth Bandwidth(const DobLoops& l) {
+  EstimationBandwidth b;
+  const double ts = l.G.Ts, to_hz = 1.0 / (2.0 * kPi);
+  const lft::FrequencyEvaluator ev(l.d_to_dhat);
+  auto mag_db = [&](double w) { return Db(std::abs(ev.AtFrequency(w)(0, 0))); };
+  const double w_lo = 1e-6 * kPi / ts;  // the crossing search's lower end
+  // +-1 dB band: walk the merged crossings of both levels from the low end.
+  std::vector<double> cr = lft::MagnitudeCrossings(l.d_to_dhat, std::pow(10.0, kBandDb / 20.0));
+  for (double w : lft::MagnitudeCrossings(l.d_to_dhat, std::pow(10.0, -kBandDb / 20.0))) cr.push_back(w);
+  std::sort(cr.begin(), cr.end());
+  bool inside = std::abs(mag_db(w_lo)) <= kBandDb;
+  b.band_low_hz = inside ? 0.0 : std::nan("");
+  b.band_high_hz = std::nan("");
+  for (double w : cr) {
+    if (!inside) {
+      b.band_low_hz = w * to_hz;
+      inside = true;
+    } else {
+      b.band_high_hz = w * to_hz;
+      break;
+    }
+  }
+  if (inside && std::isnan(b.band_high_hz)) b.band_high_hz = kPi / ts * to_hz;  // in band up to Nyquist
+  // -3 dB: the first downward crossing
+  b.bw_3db_hz = std::nan("");
+  const double l3 = std::pow(10.0, -3.0 / 20.0);
+  for (double w : lft::MagnitudeCrossings(l.d_to_dhat, l3))
+    if (mag_db(w * 1.0001) < -3.0) {
+      b.bw_3db_hz = w * to_hz;
+      break;
+    }
+  const lft::HinfNormResult hd = lft::HinfNorm(l.d_to_dhat), hn = lft::HinfNorm(l.n_to_dhat);
+  b.d_peak_db = Db(hd.value), b.d_peak_hz = hd.peak_w * to_hz;
+  b.n_peak_db = Db(hn.value), b.n_peak_hz = hn.peak_w * to_hz;
+  return b;
+}
+
+DobAnalysis AnalyzeDob(const DobModels& m, const lft::StateSpace& dob) {
+  const DobLoops l = BuildDobLoops(m, dob);
+  DobAnalysis a;
+  a.baseline = lft::Margins(l.L0);
+  a.with_dob = lft::Margins(l.L_dob);
+  a.bandwidth = Bandwidth(l);
+  return a;
+}
+
+}  // namespace hinfdob::synth

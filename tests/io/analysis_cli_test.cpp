@@ -1,0 +1,155 @@
+// End-to-end: synth's plots and margins, `bode`, and `check` (issue 6).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct CmdResult {
+  int status = -1;
+  std::string out, err;
+};
+
+CmdResult Exec(const std::string& args) {
+  static int calls = 0;
+  const std::string err_file = ::testing::TempDir() + "/hinfdob_acli_err_" + std::to_string(::getpid()) + "_" +
+                               std::to_string(calls++) + ".txt";
+  const std::string cmd = std::string(HINFDOB_BINARY) + " " + args + " 2>" + err_file;
+  CmdResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream e(err_file);
+  r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
+  return r;
+}
+
+std::string Dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/" + name + "_" + std::to_string(::getpid());
+  fs::remove_all(d);
+  return d;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+const std::string kExample = std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json";
+const char* kStems[] = {"dob", "gn_inv", "d_to_dhat", "n_to_dhat", "loop_gain", "sensitivity"};
+
+TEST(AnalysisCli, SynthWritesPlotsMarginsAndBodeReproducesThem) {
+  const std::string out = Dir("an_synth");
+  ASSERT_EQ(Exec("synth " + kExample + " --out " + out).status, 0);
+  const json j = json::parse(Slurp(out + "/result.json"));
+  // the issue's independently computed baseline values
+  const json& b = j.at("margins").at("baseline");
+  EXPECT_NEAR(b.at("phase_margin_deg").get<double>(), 76.68, 0.005);
+  EXPECT_NEAR(b.at("phase_margin_w_rad_s").get<double>(), 1.888, 0.0005);
+  EXPECT_NEAR(b.at("gain_margin_db").get<double>(), 30.77, 0.005);
+  EXPECT_NEAR(b.at("disk_margin").at("alpha").get<double>(), 1.578, 0.0005);
+  EXPECT_TRUE(j.at("margins").at("dob").at("closed_loop_stable").get<bool>());
+  const double bw = j.at("bandwidth").at("d_to_dhat_3db_hz").get<double>();
+  EXPECT_GT(bw, 0.5);
+  EXPECT_LT(bw, 4.0);
+  for (const char* s : kStems) {
+    const std::string csv = Slurp(out + "/plots/" + s + ".csv");
+    EXPECT_EQ(csv.rfind("freq_hz,", 0), 0u) << s;
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 601) << s;  // header + 600 points
+    const std::string svg = Slurp(out + "/plots/" + s + ".svg");
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << s;
+    EXPECT_GT(svg.size(), 5000u) << s;
+  }
+  // bode on the result gives the same analysis and the same data files
+  const std::string bdir = Dir("an_bode");
+  const CmdResult r = Exec("bode " + out + "/result.json --out " + bdir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json a = json::parse(Slurp(bdir + "/analysis.json"));
+  EXPECT_EQ(a.at("baseline"), j.at("margins").at("baseline"));
+  EXPECT_EQ(a.at("bandwidth"), j.at("bandwidth"));
+  for (const char* s : kStems) EXPECT_EQ(Slurp(bdir + "/" + s + ".csv"), Slurp(out + "/plots/" + s + ".csv")) << s;
+  // a result without its spec is bad input: exit 2, nothing written
+  json broken = j;
+  broken.erase("spec");
+  const std::string bad = ::testing::TempDir() + "/an_broken_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(bad) << broken.dump();
+  const std::string bdir2 = Dir("an_bode2");
+  const CmdResult r2 = Exec("bode " + bad + " --out " + bdir2);
+  EXPECT_EQ(r2.status, 2);
+  EXPECT_NE(r2.err.find("spec"), std::string::npos) << r2.err;
+  EXPECT_FALSE(fs::exists(bdir2));
+}
+
+TEST(AnalysisCli, CheckPassesFailsAndRejectsBadBaselines) {
+  const std::string out = Dir("an_ref");
+  ASSERT_EQ(Exec("synth " + kExample + " --out " + out).status, 0);
+  const std::string result = out + "/result.json";
+  const std::string base = ::testing::TempDir() + "/an_base_" + std::to_string(::getpid()) + ".json";
+  ASSERT_EQ(Exec("check " + result + " --write-baseline " + base).status, 0);
+  const json bj = json::parse(Slurp(base));
+  EXPECT_GE(bj.at("metrics").size(), 8u);
+  CmdResult r = Exec("check " + result + " --baseline " + base);
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_EQ(r.out.find("FAIL"), std::string::npos) << r.out;
+
+  // A DOB that genuinely regresses: ten times the noise weight buys noise
+  // rejection with disturbance bandwidth, which the baseline forbids.
+  json spec = json::parse(Slurp(kExample));
+  for (auto& c : spec["weights"]["noise"]["tf"]["num"]) c = c.get<double>() * 10.0;
+  const std::string heavy = ::testing::TempDir() + "/an_heavy_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(heavy) << spec.dump();
+  const std::string out2 = Dir("an_heavy");
+  ASSERT_EQ(Exec("synth " + heavy + " --out " + out2).status, 0);
+  r = Exec("check " + out2 + "/result.json --baseline " + base);
+  EXPECT_EQ(r.status, 1) << r.out;
+  size_t pos = r.out.find("bandwidth.d_to_dhat_3db_hz");
+  ASSERT_NE(pos, std::string::npos) << r.out;
+  EXPECT_NE(r.out.substr(pos, r.out.find('\n', pos) - pos).find("FAIL"), std::string::npos) << r.out;
+
+  // hand-written bounds: reference +- tolerance, and a bound that fails
+  const std::string hand = ::testing::TempDir() + "/an_hand_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(hand) << json({{"metrics", {{"gamma", {{"reference", 0.9528}, {"rel_tol", 1e-3}}},
+                                            {"margins.baseline.phase_margin_deg", {{"min", 76.0}, {"max", 77.0}}}}}})
+                             .dump();
+  EXPECT_EQ(Exec("check " + result + " --baseline " + hand).status, 0);
+  std::ofstream(hand) << json({{"metrics", {{"gamma", {{"max", 0.5}}}}}}).dump();
+  r = Exec("check " + result + " --baseline " + hand);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("FAIL"), std::string::npos);
+
+  // malformed baselines: exit 2 with the JSON path
+  const std::pair<json, std::string> bad[] = {
+      {json({{"metrics", {{"gama", {{"max", 1}}}}}}), "metrics.gama"},
+      {json({{"metrics", {{"gamma", {{"mx", 1}}}}}}), "metrics.gamma"},
+      {json({{"metrics", {{"gamma", {{"max", "one"}}}}}}), "metrics.gamma.max"},
+      {json({{"metrics", {{"gamma", {{"reference", 1}}}}}}), "metrics.gamma"},
+      {json({{"metrics", {{"gamma", {{"min", 2}, {"max", 1}}}}}}), "metrics.gamma"},
+      {json({{"metrics", json::object()}}), "metrics"},
+      {json({{"metric", json::object()}}), "metric"},
+  };
+  for (const auto& [doc, path] : bad) {
+    std::ofstream(hand) << doc.dump();
+    r = Exec("check " + result + " --baseline " + hand);
+    EXPECT_EQ(r.status, 2) << doc.dump();
+    EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_EQ(Exec("check " + result).status, 2);  // neither --baseline nor --write-baseline
+}
+
+}  // namespace
