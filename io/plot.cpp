@@ -55,7 +55,7 @@ void WriteSvg(const Figure& fig, const std::string& path) {
   plfontld(1);
   pladv(0);
   plschr(0, 0.8);
-  const double top = 0.93, bottom = 0.08 + 0.02 * (np == 1), gap = 0.06;
+  const double top = np == 1 ? 0.9 : 0.93, bottom = np == 1 ? 0.15 : 0.08, gap = 0.06;
   const double ph = (top - bottom - gap * (np - 1)) / np;
   for (int k = 0; k < np; ++k) {
     const Panel& p = fig.panels[k];
