@@ -51,7 +51,8 @@ add_library(hinfdob_synth STATIC
   synth/generalized_plant.cpp
   synth/hinf_synthesis.cpp
   synth/dob_parts.cpp
-  synth/dob_analysis.cpp)
+  synth/dob_analysis.cpp
+  synth/simulation.cpp)
 target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi)
 target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})
 
@@ -65,7 +66,8 @@ add_library(hinfdob_io STATIC
   io/c_header.cpp
   io/plot.cpp
   io/bode.cpp
-  io/check.cpp)
+  io/check.cpp
+  io/simulation_report.cpp)
 target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json OpenSSL::Crypto PkgConfig::PLPLOT)
 target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}")
 target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})

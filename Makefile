@@ -35,6 +35,7 @@ demo: build
 	$(BUILD)/hinfdob synth examples/tailsitter_xc.json --out out/tailsitter_xc
 	$(BUILD)/hinfdob check out/tailsitter_xc/result.json --write-baseline out/tailsitter_xc_baseline.json
 	$(BUILD)/hinfdob check out/tailsitter_xc/result.json --baseline out/tailsitter_xc_baseline.json
+	$(BUILD)/hinfdob simulate examples/tailsitter_xc.json --result out/tailsitter_xc/result.json --out out/tailsitter_xc_simulation
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

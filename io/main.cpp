@@ -16,6 +16,8 @@
 #include "io/staged_dir.h"
 #include "io/bode.h"
 #include "io/check.h"
+#include "io/simulation_report.h"
+#include "synth/simulation.h"
 #include "synth/dob_analysis.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
@@ -218,6 +220,57 @@ int RunBode(const std::string& result_path, const std::string& out_dir, bool as_
   return kExitOk;
 }
 
+int RunSimulate(const std::string& spec_path, const std::string& result_path, const std::string& out_dir,
+                bool as_json) {
+  using namespace hinfdob;
+  const io::Spec spec = io::ParseSpecFile(spec_path);
+  const synth::DobModels models = spec.Models();
+  lft::StateSpace dob;
+  std::string source;
+  if (!result_path.empty()) {
+    const LoadedResult l = LoadResult(result_path);
+    for (const char* k : {"sample_time", "plant", "baseline", "weights"})
+      if (l.doc["spec"][k] != spec.json[k])
+        throw io::InputError(result_path + ": spec." + k + ": differs from " + spec_path +
+                             " (the DOB was synthesized for other models)");
+    dob = l.dob;
+    source = result_path;
+  } else {
+    const auto gp = synth::BuildGeneralizedPlant(models);
+    const synth::SynthesisResult r = synth::SynthesizeDob(gp, spec.synthesis);
+    if (!r.ok) {
+      std::cerr << "hinfdob: synthesis failed: " << r.message << "\n";
+      return kExitUnsolved;
+    }
+    dob = r.dob;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "synthesized now (gamma %.6f)", r.gamma);
+    source = buf;
+  }
+  synth::SimulationResult sim;
+  try {
+    sim = synth::RunHoverExperiment(models, dob, spec.simulation);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "hinfdob: simulation failed: " << e.what() << "\n";
+    return kExitUnsolved;
+  }
+  io::StagedDir out(out_dir);
+  io::WriteSimulation(out, sim, spec.simulation);
+  out.Commit();
+  if (as_json) {
+    std::cout << io::SimulationJson(sim, spec.simulation).dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("hover-in-wind simulation of '%s' (H-inf DOB: %s)\n", spec.name.c_str(), source.c_str());
+  std::printf("hover loop (position P %.3g closed): spectral radius baseline %.6f, H-inf %.6f%s\n",
+              spec.simulation.position_gain, sim.baseline_hover_spectral_radius, sim.hinf_hover_spectral_radius,
+              sim.hinf_hover_stable ? "" : "  UNSTABLE");
+  std::cout << io::SimulationTables(sim, spec.simulation);
+  std::printf("wrote %s/simulation.json, constant.csv, periodic.csv, position_error.svg, d_hat.svg\n",
+              out_dir.c_str());
+  return kExitOk;
+}
+
 int RunCheck(const std::string& result_path, const std::string& baseline, const std::string& write_baseline) {
   using namespace hinfdob;
   const nlohmann::json result = io::ParseJsonFile(result_path);
@@ -314,6 +367,15 @@ int main(int argc, char** argv) {
   (void)base_opt;
   (void)write_opt;
 
+  std::string sim_spec, sim_result, sim_out;
+  bool sim_json = false;
+  CLI::App* simulate = app.add_subcommand(
+      "simulate", "Hover-in-wind simulation: baseline vs conventional DOB [18] vs H-inf DOB (paper Tables I-II)");
+  simulate->add_option("SPEC", sim_spec, "spec file (JSON); its \"simulation\" object sets the experiment")->required();
+  simulate->add_option("--result", sim_result, "result.json of synth (default: synthesize now)");
+  simulate->add_option("--out", sim_out, "output folder")->required();
+  simulate->add_flag("--json", sim_json, "print simulation.json to stdout");
+
   try {
     app.parse(argc, argv);
     if (*check && check_base.empty() && check_write.empty()) {
@@ -331,6 +393,7 @@ int main(int argc, char** argv) {
     if (*exsdpa) return RunExportSdpa(ex_spec, ex_out);
     if (*bode) return RunBode(bode_result, bode_out, bode_json);
     if (*check) return RunCheck(check_result, check_base, check_write);
+    if (*simulate) return RunSimulate(sim_spec, sim_result, sim_out, sim_json);
   } catch (const hinfdob::io::InputError& e) {
     std::cerr << "hinfdob: " << e.what() << "\n";
     return kExitBadInput;

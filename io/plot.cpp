@@ -20,6 +20,30 @@ const PLINT kG[] = {255, 0, 200, 119, 39, 160, 103, 127, 190, 86, 0};
 const PLINT kB[] = {255, 0, 200, 180, 40, 44, 189, 14, 207, 75, 0};
 constexpr int kSeriesColor0 = 3, kNumSeriesColors = 8;
 
+/// Longer series are thinned to a min/max pair per bucket (the envelope, peaks
+/// kept): a 10^4-sample noisy trace otherwise makes a 2 MB SVG of invisible detail.
+constexpr size_t kMaxPlotPoints = 3000;
+
+void Thin(std::vector<PLFLT>& x, std::vector<PLFLT>& y) {
+  if (x.size() <= kMaxPlotPoints) return;
+  const size_t buckets = kMaxPlotPoints / 2, n = x.size();
+  std::vector<PLFLT> xo, yo;
+  for (size_t b = 0; b < buckets; ++b) {
+    const size_t i0 = b * n / buckets, i1 = (b + 1) * n / buckets;
+    size_t lo = i0, hi = i0;
+    for (size_t i = i0; i < i1; ++i) {
+      if (y[i] < y[lo]) lo = i;
+      if (y[i] > y[hi]) hi = i;
+    }
+    for (size_t i : {std::min(lo, hi), std::max(lo, hi)}) {
+      xo.push_back(x[i]);
+      yo.push_back(y[i]);
+    }
+  }
+  x.swap(xo);
+  y.swap(yo);
+}
+
 PLINT SeriesColor(int c) { return kSeriesColor0 + ((c % kNumSeriesColors) + kNumSeriesColors) % kNumSeriesColors; }
 
 void Range(const Figure& f, double* x0, double* x1) {
@@ -98,6 +122,7 @@ void WriteSvg(const Figure& fig, const std::string& path) {
         xs.push_back(tx(s.x[i]));
         ys.push_back(std::clamp(s.y[i], y0, y1));
       }
+      if (!s.markers) Thin(xs, ys);
       plcol0(SeriesColor(s.color));
       plwidth(1.6);
       if (s.markers) {

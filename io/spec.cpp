@@ -257,6 +257,38 @@ synth::SynthesisOptions ParseSynthesis(const json& v, const std::string& path) {
   return o;
 }
 
+synth::SimulationOptions ParseSimulation(const json& v, const std::string& path) {
+  CheckKeys(v, path,
+            {"position_gain", "wind_amplitude", "noise_std", "seed", "constant_duration_s", "periodic_half_period_s",
+             "periodic_cycles", "lead_in_s", "settle_s", "settle_band_m", "settle_hold_s",
+             "conventional_min_disk_alpha", "conventional_tau_s"},
+            {});
+  synth::SimulationOptions o;
+  auto num = [&](const char* k, double& dst) {
+    if (v.contains(k)) dst = GetNumber(v[k], JoinPath(path, k));
+  };
+  num("position_gain", o.position_gain);
+  num("wind_amplitude", o.wind_amplitude);
+  num("noise_std", o.noise_std);
+  num("constant_duration_s", o.constant_duration_s);
+  num("periodic_half_period_s", o.periodic_half_period_s);
+  num("lead_in_s", o.lead_in_s);
+  num("settle_s", o.settle_s);
+  num("settle_band_m", o.settle_band_m);
+  num("settle_hold_s", o.settle_hold_s);
+  num("conventional_min_disk_alpha", o.conventional_min_disk_alpha);
+  num("conventional_tau_s", o.conventional_tau_s);
+  if (v.contains("periodic_cycles")) o.periodic_cycles = GetInt(v["periodic_cycles"], JoinPath(path, "periodic_cycles"));
+  if (v.contains("seed")) {
+    const json& sv = v["seed"];
+    if (!sv.is_number_integer() || sv.get<long long>() < 0)
+      Fail(JoinPath(path, "seed"), "must be a non-negative integer");
+    o.seed = sv.get<long long>();
+  }
+  ApplyValidate(o, path);
+  return o;
+}
+
 ExportOptions ParseExport(const json& v, const std::string& path) {
   CheckKeys(v, path, {"double_precision", "self_test_samples"}, {});
   ExportOptions o;
@@ -295,7 +327,7 @@ synth::DobModels Spec::Models() const {
 }
 
 Spec ParseSpec(const json& doc) {
-  CheckKeys(doc, "", {"name", "sample_time", "plant", "baseline", "weights", "synthesis", "export"},
+  CheckKeys(doc, "", {"name", "sample_time", "plant", "baseline", "weights", "synthesis", "export", "simulation"},
             {"name", "sample_time", "plant", "baseline", "weights"});
   Spec s;
   s.json = doc;
@@ -318,6 +350,7 @@ Spec ParseSpec(const json& doc) {
   s.disturbance_weight = ParseModel(w["disturbance"], "weights.disturbance", ts, Role::kWeight);
   if (doc.contains("synthesis")) s.synthesis = ParseSynthesis(doc["synthesis"], "synthesis");
   if (doc.contains("export")) s.export_options = ParseExport(doc["export"], "export");
+  if (doc.contains("simulation")) s.simulation = ParseSimulation(doc["simulation"], "simulation");
 
   // The baseline loop (G, C) must be stable.
   const lft::StateSpace loop = synth::BaselineLoop(s.Models());

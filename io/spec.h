@@ -32,6 +32,7 @@ struct Spec {
   double sample_time = 0.0;
   SpecModel plant, baseline, noise_weight, disturbance_weight;
   synth::SynthesisOptions synthesis;
+  synth::SimulationOptions simulation;
   ExportOptions export_options;
   nlohmann::json json;   ///< the parsed document
   std::string sha256;    ///< SHA-256 of the canonical (sorted-key, compact) JSON text

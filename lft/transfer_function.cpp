@@ -199,4 +199,34 @@ Zpk SsToZpk(const StateSpace& sys) {
 
 Tf SsToTf(const StateSpace& sys) { return ZpkToTf(SsToZpk(sys)); }
 
+Tf Bilinear(const Eigen::VectorXd& num_s, const Eigen::VectorXd& den_s, double ts) {
+  if (den_s.size() == 0 || den_s[0] == 0.0 || num_s.size() > den_s.size() || !(ts > 0))
+    throw std::invalid_argument("Bilinear: needs a proper H(s) with a nonzero leading denominator and ts > 0");
+  const Eigen::Index N = den_s.size() - 1;
+  const double c = 2.0 / ts;
+  Eigen::VectorXd zm1(2), zp1(2);
+  zm1 << 1.0, -1.0;
+  zp1 << 1.0, 1.0;
+  // sum_i a_i s^i  ->  sum_i a_i c^i (z-1)^i (z+1)^(N-i)
+  auto map = [&](const Eigen::VectorXd& p) {
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(N + 1);
+    const Eigen::Index deg = p.size() - 1;
+    for (Eigen::Index k = 0; k <= deg; ++k) {
+      const Eigen::Index i = deg - k;  // p[k] multiplies s^i
+      Eigen::VectorXd term = Eigen::VectorXd::Constant(1, p[k] * std::pow(c, static_cast<double>(i)));
+      for (Eigen::Index a = 0; a < i; ++a) term = PolyMul(term, zm1);
+      for (Eigen::Index b = 0; b < N - i; ++b) term = PolyMul(term, zp1);
+      out += term;
+    }
+    return out;
+  };
+  Tf h;
+  h.num = map(num_s);
+  h.den = map(den_s);
+  h.num /= h.den[0];
+  h.den /= h.den[0];
+  h.Ts = ts;
+  return h;
+}
+
 }  // namespace hinfdob::lft

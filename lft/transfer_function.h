@@ -53,4 +53,9 @@ Zpk SsToZpk(const StateSpace& sys);
 /// ZpkToTf(SsToZpk(sys)).
 Tf SsToTf(const StateSpace& sys);
 
+/// Tustin (bilinear) discretization of a proper continuous-time H(s) = num(s)/den(s)
+/// (descending powers of s): s = (2/ts) (z - 1)/(z + 1). Stable poles map inside the
+/// unit circle, DC gain is kept. Throws std::invalid_argument if improper.
+Tf Bilinear(const Eigen::VectorXd& num_s, const Eigen::VectorXd& den_s, double ts);
+
 }  // namespace hinfdob::lft

@@ -16,4 +16,33 @@ void SynthesisOptions::Validate() const {
   if (!(time_limit_s > 0.0 && std::isfinite(time_limit_s))) bad("time_limit_s", "must be finite and > 0");
 }
 
+// Measured: with the example's models and no noise a unit wind force moves the
+// baseline 9.53 m at worst in the constant stage; 0.063 gives the paper's ~0.6 m,
+// negative so that the wind first pushes toward -x as in the paper's Fig. 14.
+constexpr double kDefaultWindAmplitude = -0.063;
+
+SimulationOptions::SimulationOptions() : wind_amplitude(kDefaultWindAmplitude) {}
+
+void SimulationOptions::Validate() const {
+  auto bad = [](const std::string& key, const std::string& why) {
+    throw std::invalid_argument(key + ": " + why);
+  };
+  auto finite_pos = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!finite_pos(position_gain) || position_gain > 100) bad("position_gain", "must be in (0, 100]");
+  if (!(std::isfinite(wind_amplitude) && wind_amplitude != 0.0)) bad("wind_amplitude", "must be finite and nonzero");
+  if (!(std::isfinite(noise_std) && noise_std >= 0.0)) bad("noise_std", "must be finite and >= 0");
+  if (!finite_pos(constant_duration_s) || constant_duration_s > 3600) bad("constant_duration_s", "must be in (0, 3600]");
+  if (!finite_pos(periodic_half_period_s) || periodic_half_period_s > 3600)
+    bad("periodic_half_period_s", "must be in (0, 3600]");
+  if (periodic_cycles < 1 || periodic_cycles > 100) bad("periodic_cycles", "must be in [1, 100]");
+  if (!(std::isfinite(lead_in_s) && lead_in_s >= 0 && lead_in_s <= 3600)) bad("lead_in_s", "must be in [0, 3600]");
+  if (!finite_pos(settle_s) || settle_s > 3600) bad("settle_s", "must be in (0, 3600]");
+  if (!finite_pos(settle_band_m)) bad("settle_band_m", "must be finite and > 0");
+  if (!(std::isfinite(settle_hold_s) && settle_hold_s >= 0)) bad("settle_hold_s", "must be finite and >= 0");
+  if (!(std::isfinite(conventional_tau_s) && conventional_tau_s >= 0 && conventional_tau_s <= 20))
+    bad("conventional_tau_s", "must be in [0, 20] (0: tune it)");
+  if (!(conventional_min_disk_alpha >= 0 && conventional_min_disk_alpha < 2))
+    bad("conventional_min_disk_alpha", "must be in [0, 2) (0: match the H-inf DOB)");
+}
+
 }  // namespace hinfdob::synth

@@ -22,4 +22,38 @@ struct SynthesisOptions {
   void Validate() const;
 };
 
+/// The hover-in-wind experiment (the spec's "simulation" object; paper section IV).
+struct SimulationOptions {
+  /// Position P gain (m/s per m), PX4's MPC_XY_P: v_sp = -position_gain * x.
+  double position_gain = 0.95;
+  /// Wind force at the plant input while the fans are on, in the units of the
+  /// controller output u. The default makes the baseline's worst error in the
+  /// constant-wind stage about 0.6 m, as in the paper's Tables I and II.
+  double wind_amplitude = 0.0;  // set in options.cpp (kDefaultWindAmplitude)
+  /// Standard deviation of the white noise on the velocity measurement (m/s).
+  double noise_std = 0.01;
+  /// Seed of the noise (SplitMix64 + Box-Muller: the same series on every platform).
+  long long seed = 1;
+  /// Constant wind: on for constant_duration_s. Periodic wind: on and off every
+  /// periodic_half_period_s, periodic_cycles times.
+  double constant_duration_s = 30.0;
+  double periodic_half_period_s = 10.0;
+  int periodic_cycles = 3;
+  /// Quiet hover before the wind and time allowed to settle after it.
+  double lead_in_s = 5.0, settle_s = 60.0;
+  /// A stage ends when |error| stays below settle_band_m for settle_hold_s after
+  /// the last wind-off (paper: "position error less than 1 cm").
+  double settle_band_m = 0.01, settle_hold_s = 1.0;
+  /// The conventional DOB's tau is raised from small until the hover loop is
+  /// stable with at least this symmetric disk margin (alpha 0.5: +-4.4 dB, +-28 deg).
+  /// 0 (the default): the H-inf DOB's own hover-loop disk margin, so that both
+  /// DOBs are compared at equal robustness.
+  double conventional_min_disk_alpha = 0.0;
+  /// > 0: use this tau (seconds) for the conventional DOB instead of tuning it.
+  double conventional_tau_s = 0.0;
+
+  SimulationOptions();
+  void Validate() const;  ///< throws std::invalid_argument("<key>: <reason>")
+};
+
 }  // namespace hinfdob::synth

@@ -152,4 +152,38 @@ TEST(AnalysisCli, CheckPassesFailsAndRejectsBadBaselines) {
   EXPECT_EQ(Exec("check " + result).status, 2);  // neither --baseline nor --write-baseline
 }
 
+TEST(AnalysisCli, SimulateWritesTablesJsonCsvAndPlots) {
+  const std::string out = Dir("an_simsynth");
+  ASSERT_EQ(Exec("synth " + kExample + " --out " + out).status, 0);
+  const std::string sim = Dir("an_sim");
+  const CmdResult r = Exec("simulate " + kExample + " --result " + out + "/result.json --out " + sim);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("Constant wind"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Periodic wind"), std::string::npos) << r.out;
+  const json j = json::parse(Slurp(sim + "/simulation.json"));
+  for (const char* sc : {"constant", "periodic"})
+    for (const char* c : {"baseline", "conventional", "hinf"})
+      for (const char* k : {"mean_abs_error", "max_neg_error", "max_pos_error"})
+        EXPECT_TRUE(j.at("scenarios").at(sc).at(c).at(k).is_number()) << sc << " " << c << " " << k;
+  const std::string csv = Slurp(sim + "/constant.csv");
+  EXPECT_EQ(csv.rfind("t_s,d,n,x_baseline", 0), 0u);
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 1000);
+  for (const char* f : {"position_error.svg", "d_hat.svg"}) EXPECT_NE(Slurp(sim + "/" + f).find("<svg"), std::string::npos);
+  // deterministic: the same run gives the same numbers
+  const std::string sim2 = Dir("an_sim2");
+  ASSERT_EQ(Exec("simulate " + kExample + " --result " + out + "/result.json --out " + sim2).status, 0);
+  EXPECT_EQ(Slurp(sim + "/simulation.json"), Slurp(sim2 + "/simulation.json"));
+  EXPECT_EQ(Slurp(sim + "/periodic.csv"), Slurp(sim2 + "/periodic.csv"));
+  // a result synthesized for another plant is refused: exit 2, nothing written
+  json spec = json::parse(Slurp(kExample));
+  spec["plant"]["factors"]["gain"] = 0.006;
+  const std::string other = ::testing::TempDir() + "/an_other_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(other) << spec.dump();
+  const std::string sim3 = Dir("an_sim3");
+  const CmdResult r3 = Exec("simulate " + other + " --result " + out + "/result.json --out " + sim3);
+  EXPECT_EQ(r3.status, 2);
+  EXPECT_NE(r3.err.find("spec.plant"), std::string::npos) << r3.err;
+  EXPECT_FALSE(fs::exists(sim3));
+}
+
 }  // namespace

@@ -159,6 +159,16 @@ std::vector<BadCase> Cases() {
        "true or false"},
       {"export samples range", [](json& j) { j["export"] = {{"self_test_samples", 0}}; },
        "export.self_test_samples", "[1, 4096]"},
+      {"simulation unknown key", [](json& j) { j["simulation"] = {{"wind_amplitud", 0.1}}; }, "simulation",
+       "did you mean 'wind_amplitude'"},
+      {"simulation negative noise", [](json& j) { j["simulation"] = {{"noise_std", -0.1}}; }, "simulation.noise_std",
+       ">= 0"},
+      {"simulation seed float", [](json& j) { j["simulation"] = {{"seed", 1.5}}; }, "simulation.seed",
+       "non-negative integer"},
+      {"simulation cycles", [](json& j) { j["simulation"] = {{"periodic_cycles", 0}}; }, "simulation.periodic_cycles",
+       "[1, 100]"},
+      {"simulation zero wind", [](json& j) { j["simulation"] = {{"wind_amplitude", 0}}; },
+       "simulation.wind_amplitude", "nonzero"},
   };
 }
 

@@ -1,0 +1,30 @@
+// Output of `hinfdob simulate`: the paper-layout tables, simulation.json, CSV
+// time series and the SVG plots (Fig. 14: position error, Fig. 15: d_hat vs d).
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "io/staged_dir.h"
+#include "synth/simulation.h"
+
+namespace hinfdob::io {
+
+/// Improvement ratios as the paper quotes them: baseline / controller for the
+/// max positive error, the max negative error (magnitudes) and the mean |error|.
+struct Ratios {
+  double pos = 0.0, neg = 0.0, mean = 0.0;
+};
+Ratios Improvement(const synth::StageMetrics& reference, const synth::StageMetrics& better);
+
+/// The paper's H-inf-vs-baseline ratios (Table II against stage 1/2), for the report.
+inline constexpr Ratios kPaperHinfVsBaselineConstant{4.75, 4.18, 6.89};
+inline constexpr Ratios kPaperHinfVsBaselinePeriodic{4.83, 4.18, 6.89};
+
+nlohmann::json SimulationJson(const synth::SimulationResult& r, const synth::SimulationOptions& o);
+std::string SimulationTables(const synth::SimulationResult& r, const synth::SimulationOptions& o);
+/// simulation.json, <scenario>.csv, position_error.svg, d_hat.svg into `out`.
+void WriteSimulation(const StagedDir& out, const synth::SimulationResult& r, const synth::SimulationOptions& o);
+
+}  // namespace hinfdob::io

@@ -1,0 +1,108 @@
+// The paper's hover-in-wind experiment in simulation (section IV, Tables I-II):
+// position P loop -> velocity setpoint -> baseline velocity PID -> (DOB) -> G,
+// position the integral of velocity, wind as a force at the plant input, white
+// noise on the velocity measurement. Three controllers: the baseline alone, the
+// conventional DOB of Lee et al. [18] as the paper re-implemented it, and the
+// H-inf DOB.
+//
+//   x[k+1] = x[k] + Ts v[k],  v = G (u_e + d),  y_m = v + n,
+//   u = C (-Kp x - y_m),  u_e = u - d_hat,  d_hat = D1 u_e + D2 y_m
+//
+// The loop is stepped block by block (G, C, the DOB, the position integrator),
+// the algebraic loop through the DOB's feedthrough solved at each sample:
+// d_hat = (C_D x_D + D1(inf) u + D2(inf) y_m) / (1 + D1(inf)).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "lft/margins.h"
+#include "lft/state_space.h"
+#include "synth/generalized_plant.h"
+#include "synth/options.h"
+
+namespace hinfdob::synth {
+
+/// Deterministic standard normal samples on every platform: SplitMix64 for the
+/// bits (std::normal_distribution differs between standard libraries), Box-Muller.
+class GaussianNoise {
+ public:
+  explicit GaussianNoise(unsigned long long seed) : state_(seed) {}
+  double Next();
+
+ private:
+  unsigned long long state_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
+};
+
+/// C_eff = C (1 + Kp Ts/(z - 1)): the controller from -y_m to u once the position
+/// loop is closed (x = Ts/(z-1) v and the measured v are the same signal up to noise).
+lft::StateSpace HoverController(const DobModels& m, double position_gain);
+
+/// The hover loop as one state-space model (lft::Connect): inputs [d, n], outputs
+/// [x, d_hat, u_e, y_m]. dob == nullptr: the baseline alone.
+lft::StateSpace HoverLoop(const DobModels& m, const lft::StateSpace* dob, double position_gain);
+
+/// The conventional DOB of [18] on this plant: a simplified, invertible nominal
+/// model Gn(s) = k / (s (T s + 1)) (k the integrator gain of G, T its DC group
+/// delay plus Ts/2 for the sampling) or k / (T s + 1) without integrator,
+/// Q(s) = 1 / ((tau s)^2 + 2 tau s + 1), both discretized by Tustin; D1 = -Q,
+/// D2 = Q Gn^-1. tau starts at Ts and grows by kTauStep until the hover loop is
+/// stable with disk margin >= min_disk_alpha.
+inline constexpr double kTauStep = 1.1;
+inline constexpr double kTauMax = 20.0;  ///< seconds: beyond it the design is reported as failed
+struct ConventionalDob {
+  bool ok = false;
+  std::string message;
+  double k = 0.0, T = 0.0, tau = 0.0;
+  bool integrator = true;
+  int tau_steps = 0;
+  lft::StateSpace dob;  ///< inputs [u_e, y_m], output d_hat
+  lft::LoopMargins margins;
+};
+ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOptions& o, double min_disk_alpha);
+
+/// One controller's run through one scenario.
+struct Trace {
+  std::vector<double> x, v, y_m, u, d_hat, u_e;
+};
+
+/// Runs the loop for d (one value per sample) and noise n (same length).
+Trace SimulateHover(const DobModels& m, const lft::StateSpace* dob, double position_gain,
+                    const std::vector<double>& d, const std::vector<double>& n);
+
+struct StageMetrics {
+  double start_s = 0.0, end_s = 0.0;  ///< wind on .. settled (|x| < band for hold) after the last wind-off
+  bool settled = false;               ///< false: the run ended first (end_s = its last sample)
+  double mean_abs_error = 0.0, max_neg_error = 0.0, max_pos_error = 0.0;  ///< m
+  /// RMS of u_e before the wind (t < wind on): the actuator activity the
+  /// measurement noise causes (what makes an aircraft "vibrate").
+  double quiet_u_e_rms = 0.0;
+};
+/// Metrics of x over the stage that starts at wind_on_s and ends when |x| stays
+/// below o.settle_band_m for o.settle_hold_s after wind_off_s.
+StageMetrics Stage(const Trace& tr, double ts, double wind_on_s, double wind_off_s, const SimulationOptions& o);
+
+struct Scenario {
+  std::string name;  ///< "constant" or "periodic"
+  std::vector<double> t, d, n;
+  double wind_on_s = 0.0, wind_off_s = 0.0;
+  Trace baseline, conventional, hinf;
+  StageMetrics m_baseline, m_conventional, m_hinf;
+};
+
+struct SimulationResult {
+  ConventionalDob conventional;
+  double required_disk_alpha = 0.0;  ///< what the conventional DOB was tuned to
+  lft::LoopMargins hinf_hover_margins, baseline_hover_margins;  ///< at the plant input, position loop closed
+  bool hinf_hover_stable = false, baseline_hover_stable = false;
+  double hinf_hover_spectral_radius = 0.0, baseline_hover_spectral_radius = 0.0;
+  std::vector<Scenario> scenarios;  ///< constant, periodic
+};
+
+/// The whole experiment for the H-inf DOB `hinf` (inputs [u_e, y_m]).
+/// Throws std::runtime_error if the conventional DOB cannot be tuned.
+SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o);
+
+}  // namespace hinfdob::synth

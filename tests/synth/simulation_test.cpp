@@ -1,0 +1,202 @@
+#include "synth/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "io/spec.h"
+#include "lft/analysis.h"
+#include "lft/freq_response.h"
+#include "synth/hinf_synthesis.h"
+
+namespace hinfdob::synth {
+namespace {
+
+using Eigen::MatrixXd;
+constexpr double kPi = 3.14159265358979323846;
+
+lft::StateSpace Scalar(double a, double b, double c, double d, double ts) {
+  return lft::StateSpace(MatrixXd::Constant(1, 1, a), MatrixXd::Constant(1, 1, b), MatrixXd::Constant(1, 1, c),
+                         MatrixXd::Constant(1, 1, d), ts);
+}
+
+struct Example {
+  io::Spec spec;
+  DobModels m;
+  lft::StateSpace dob;
+};
+const Example& GetExample() {
+  static const Example e = [] {
+    Example x;
+    x.spec = io::ParseSpecFile(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
+    x.m = x.spec.Models();
+    const SynthesisResult r = SynthesizeDob(BuildGeneralizedPlant(x.m), x.spec.synthesis);
+    EXPECT_TRUE(r.ok) << r.message;
+    x.dob = r.dob;
+    return x;
+  }();
+  return e;
+}
+
+TEST(Simulation, NoiseIsSeededAndStandardNormal) {
+  GaussianNoise a(7), b(7), c(8);
+  double s1 = 0, s2 = 0, diff = 0;
+  const int N = 200000;
+  for (int i = 0; i < N; ++i) {
+    const double x = a.Next();
+    EXPECT_EQ(x, b.Next());
+    diff += std::abs(x - c.Next());
+    s1 += x, s2 += x * x;
+  }
+  EXPECT_GT(diff, 0.1 * N);  // another seed, another series
+  EXPECT_NEAR(s1 / N, 0.0, 5.0 / std::sqrt(N));  // 5 sigma of the sample mean
+  EXPECT_NEAR(s2 / N, 1.0, 5.0 * std::sqrt(2.0 / N));
+}
+
+// A first-order loop in closed form: G = b/(z - a), C = c, no position loop
+// (kp = 0), unit step of d: v[k] = b (1 - l^k) / (1 - l) with l = a - b c, and
+// x[k] = Ts sum_{j<k} v[j].
+TEST(Simulation, StepThroughAFirstOrderLoopMatchesTheClosedForm) {
+  const double a = 0.9, b = 0.5, c = 0.6, ts = 0.01, l = a - b * c;
+  DobModels m{Scalar(a, b, 1.0, 0.0, ts), lft::StateSpace::Gain(MatrixXd::Constant(1, 1, c), ts),
+              lft::StateSpace::Gain(MatrixXd::Ones(1, 1), ts), lft::StateSpace::Gain(MatrixXd::Ones(1, 1), ts)};
+  const std::vector<double> d(300, 1.0), n(300, 0.0);
+  const Trace t = SimulateHover(m, nullptr, 0.0, d, n);
+  double x = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    const double v = b * (1.0 - std::pow(l, k)) / (1.0 - l);
+    EXPECT_NEAR(t.v[k], v, 1e-12) << k;
+    EXPECT_NEAR(t.x[k], x, 1e-12) << k;
+    EXPECT_NEAR(t.u[k], -c * v, 1e-12) << k;
+    x += ts * v;
+  }
+}
+
+// The block-by-block stepping against the hover loop built by lft::Connect and
+// run as one state-space model: the same trajectories to rounding.
+TEST(Simulation, SteppingMatchesTheConnectedLoop) {
+  const Example& e = GetExample();
+  const double kp = 0.95;
+  const lft::StateSpace L = HoverLoop(e.m, &e.dob, kp);
+  GaussianNoise g(3);
+  const int N = 4000;
+  std::vector<double> d(N), n(N);
+  for (int k = 0; k < N; ++k) d[k] = (k > 100 && k < 2000) ? 0.063 : 0.0, n[k] = 0.01 * g.Next();
+  const Trace t = SimulateHover(e.m, &e.dob, kp, d, n);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(L.order());
+  double worst = 0.0, scale = 0.0;
+  for (int k = 0; k < N; ++k) {
+    const Eigen::Vector2d w(d[k], n[k]);
+    const Eigen::VectorXd y = L.C * x + L.D * w;  // [x, d_hat, u_e, y_m]
+    worst = std::max({worst, std::abs(y[0] - t.x[k]), std::abs(y[1] - t.d_hat[k]), std::abs(y[2] - t.u_e[k]),
+                      std::abs(y[3] - t.y_m[k])});
+    scale = std::max(scale, std::abs(t.x[k]));
+    x = L.A * x + L.B * w;
+  }
+  EXPECT_LT(worst, 1e-9 * std::max(1.0, scale));
+}
+
+// Constant wind with integral action in the velocity loop: zero steady error,
+// for the baseline and with either DOB.
+TEST(Simulation, ConstantWindLeavesNoSteadyError) {
+  const Example& e = GetExample();
+  SimulationOptions o;
+  const ConventionalDob conv = DesignConventionalDob(e.m, o, 0.5);
+  ASSERT_TRUE(conv.ok) << conv.message;
+  const int N = static_cast<int>(300.0 / e.m.plant.Ts);
+  const std::vector<double> d(N, 0.063), n(N, 0.0);
+  for (const lft::StateSpace* dob : {static_cast<const lft::StateSpace*>(nullptr), &e.dob, &conv.dob}) {
+    const Trace t = SimulateHover(e.m, dob, 0.95, d, n);
+    EXPECT_LT(std::abs(t.x.back()), 1e-4);
+    EXPECT_LT(std::abs(t.v.back()), 1e-5);
+    // the force is balanced: G's input u_e + d is zero in steady state (G integrates)
+    EXPECT_NEAR(t.u_e.back() + 0.063, 0.0, 1e-5);
+  }
+}
+
+// A sine force at one frequency: the simulated steady state has the amplitude
+// and phase of the hover loop's frequency response d -> x and d -> d_hat.
+TEST(Simulation, SineResponseMatchesTheFrequencyResponse) {
+  const Example& e = GetExample();
+  const double ts = e.m.plant.Ts, w = 2.0;
+  const int N = static_cast<int>(250.0 / ts), fit0 = static_cast<int>(200.0 / ts);
+  std::vector<double> d(N), n(N, 0.0);
+  for (int k = 0; k < N; ++k) d[k] = std::sin(w * k * ts);
+  const Trace t = SimulateHover(e.m, &e.dob, 0.95, d, n);
+  const lft::FrequencyEvaluator ev(HoverLoop(e.m, &e.dob, 0.95));
+  const Eigen::MatrixXcd H = ev.AtFrequency(w);
+  for (int ch : {0, 1}) {
+    const std::vector<double>& y = ch == 0 ? t.x : t.d_hat;
+    // least squares y = p sin + q cos over the last 50 s
+    double ss = 0, cc = 0, sc = 0, ys = 0, yc = 0;
+    for (int k = fit0; k < N; ++k) {
+      const double s = std::sin(w * k * ts), c = std::cos(w * k * ts);
+      ss += s * s, cc += c * c, sc += s * c, ys += y[k] * s, yc += y[k] * c;
+    }
+    const double det = ss * cc - sc * sc, p = (ys * cc - yc * sc) / det, q = (yc * ss - ys * sc) / det;
+    const std::complex<double> sim(p, q), ref = H(ch, 0);  // sin input: response Im(H e^{jwt}) = |H| sin(wt + arg H)
+    EXPECT_LT(std::abs(sim - ref), 1e-6 * std::abs(ref)) << "channel " << ch << " sim " << sim << " ref " << ref;
+  }
+}
+
+TEST(Simulation, StageMetricsOfAKnownTrace) {
+  SimulationOptions o;
+  o.settle_hold_s = 0.05;
+  const double ts = 0.01;
+  Trace tr;
+  for (int k = 0; k < 1000; ++k) {
+    const double t = k * ts;
+    tr.x.push_back(t < 1.0 ? 0.0 : t < 2.0 ? -0.5 : t < 3.0 ? 0.25 : 0.0);
+    tr.u_e.push_back(t < 1.0 ? 2.0 : 0.0);
+  }
+  const StageMetrics s = Stage(tr, ts, 1.0, 2.5, o);
+  EXPECT_TRUE(s.settled);
+  EXPECT_NEAR(s.end_s, 3.0, 1e-9);
+  EXPECT_EQ(s.max_neg_error, -0.5);
+  EXPECT_EQ(s.max_pos_error, 0.25);
+  EXPECT_NEAR(s.mean_abs_error, (100 * 0.5 + 100 * 0.25) / 201.0, 1e-12);
+  EXPECT_NEAR(s.quiet_u_e_rms, 2.0, 1e-12);
+}
+
+TEST(Simulation, ExperimentIsReproducibleAndTheDobsHelp) {
+  const Example& e = GetExample();
+  SimulationOptions o;
+  const SimulationResult a = RunHoverExperiment(e.m, e.dob, o), b = RunHoverExperiment(e.m, e.dob, o);
+  o.seed = 2;
+  const SimulationResult c = RunHoverExperiment(e.m, e.dob, o);
+  ASSERT_EQ(a.scenarios.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(a.scenarios[i].hinf.x, b.scenarios[i].hinf.x);
+    EXPECT_NE(a.scenarios[i].hinf.x, c.scenarios[i].hinf.x);
+    const auto& s = a.scenarios[i];
+    EXPECT_LT(s.m_hinf.mean_abs_error, s.m_baseline.mean_abs_error / 3);
+    EXPECT_LT(s.m_conventional.mean_abs_error, s.m_baseline.mean_abs_error);
+    // the default wind makes the baseline err by tenths of a metre, as in the paper
+    EXPECT_GT(s.m_baseline.max_pos_error, 0.3);
+    EXPECT_LT(s.m_baseline.max_pos_error, 1.0);
+  }
+  EXPECT_TRUE(a.hinf_hover_stable);
+  EXPECT_GE(a.conventional.margins.disk.alpha, a.required_disk_alpha);
+  EXPECT_TRUE(a.conventional.margins.closed_loop_stable);
+}
+
+TEST(Simulation, ConventionalDobIsTheNominalInverseBehindQ) {
+  const Example& e = GetExample();
+  SimulationOptions o;
+  const ConventionalDob c = DesignConventionalDob(e.m, o, 0.5);
+  ASSERT_TRUE(c.ok);
+  // Q(1) = 1, so D1(1) = -1 and D2 / D1 -> -Gn^-1: at low frequency D2 ~ Q s (T s + 1)/k
+  const lft::FrequencyEvaluator ev(c.dob);
+  const Eigen::MatrixXcd D0 = ev(1.0);
+  EXPECT_NEAR(D0(0, 0).real(), -1.0, 1e-9);
+  EXPECT_NEAR(std::abs(D0(0, 1)), 0.0, 1e-9);  // Gn^-1 has a zero at s = 0 (integrator in Gn)
+  const double w = 0.05;
+  const Eigen::MatrixXcd Dw = ev.AtFrequency(w);
+  const std::complex<double> gn_inv = -Dw(0, 1) / Dw(0, 0), s(0.0, w);
+  const std::complex<double> expect = s * (c.T * s + 1.0) / c.k;
+  EXPECT_LT(std::abs(gn_inv - expect), 1e-3 * std::abs(expect));
+  EXPECT_GT(c.tau, e.m.plant.Ts);
+}
+
+}  // namespace
+}  // namespace hinfdob::synth
