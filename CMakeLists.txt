@@ -16,6 +16,7 @@ find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+find_package(Threads REQUIRED)
 
 set(HINFDOB_WARNINGS -Wall -Wextra)
 
@@ -67,8 +68,9 @@ add_library(hinfdob_io STATIC
   io/plot.cpp
   io/bode.cpp
   io/check.cpp
-  io/simulation_report.cpp)
-target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json OpenSSL::Crypto PkgConfig::PLPLOT)
+  io/simulation_report.cpp
+  io/sweep.cpp)
+target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json OpenSSL::Crypto PkgConfig::PLPLOT Threads::Threads)
 target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}")
 target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})
 

@@ -1,6 +1,8 @@
 // hinfdob: H-infinity disturbance-observer design for flight controllers.
 #include <cstdio>
 #include <fstream>
+#include <thread>
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -17,6 +19,9 @@
 #include "io/bode.h"
 #include "io/check.h"
 #include "io/simulation_report.h"
+#include "io/sweep.h"
+#include "io/plot.h"
+#include <unistd.h>
 #include "synth/simulation.h"
 #include "synth/dob_analysis.h"
 #include "lft/hinf_norm.h"
@@ -271,6 +276,73 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
   return kExitOk;
 }
 
+int RunSweep(const std::string& spec_path, const std::string& grid_path, const std::string& out_dir, int threads,
+             const std::string& shard) {
+  using namespace hinfdob;
+  const io::Spec spec = io::ParseSpecFile(spec_path);  // the base spec must be valid itself
+  io::SweepGrid grid;
+  try {
+    grid = io::ParseGrid(io::ParseJsonFile(grid_path), spec.json);
+  } catch (const io::InputError& e) {
+    throw io::InputError(grid_path + ": " + e.what());
+  }
+  io::SweepOptions o;
+  o.threads = threads;
+  if (!shard.empty()) {
+    int k = 0, n = 0;
+    char extra = 0;
+    if (std::sscanf(shard.c_str(), "%d/%d%c", &k, &n, &extra) != 2 || n < 1 || k < 1 || k > n)
+      throw io::InputError("--shard: expected K/N with 1 <= K <= N, got '" + shard + "'");
+    o.shard = k, o.shards = n;
+  }
+  const bool tty = ::isatty(2);
+  if (tty)
+    o.progress = [](size_t done, size_t total) {
+      const int width = 40, filled = static_cast<int>(width * done / std::max<size_t>(total, 1));
+      std::fprintf(stderr, "\r  [%s%s] %zu/%zu", std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<nlohmann::json> lines = io::RunSweep(spec.json, grid, o);
+  const double wall = Since(t0);
+  std::string jsonl;
+  for (const auto& l : lines) jsonl += l.dump() + "\n";
+  const std::vector<size_t> front = io::ParetoFront(lines);
+  io::StagedDir out(out_dir);
+  out.WriteText("sweep.jsonl", jsonl);
+  // Pareto plot: every ok point, the front marked and joined
+  io::Figure fig{"Weight sweep: disturbance bandwidth against noise amplification", "peak of |n -> d_hat| (dB)",
+                 false, {}, 900, 560};
+  io::Panel p{"-3 dB bandwidth of d -> d_hat (Hz)", {}, true, 0.0, 0.0, {}};
+  io::Series all{"grid points", {}, {}, 0, false, true}, fr{"Pareto front", {}, {}, 1, false, false},
+      frm{"", {}, {}, 1, false, true};
+  int ok = 0;
+  for (const auto& l : lines)
+    if (l["status"] == "ok" && l["d_to_dhat_3db_hz"].is_number()) {
+      all.x.push_back(l["n_to_dhat_peak_db"]), all.y.push_back(l["d_to_dhat_3db_hz"]);
+      ++ok;
+    }
+  std::vector<std::pair<double, double>> fp;
+  for (size_t i : front) fp.push_back({lines[i]["n_to_dhat_peak_db"], lines[i]["d_to_dhat_3db_hz"]});
+  std::sort(fp.begin(), fp.end());
+  for (const auto& [x, y] : fp) fr.x.push_back(x), fr.y.push_back(y);
+  p.series = {all, fr};
+  fig.panels.push_back(p);
+  if (ok > 0) io::WriteSvg(fig, out.File("pareto.svg").string());
+  out.Commit();
+  int failed = 0;
+  for (const auto& l : lines) failed += l["status"] != "ok";
+  std::printf("swept %zu of %zu grid points (shard %d/%d) on %d threads in %.1f s: %d ok, %d failed\n",
+              lines.size(), grid.size(), o.shard, o.shards,
+              threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())), wall, ok,
+              failed);
+  std::printf("Pareto front (max bandwidth, min noise peak): %zu points\n", front.size());
+  for (const auto& [x, y] : fp) std::printf("  n -> d_hat peak %7.2f dB   d -> d_hat -3 dB %.3f Hz\n", x, y);
+  std::printf("wrote %s/sweep.jsonl%s\n", out_dir.c_str(), ok > 0 ? ", pareto.svg" : "");
+  return kExitOk;
+}
+
 int RunCheck(const std::string& result_path, const std::string& baseline, const std::string& write_baseline) {
   using namespace hinfdob;
   const nlohmann::json result = io::ParseJsonFile(result_path);
@@ -376,6 +448,15 @@ int main(int argc, char** argv) {
   simulate->add_option("--out", sim_out, "output folder")->required();
   simulate->add_flag("--json", sim_json, "print simulation.json to stdout");
 
+  std::string sw_spec, sw_grid, sw_out, sw_shard;
+  int sw_threads = 0;
+  CLI::App* sweep = app.add_subcommand("sweep", "Synthesize over a grid of spec values in parallel: sweep.jsonl, pareto.svg");
+  sweep->add_option("SPEC", sw_spec, "base spec file (JSON)")->required();
+  sweep->add_option("--grid", sw_grid, "grid file (JSON): spec paths and their values")->required();
+  sweep->add_option("--out", sw_out, "output folder")->required();
+  sweep->add_option("--threads", sw_threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+  sweep->add_option("--shard", sw_shard, "K/N: run only the points with index % N == K - 1");
+
   try {
     app.parse(argc, argv);
     if (*check && check_base.empty() && check_write.empty()) {
@@ -394,6 +475,7 @@ int main(int argc, char** argv) {
     if (*bode) return RunBode(bode_result, bode_out, bode_json);
     if (*check) return RunCheck(check_result, check_base, check_write);
     if (*simulate) return RunSimulate(sim_spec, sim_result, sim_out, sim_json);
+    if (*sweep) return RunSweep(sw_spec, sw_grid, sw_out, sw_threads, sw_shard);
   } catch (const hinfdob::io::InputError& e) {
     std::cerr << "hinfdob: " << e.what() << "\n";
     return kExitBadInput;

@@ -63,7 +63,12 @@ void WriteSvg(const Figure& fig, const std::string& path) {
   }
   double x0, x1;
   Range(fig, &x0, &x1);
-  if (!(x0 < x1)) throw std::runtime_error("plot " + path + ": no finite x data");
+  if (!(x0 <= x1)) throw std::runtime_error("plot " + path + ": no finite x data");
+  if (x0 == x1) {  // one point: give it a range
+    const double pad = fig.log_x ? 0.0 : std::max(1.0, std::abs(x0) * 0.1);
+    if (fig.log_x) x0 /= 2, x1 *= 2;
+    else x0 -= pad, x1 += pad;
+  }
   const auto tx = [&](double x) { return fig.log_x ? std::log10(x) : x; };
 
   std::lock_guard<std::mutex> lock(g_plplot_mutex);

@@ -7,6 +7,7 @@
 #include "io/spec.h"
 #include "lft/freq_response.h"
 #include "lft/interconnect.h"
+#include "lft/analysis.h"
 #include "synth/hinf_synthesis.h"
 #include "test_util.h"
 
@@ -76,6 +77,28 @@ TEST(DobAnalysis, ExampleChannelsAndBandwidth) {
               a.with_dob.phase_margin_deg, a.with_dob.phase_margin_w, a.with_dob.gain_margin_db,
               a.with_dob.gain_margin_w, a.with_dob.disk.alpha, a.with_dob.delay_margin_s, b.band_high_hz,
               b.bw_3db_hz, b.n_peak_db, b.n_peak_hz);
+}
+
+// With a light noise weight and a slower Wd the H-inf DOB comes out with an
+// unstable pole. The loop with it is stable (synth verified it); the margins
+// must see that loop, with one copy of the DOB's states, not a realization in
+// which the DOB's unstable modes are duplicated and hidden.
+TEST(DobAnalysis, MarginsSeeTheTrueLoopOfAnUnstableDob) {
+  std::ifstream in(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
+  nlohmann::json doc = nlohmann::json::parse(in);
+  for (auto& c : doc["weights"]["noise"]["tf"]["num"]) c = c.get<double>() * 0.25;
+  doc["weights"]["disturbance"]["tf"]["den"][1] = -0.9999;
+  const io::Spec spec = io::ParseSpec(doc);
+  const DobModels m = spec.Models();
+  const SynthesisResult r = SynthesizeDob(BuildGeneralizedPlant(m), spec.synthesis);
+  ASSERT_TRUE(r.ok) << r.message;
+  const double dob_rho = lft::SpectralRadius(r.dob);
+  EXPECT_GE(dob_rho, 1.0) << "the case no longer exercises an unstable DOB";
+  const DobAnalysis a = AnalyzeDob(m, r.dob);
+  EXPECT_TRUE(a.with_dob.closed_loop_stable);
+  EXPECT_GT(a.with_dob.disk.alpha, 0.5);
+  // the loop 1/(1 + L_dob) has the poles of the verified closed loop (minus the Wd mode)
+  EXPECT_LT(a.with_dob.closed_loop_spectral_radius, 1.0);
 }
 
 }  // namespace

@@ -1,0 +1,339 @@
+#include "io/sweep.h"
+
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+
+#include "io/bode.h"
+#include "io/json_path.h"
+#include "io/spec.h"
+#include "synth/dob_analysis.h"
+#include "synth/hinf_synthesis.h"
+
+namespace hinfdob::io {
+
+namespace {
+using nlohmann::json;
+
+// "a.b[2].c" -> JSON pointer "/a/b/2/c"; InputError on a malformed path.
+json::json_pointer Pointer(const std::string& path, const std::string& where) {
+  std::string ptr;
+  std::string tok;
+  auto flush = [&] {
+    if (tok.empty()) Fail(where, "malformed path '" + path + "'");
+    ptr += "/" + tok;
+    tok.clear();
+  };
+  for (size_t i = 0; i < path.size(); ++i) {
+    const char c = path[i];
+    if (c == '.') {
+      flush();
+    } else if (c == '[') {
+      if (!tok.empty()) flush();
+      const size_t close = path.find(']', i);
+      if (close == std::string::npos || close == i + 1) Fail(where, "malformed index in '" + path + "'");
+      const std::string idx = path.substr(i + 1, close - i - 1);
+      if (idx.find_first_not_of("0123456789") != std::string::npos) Fail(where, "malformed index in '" + path + "'");
+      ptr += "/" + idx;
+      i = close;
+      if (i + 1 < path.size() && path[i + 1] == '.') ++i;
+    } else {
+      tok += c;
+    }
+  }
+  if (!tok.empty()) flush();
+  return json::json_pointer(ptr);
+}
+
+std::vector<double> Range(const json& v, const std::string& path, bool log) {
+  const json& a = GetArray(v, path);
+  if (a.size() != 3) Fail(path, "expected [lo, hi, count]");
+  const double lo = GetNumber(a[0], IndexPath(path, 0)), hi = GetNumber(a[1], IndexPath(path, 1));
+  const int n = GetInt(a[2], IndexPath(path, 2));
+  if (n < 1 || n > 10000) Fail(IndexPath(path, 2), "count must be in [1, 10000]");
+  if (log && !(lo > 0 && hi > 0)) Fail(path, "log_range needs lo, hi > 0");
+  std::vector<double> out;
+  for (int i = 0; i < n; ++i) {
+    const double t = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
+    out.push_back(log ? lo * std::pow(hi / lo, t) : lo + (hi - lo) * t);
+  }
+  return out;
+}
+
+json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+}  // namespace
+
+size_t SweepGrid::size() const {
+  size_t n = 1;
+  for (const auto& p : parameters) n *= p.values.size();
+  return n;
+}
+
+std::vector<double> SweepGrid::Point(size_t index) const {
+  std::vector<double> v(parameters.size());
+  for (size_t k = parameters.size(); k-- > 0;) {
+    const size_t m = parameters[k].values.size();
+    v[k] = parameters[k].values[index % m];
+    index /= m;
+  }
+  return v;
+}
+
+SweepGrid ParseGrid(const json& grid, const json& spec) {
+  CheckKeys(grid, "", {"parameters", "comment"}, {"parameters"});
+  const json& ps = GetArray(grid["parameters"], "parameters");
+  if (ps.empty()) Fail("parameters", "no parameters to sweep");
+  SweepGrid g;
+  for (size_t i = 0; i < ps.size(); ++i) {
+    const std::string at = IndexPath("parameters", i);
+    CheckKeys(ps[i], at, {"path", "mode", "values", "log_range", "linear_range"}, {"path"});
+    SweepParameter p;
+    p.path = GetString(ps[i]["path"], JoinPath(at, "path"));
+    if (ps[i].contains("mode")) {
+      const std::string mode = GetString(ps[i]["mode"], JoinPath(at, "mode"));
+      if (mode != "set" && mode != "scale") Fail(JoinPath(at, "mode"), "must be \"set\" or \"scale\"");
+      p.scale = mode == "scale";
+    }
+    int kinds = 0;
+    if (ps[i].contains("values")) {
+      ++kinds;
+      const json& vs = GetArray(ps[i]["values"], JoinPath(at, "values"));
+      if (vs.empty()) Fail(JoinPath(at, "values"), "empty list");
+      for (size_t k = 0; k < vs.size(); ++k) p.values.push_back(GetNumber(vs[k], IndexPath(JoinPath(at, "values"), k)));
+    }
+    if (ps[i].contains("log_range")) ++kinds, p.values = Range(ps[i]["log_range"], JoinPath(at, "log_range"), true);
+    if (ps[i].contains("linear_range"))
+      ++kinds, p.values = Range(ps[i]["linear_range"], JoinPath(at, "linear_range"), false);
+    if (kinds != 1) Fail(at, "needs exactly one of values, log_range, linear_range");
+    const json::json_pointer ptr = Pointer(p.path, JoinPath(at, "path"));
+    if (!spec.contains(ptr)) Fail(JoinPath(at, "path"), "'" + p.path + "' is not in the spec");
+    const json& target = spec.at(ptr);
+    const bool numbers = target.is_number() || (p.scale && target.is_array() && !target.empty() &&
+                                                std::all_of(target.begin(), target.end(),
+                                                            [](const json& e) { return e.is_number(); }));
+    if (!numbers)
+      Fail(JoinPath(at, "path"), "'" + p.path + "' is " + TypeName(target) +
+                                     (p.scale ? ", not a number or an array of numbers" : ", not a number"));
+    g.parameters.push_back(p);
+  }
+  if (g.size() > 1000000) Fail("parameters", "more than 10^6 grid points");
+  return g;
+}
+
+json ApplyPoint(const json& spec, const SweepGrid& grid, size_t index) {
+  json s = spec;
+  const std::vector<double> v = grid.Point(index);
+  for (size_t k = 0; k < v.size(); ++k) {
+    const auto& p = grid.parameters[k];
+    json& t = s.at(Pointer(p.path, "path"));
+    if (!p.scale) {
+      t = v[k];
+    } else if (t.is_array()) {
+      for (auto& e : t) e = e.get<double>() * v[k];
+    } else {
+      t = t.get<double>() * v[k];
+    }
+  }
+  return s;
+}
+
+json RunPoint(const json& spec, const SweepGrid& grid, size_t index) {
+  const auto t0 = std::chrono::steady_clock::now();
+  json line = {{"index", index}};
+  json params = json::object();
+  const std::vector<double> v = grid.Point(index);
+  for (size_t k = 0; k < v.size(); ++k) params[grid.parameters[k].path] = v[k];
+  line["params"] = params;
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  Spec sp;
+  try {
+    sp = ParseSpec(ApplyPoint(spec, grid, index));
+  } catch (const InputError& e) {
+    line["status"] = "bad_spec";
+    line["reason"] = e.what();
+    return line;
+  }
+  try {
+    const synth::DobModels m = sp.Models();
+    const synth::GeneralizedPlant gp = synth::BuildGeneralizedPlant(m);
+    if (!gp.checks.stabilizable || !gp.checks.detectable) {
+      line["status"] = "failed";
+      line["reason"] = "generalized plant not stabilizable/detectable";
+      return line;
+    }
+    const synth::SynthesisResult r = synth::SynthesizeDob(gp, sp.synthesis);
+    if (!r.ok) {
+      line["status"] = "failed";
+      line["reason"] = r.message;
+      line["time_s"] = elapsed();
+      return line;
+    }
+    const synth::DobAnalysis a = synth::AnalyzeDob(m, r.dob);
+    line["status"] = "ok";
+    line["gamma"] = r.gamma;
+    line["gamma_lmi"] = r.gamma_lmi;
+    line["closed_loop_spectral_radius"] = r.closed_loop_spectral_radius;
+    line["d_to_dhat_3db_hz"] = Num(a.bandwidth.bw_3db_hz);
+    line["d_to_dhat_band_high_hz"] = Num(a.bandwidth.band_high_hz);
+    line["n_to_dhat_peak_db"] = Num(a.bandwidth.n_peak_db);
+    line["margins"] = {{"phase_margin_deg", Num(a.with_dob.phase_margin_deg)},
+                       {"gain_margin_abs_db", Num(std::abs(a.with_dob.gain_margin_db))},
+                       {"delay_margin_s", Num(a.with_dob.delay_margin_s)},
+                       {"disk_alpha", a.with_dob.disk.alpha},
+                       {"closed_loop_stable", a.with_dob.closed_loop_stable}};
+  } catch (const std::exception& e) {
+    line["status"] = "failed";
+    line["reason"] = std::string("error: ") + e.what();
+  }
+  line["time_s"] = elapsed();
+  return line;
+}
+
+// Worker processes, not threads: MUMPS (Ipopt's linear solver) keeps module-level
+// state and is not reentrant; two solves in threads of one process crash it
+// ("PB allocation in DMUMPS_LOAD_INIT", measured). So the pool is a fixed set of
+// forked workers (one per core, forked once, not per point) that pull point
+// indices from a shared pipe and send back their JSON lines.
+std::vector<json> RunSweep(const json& spec, const SweepGrid& grid, const SweepOptions& o) {
+  std::vector<size_t> mine;
+  for (size_t i = 0; i < grid.size(); ++i)
+    if (static_cast<int>(i % o.shards) == o.shard - 1) mine.push_back(i);
+  std::vector<json> lines(mine.size());
+  if (mine.empty()) return lines;
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int nw = std::max(1, std::min<int>(o.threads > 0 ? o.threads : hw, static_cast<int>(mine.size())));
+  std::fflush(nullptr);
+  int task[2];
+  if (::pipe(task) != 0) throw std::runtime_error("sweep: pipe failed");
+  struct Worker {
+    pid_t pid = -1;
+    int fd = -1;
+    std::string buf;
+    bool open = true;
+  };
+  std::vector<Worker> workers(nw);
+  for (int w = 0; w < nw; ++w) {
+    int res[2];
+    if (::pipe(res) != 0) throw std::runtime_error("sweep: pipe failed");
+    const pid_t pid = ::fork();
+    if (pid < 0) throw std::runtime_error("sweep: fork failed");
+    if (pid == 0) {  // worker
+      ::close(task[1]);
+      ::close(res[0]);
+      for (int v = 0; v < w; ++v) ::close(workers[v].fd);
+      uint64_t k;
+      while (::read(task[0], &k, sizeof k) == static_cast<ssize_t>(sizeof k)) {
+        std::string rec;
+        try {
+          rec = RunPoint(spec, grid, mine[k]).dump();
+        } catch (const std::exception& e) {
+          rec = json({{"index", mine[k]}, {"status", "failed"}, {"reason", std::string("error: ") + e.what()}}).dump();
+        }
+        const uint64_t hdr[2] = {k, rec.size()};
+        std::string out(reinterpret_cast<const char*>(hdr), sizeof hdr);
+        out += rec;
+        for (size_t off = 0; off < out.size();) {
+          const ssize_t n = ::write(res[1], out.data() + off, out.size() - off);
+          if (n <= 0) ::_exit(3);
+          off += static_cast<size_t>(n);
+        }
+      }
+      ::_exit(0);
+    }
+    ::close(res[1]);
+    workers[w].pid = pid;
+    workers[w].fd = res[0];
+  }
+  ::close(task[0]);
+  // feed the task pipe from a thread (it blocks when the pipe is full)
+  std::thread feeder([&] {
+    for (uint64_t k = 0; k < mine.size(); ++k)
+      if (::write(task[1], &k, sizeof k) != static_cast<ssize_t>(sizeof k)) break;
+    ::close(task[1]);
+  });
+  std::vector<bool> have(mine.size(), false);
+  size_t done = 0;
+  for (int open = nw; open > 0;) {
+    std::vector<pollfd> fds;
+    for (auto& w : workers)
+      if (w.open) fds.push_back({w.fd, POLLIN, 0});
+    if (::poll(fds.data(), fds.size(), -1) < 0) continue;
+    for (const auto& p : fds) {
+      if (!(p.revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      Worker& w = *std::find_if(workers.begin(), workers.end(), [&](const Worker& x) { return x.fd == p.fd; });
+      char chunk[65536];
+      const ssize_t n = ::read(w.fd, chunk, sizeof chunk);
+      if (n <= 0) {
+        w.open = false;
+        ::close(w.fd);
+        --open;
+        continue;
+      }
+      w.buf.append(chunk, static_cast<size_t>(n));
+      while (w.buf.size() >= 16) {
+        uint64_t hdr[2];
+        std::memcpy(hdr, w.buf.data(), sizeof hdr);
+        if (w.buf.size() < 16 + hdr[1]) break;
+        if (hdr[0] < mine.size() && !have[hdr[0]]) {
+          lines[hdr[0]] = json::parse(w.buf.substr(16, hdr[1]));
+          have[hdr[0]] = true;
+          ++done;
+          if (o.progress) o.progress(done, mine.size());
+        }
+        w.buf.erase(0, 16 + hdr[1]);
+      }
+    }
+  }
+  feeder.join();
+  std::string deaths;
+  for (auto& w : workers) {
+    int status = 0;
+    ::waitpid(w.pid, &status, 0);
+    if (WIFSIGNALED(status)) deaths += " signal " + std::to_string(WTERMSIG(status));
+  }
+  for (size_t k = 0; k < mine.size(); ++k)
+    if (!have[k])
+      lines[k] = {{"index", mine[k]},
+                  {"params", json::object()},
+                  {"status", "failed"},
+                  {"reason", "the worker process died before returning this point (" +
+                                 (deaths.empty() ? std::string("no signal") : deaths.substr(1)) + ")"}};
+  for (size_t k = 0; k < mine.size(); ++k)
+    if (!have[k]) {  // restore the parameters of the lost point
+      json params = json::object();
+      const std::vector<double> v = grid.Point(mine[k]);
+      for (size_t q = 0; q < v.size(); ++q) params[grid.parameters[q].path] = v[q];
+      lines[k]["params"] = params;
+    }
+  return lines;
+}
+
+std::vector<size_t> ParetoFront(const std::vector<json>& lines) {
+  std::vector<size_t> ok;
+  for (size_t i = 0; i < lines.size(); ++i)
+    if (lines[i].value("status", "") == "ok" && lines[i]["d_to_dhat_3db_hz"].is_number() &&
+        lines[i]["n_to_dhat_peak_db"].is_number())
+      ok.push_back(i);
+  std::vector<size_t> front;
+  for (size_t i : ok) {
+    const double bi = lines[i]["d_to_dhat_3db_hz"], ni = lines[i]["n_to_dhat_peak_db"];
+    bool dominated = false;
+    for (size_t j : ok) {
+      const double bj = lines[j]["d_to_dhat_3db_hz"], nj = lines[j]["n_to_dhat_peak_db"];
+      if (bj >= bi && nj <= ni && (bj > bi || nj < ni)) dominated = true;
+    }
+    if (!dominated) front.push_back(i);
+  }
+  return front;
+}
+
+}  // namespace hinfdob::io
