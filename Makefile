@@ -42,6 +42,7 @@ test: build
 
 bench: build
 	$(BUILD)/tests/hinfdob_bench --benchmark_min_time=0.2
+	$(BUILD)/tests/hinfdob_highorder_bench
 
 clean:
 	rm -rf $(BUILD)

@@ -158,9 +158,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
               gamma_baseline);
   std::printf("  gamma (LMI)          %.6f  (gamma_min %.6f, backoff %.3g)\n", r.gamma_lmi, r.gamma_min_lmi,
               r.conditioning.backoff);
-  if (r.gamma_lower_bound > 0 && r.gamma_lower_bound_method == "lmi_dual")
-    std::printf("  lower bound          %.6f  (certified by the LMI's dual)\n", r.gamma_lower_bound);
-  else if (r.gamma_lower_bound > 0)
+  if (r.gamma_lower_bound > 0)
     std::printf("  lower bound          %.6f  (pointwise bound, valid for every controller; the LMI's dual has no\n"
                 "                       interior here, so no dual certificate: the optimum is an unattained infimum)\n",
                 r.gamma_lower_bound);

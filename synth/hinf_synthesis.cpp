@@ -232,29 +232,37 @@ lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index, bool boun
   return L.problem.ToSdp();
 }
 
-double CertifiedLowerBound(const lmi::SdpProblem& p, const lmi::BlockMatrix& Z) {
-  const int m = p.num_vars();
-  if (Z.size() != static_cast<size_t>(p.num_blocks())) return -1.0;
-  // Minimum-norm correction dZ = sum_j l_j F_j with F_i . dZ = r_i: Gram system.
-  const Eigen::VectorXd r = p.c - lmi::ApplyAdjoint(p, Z);
-  std::vector<lmi::BlockMatrix> F(m);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m);
-  const lmi::BlockMatrix F0neg = lmi::EvaluateSlack(p, zero);
-  for (int i = 0; i < m; ++i) {
-    Eigen::VectorXd e = zero;
-    e[i] = 1.0;
-    F[i] = lmi::EvaluateSlack(p, e);
-    for (int b = 0; b < p.num_blocks(); ++b) F[i][b] -= F0neg[b];
-  }
-  MatrixXd G(m, m);
-  for (int i = 0; i < m; ++i)
-    for (int j = i; j < m; ++j) G(i, j) = G(j, i) = lmi::Inner(p, F[i], F[j]);
-  const Eigen::VectorXd l = G.ldlt().solve(r);
-  lmi::BlockMatrix Zc = Z;
-  for (int j = 0; j < m; ++j)
-    for (int b = 0; b < p.num_blocks(); ++b) Zc[b] += l[j] * F[j][b];
-  if (lmi::MinEigenvalue(p, Zc) < 0.0) return -1.0;
-  return lmi::InnerWithF(p, 0, Zc);
+lmi::SdpProblem FilteringSdp(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int* gamma_index) {
+  const PlantParts s = Split(P, nw, nu, nz, ny);
+  const int n = static_cast<int>(P.order());
+  MatrixXd CD(ny, n + nw);
+  CD << s.C2, s.D21;
+  for (int i = 0; i < ny; ++i)
+    if (CD.row(i).norm() > 0) CD.row(i) /= CD.row(i).norm();
+  // orthonormal basis of null([C2 D21]) from the SVD
+  Eigen::JacobiSVD<MatrixXd> svd(CD, Eigen::ComputeFullV);
+  int rank = 0;
+  for (int i = 0; i < svd.singularValues().size(); ++i) rank += svd.singularValues()[i] > kRankRelTol;
+  const MatrixXd N = svd.matrixV().rightCols(n + nw - rank);
+  MatrixXd AB(n, n + nw), E0 = MatrixXd::Zero(n, n + nw), CDz(nz, n + nw), J = MatrixXd::Zero(n + nw, n + nw);
+  AB << s.A, s.B1;
+  E0.leftCols(n).setIdentity();
+  CDz << s.C1, s.D11;
+  J.bottomRightCorner(nw, nw).setIdentity();
+  lmi::LmiProblem lmi;
+  const lmi::Variable S = lmi.Symmetric(n, "S");
+  const lmi::Variable g = lmi.Scalar("gamma");
+  const Expr Se(S);
+  const Expr M11 = MatrixXd(N.transpose() * AB.transpose()) * Se * MatrixXd(AB * N) -
+                   MatrixXd(N.transpose() * E0.transpose()) * Se * MatrixXd(E0 * N) -
+                   g * MatrixXd(N.transpose() * J * N);
+  const Expr M = lmi::SymBlock({{M11, Expr(MatrixXd(N.transpose() * CDz.transpose()))},
+                                {Expr(), -(g * MatrixXd::Identity(nz, nz))}});
+  lmi.AddLmi(-M, "filtering (projection) LMI");
+  lmi.AddLmi(Se, "S >= 0");
+  lmi.Minimize(Expr(g));
+  if (gamma_index) *gamma_index = g.offset;
+  return lmi.ToSdp();
 }
 
 double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int points, double* peak_w) {
@@ -323,14 +331,12 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     return res;
   }
   res.gamma_min_lmi = res.gamma_solve.x[L0.gamma.offset];
-  res.gamma_lower_bound = CertifiedLowerBound(sdp0, res.gamma_solve.Z);
-  res.gamma_lower_bound_method = "lmi_dual";
-  if (res.gamma_lower_bound < 0.0) {
-    // The dual certificate cannot be made exactly feasible (the example's dual
-    // has no interior); fall back to the pointwise bound, rigorous but weak.
-    res.gamma_lower_bound = PointwiseLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
-    res.gamma_lower_bound_method = "pointwise_parrott";
-  }
+  // Lower bound. Neither the main LMI's dual nor the filtering LMI's (FilteringSdp)
+  // has an interior on the DOB problem (P21 has normal rank 1; README, "Lower
+  // bound"), so no dual certificate is attempted: the pointwise bound is what is
+  // certified today.
+  res.gamma_lower_bound = PointwiseLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+  res.gamma_lower_bound_method = "pointwise_parrott";
 
   // 2. Conditioning at gamma = (1 + backoff) gamma_min, then 3. reconstruction and verification.
   double backoff = options.backoff;

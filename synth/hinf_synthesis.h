@@ -48,7 +48,7 @@ struct SynthesisResult {
   double gamma_min_lmi = 0.0;      ///< the gamma-minimizing solve's objective
   bool gamma_min_certified = false;  ///< its pair met the SDP solver's (inaccurate) accuracy
   double gamma_lower_bound = -1.0; ///< a certified lower bound on gamma_opt; < 0 when none
-  std::string gamma_lower_bound_method;  ///< "lmi_dual" or "pointwise_parrott" (see PointwiseLowerBound)
+  std::string gamma_lower_bound_method;  ///< "pointwise_parrott" (see PointwiseLowerBound)
   double closed_loop_spectral_radius = 0.0;
   bool closed_loop_stable = false;
   double loop_shift_rcond = 1.0;   ///< 1/cond(I + D22 D_K)
@@ -67,10 +67,23 @@ SynthesisResult SynthesizeDob(const GeneralizedPlant& gp, const SynthesisOptions
 /// and the index of gamma among its variables (0-based).
 lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index, bool bounded = true);
 
-/// Lower bound from a dual matrix: Z is corrected to exact dual feasibility
-/// (minimum-norm correction in span{F_i}) and accepted if still PSD; returns
-/// F_0 . Z' or -1 when the correction breaks positivity.
-double CertifiedLowerBound(const lmi::SdpProblem& p, const lmi::BlockMatrix& Z);
+/// The output-estimation half of the projection conditions for discrete H-inf
+/// synthesis (Gahinet and Apkarian 1994): with N a basis of null([C2 D21]),
+///
+///   [N 0; 0 I]^T [A^T S A - S, A^T S B1, C1^T; B1^T S A, B1^T S B1 - g I, D11^T; C1, D11, -g I] [N 0; 0 I] < 0,
+///   S > 0,  minimize g.
+///
+/// Every controller achieving g needs such an S, so its infimum g_S is a lower
+/// bound on gamma_opt for every plant, and its dual certifies one. For the DOB
+/// problem it is tight: P12 = -1 (z = d - d_hat), so the other condition holds
+/// for R -> inf and gamma_opt = g_S (the problem is an output-estimation one).
+/// Measured: example 0.952151 (the full LMI's gamma_min 0.952178), order 24
+/// 0.980626 (full 0.980741), with m = n(n+1)/2 + 1 variables instead of ~2n^2.
+/// Its feasible set is unbounded too (S grows along P21's singular directions):
+/// on 7 of 8 random specs the solve stalls at the variable box, and its dual has
+/// no interior on the example either, so it certifies nothing there yet.
+/// Rows of [C2 D21] are normalized first (the null space does not change).
+lmi::SdpProblem FilteringSdp(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int* gamma_index);
 
 /// A lower bound on the H-infinity norm of the closed loop for EVERY controller
 /// (any order, stabilizing or not): on the unit circle T = P11 + P12 Q P21 for

@@ -26,10 +26,17 @@ hinfdob_test(lft_tests
 hinfdob_test(io_tests io/spec_test.cpp io/cli_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp)
 add_dependencies(io_tests hinfdob)
 hinfdob_test(lmi_tests lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp)
-hinfdob_test(synth_tests synth/generalized_plant_test.cpp synth/hinf_synthesis_test.cpp synth/dob_analysis_test.cpp synth/simulation_test.cpp)
+hinfdob_test(synth_tests synth/generalized_plant_test.cpp synth/hinf_synthesis_test.cpp synth/dob_analysis_test.cpp synth/simulation_test.cpp
+  synth/high_order_test.cpp)
 
 find_package(benchmark REQUIRED)
 add_executable(hinfdob_bench bench/sdp_bench.cpp)
 target_link_libraries(hinfdob_bench PRIVATE hinfdob_io benchmark::benchmark)
 target_compile_definitions(hinfdob_bench PRIVATE HINFDOB_SHARED_DIR="${HINFDOB_SHARED_DIR}" HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(hinfdob_bench PRIVATE ${HINFDOB_WARNINGS})
+
+add_executable(hinfdob_highorder_bench bench/high_order_bench.cpp)
+target_link_libraries(hinfdob_highorder_bench PRIVATE hinfdob_io benchmark::benchmark)
+target_include_directories(hinfdob_highorder_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(hinfdob_highorder_bench PRIVATE HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_options(hinfdob_highorder_bench PRIVATE ${HINFDOB_WARNINGS})

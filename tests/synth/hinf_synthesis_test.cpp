@@ -82,6 +82,17 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
   EXPECT_EQ(r.gamma_lower_bound_method, "pointwise_parrott");
   EXPECT_GT(r.gamma_lower_bound, 0.4);
   EXPECT_LE(r.gamma_lower_bound, r.gamma_min_lmi);
+  // The filtering LMI (a necessary condition: its optimum is <= gamma_opt) is
+  // tight for this output-estimation problem: just below the full LMI's
+  // gamma_min (measured 0.952151 vs 0.952178), from a quarter of the variables.
+  {
+    const io::Spec spec = io::ParseSpec(doc);
+    const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
+    const lmi::SdpResult f = lmi::IpoptSdpSolver().Solve(FilteringSdp(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, nullptr));
+    ASSERT_TRUE(f.status == lmi::SdpStatus::kOptimal || f.status == lmi::SdpStatus::kInaccurate) << f.message;
+    EXPECT_LE(f.primal_objective, r.gamma_min_lmi * (1 + 1e-6));
+    EXPECT_GT(f.primal_objective, r.gamma_min_lmi * (1 - 1e-4));
+  }
   const SynthesisResult r4 = Synth(doc, 1e-4);
   ASSERT_TRUE(r4.ok) << r4.message;
   EXPECT_LE(r4.gamma, 0.9527);

@@ -1,0 +1,143 @@
+// make bench (second part): end-to-end synthesis on generated specs whose
+// generalized plant has order 14, 24 (default; 34, 44 with
+// HINFDOB_BENCH_ORDERS=14,24,34,44), side by side with CSDP on the exported LMI of
+// the same spec in the same run. Each synthesis runs in a forked child, so its
+// peak memory (ru_maxrss of that child) is its own.
+#include <benchmark/benchmark.h>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "flexible_spec.h"
+#include "io/spec.h"
+#include "lft/hinf_norm.h"
+#include "lmi/sdpa_io.h"
+#include "synth/hinf_synthesis.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Run {
+  bool ok = false;
+  double seconds = 0.0, gamma = 0.0, wd_norm = 0.0;
+  long peak_kib = 0;
+  std::string message;
+};
+
+// One synthesis in a child process: time, verified gamma, peak RSS.
+Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
+  int fd[2];
+  if (pipe(fd) != 0) return {};
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    auto spec = hinfdob::io::ParseSpec(doc);
+    spec.synthesis.time_limit_s = time_limit_s;
+    spec.synthesis.max_iterations = 100000;
+    const auto t0 = Clock::now();
+    const auto gp = hinfdob::synth::BuildGeneralizedPlant(spec.Models());
+    const auto r = hinfdob::synth::SynthesizeDob(gp, spec.synthesis);
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double wd = hinfdob::lft::HinfNorm(spec.disturbance_weight.ss).value;
+    char buf[512];
+    const int n = std::snprintf(buf, sizeof buf, "%d %.6f %.9g %.9g %s", r.ok ? 1 : 0, s, r.gamma, wd,
+                                r.ok ? "verified" : r.message.substr(0, 300).c_str());
+    if (write(fd[1], buf, n) < 0) _exit(2);
+    _exit(0);
+  }
+  close(fd[1]);
+  std::string out;
+  char buf[512];
+  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) > 0;) out.append(buf, n);
+  close(fd[0]);
+  int status = 0;
+  rusage ru{};
+  wait4(pid, &status, 0, &ru);
+  Run r;
+  std::istringstream in(out);
+  int ok = 0;
+  in >> ok >> r.seconds >> r.gamma >> r.wd_norm;
+  std::getline(in, r.message);
+  r.ok = ok == 1;
+  r.peak_kib = ru.ru_maxrss;
+  return r;
+}
+
+double CsdpSeconds(const std::string& file, std::string* status, double* objective) {
+  const std::string out = file + ".csdp.txt";
+  const auto t0 = Clock::now();
+  const int rc = std::system(("timeout 600 csdp " + file + " > " + out + " 2>&1").c_str());
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  *status = code == 0 ? "solved" : code == 3 ? "partial success" : code == 124 ? "timeout 600 s" : "code " + std::to_string(code);
+  std::ifstream f(out);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const auto pos = text.find("Dual objective value:");
+  *objective = pos == std::string::npos ? std::nan("") : std::atof(text.c_str() + pos + 21);
+  return s;
+}
+
+std::vector<int> Orders() {
+  std::vector<int> v;
+  const char* env = std::getenv("HINFDOB_BENCH_ORDERS");
+  std::stringstream ss(env ? env : "14,24");
+  for (std::string t; std::getline(ss, t, ',');) v.push_back(std::stoi(t));
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  const bool csdp = std::system("command -v csdp >/dev/null 2>&1") == 0;
+  const std::vector<int> orders = Orders();
+  std::vector<Run> ours(orders.size());  // sized up front: the benchmarks hold pointers into it
+  for (size_t k = 0; k < orders.size(); ++k) {
+    const nlohmann::json doc = hinfdob::testing::FlexibleSpec(orders[k]);
+    Run* out = &ours[k];
+    benchmark::RegisterBenchmark(("synth/flexible_order_" + std::to_string(orders[k])).c_str(),
+                                 [doc, out](benchmark::State& st) {
+                                   for (auto _ : st) *out = SynthInChild(doc, 3600.0);
+                                   st.counters["gamma"] = out->gamma;
+                                   st.counters["peak_MiB"] = out->peak_kib / 1024.0;
+                                 })
+        ->Iterations(1)
+        ->Unit(benchmark::kSecond);
+  }
+  benchmark::RunSpecifiedBenchmarks();
+  std::printf("\n| order of P | ours s | status | verified gamma | peak MiB | ||Wd|| | CSDP s (bounded LMI) | CSDP | objective | CSDP s (unbounded LMI) | CSDP | objective | ratio ours / CSDP unbounded |\n");
+  std::printf("|---:|---:|---|---:|---:|---:|---:|---|---:|---:|---|---:|---:|\n");
+  for (size_t k = 0; k < orders.size(); ++k) {
+    const int order = orders[k];
+    const nlohmann::json doc = hinfdob::testing::FlexibleSpec(order);
+    std::string cstat[2] = {"not installed", "not installed"};
+    double cs[2] = {std::nan(""), std::nan("")}, cobj[2] = {std::nan(""), std::nan("")};
+    if (csdp) {
+      const auto spec = hinfdob::io::ParseSpec(doc);
+      const auto gp = hinfdob::synth::BuildGeneralizedPlant(spec.Models());
+      for (int b = 0; b < 2; ++b) {
+        const std::string file = (std::filesystem::temp_directory_path() /
+                                  ("hinfdob_flex" + std::to_string(order) + (b == 0 ? "_bounded" : "_unbounded") + ".dat-s"))
+                                     .string();
+        hinfdob::lmi::WriteSdpaFile(hinfdob::synth::GammaSdp(gp, nullptr, b == 0), file);
+        cs[b] = CsdpSeconds(file, &cstat[b], &cobj[b]);
+      }
+    }
+    const Run& o = ours[k];
+    std::printf("| %d | %.1f | %s | %.6f | %.1f | %.4f | %.1f | %s | %.6g | %.1f | %s | %.6g | %.1f |\n", order,
+                o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, o.peak_kib / 1024.0,
+                o.wd_norm, cs[0], cstat[0].c_str(), cobj[0], cs[1], cstat[1].c_str(), cobj[1], o.seconds / cs[1]);
+    std::fflush(stdout);
+  }
+  return 0;
+}
