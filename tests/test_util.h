@@ -6,6 +6,7 @@
 #include <random>
 
 #include <Eigen/Dense>
+#include <nlohmann/json.hpp>
 
 #include "lft/state_space.h"
 
@@ -56,6 +57,17 @@ inline Eigen::MatrixXcd DirectEval(const lft::StateSpace& s, std::complex<double
 inline double MaxSv(const Eigen::MatrixXcd& g) {
   Eigen::JacobiSVD<Eigen::MatrixXcd> svd(g);
   return svd.singularValues()(0);
+}
+
+/// A matrix as the spec's row-major list of rows.
+inline nlohmann::json JsonMatrix(const Eigen::MatrixXd& m) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    a.push_back(row);
+  }
+  return a;
 }
 
 }  // namespace hinfdob::testing

@@ -12,31 +12,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_util.h"
+
 namespace {
 
-struct CmdResult {
-  int status = -1;
-  std::string out, err;
-};
-
-CmdResult Exec(const std::string& args) {
-  // per process and call: ctest runs the tests of this file in parallel processes
-  static int calls = 0;
-  const std::string err_file = ::testing::TempDir() + "/hinfdob_cli_err_" + std::to_string(::getpid()) + "_" +
-                               std::to_string(calls++) + ".txt";
-  const std::string cmd = std::string(HINFDOB_BINARY) + " " + args + " 2>" + err_file;
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
-  return r;
-}
+using hinfdob::testing::CmdResult;
+using hinfdob::testing::Exec;
+using hinfdob::testing::Slurp;
 
 const std::string kExample = std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json";
 

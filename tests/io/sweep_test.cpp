@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cli_util.h"
 #include "io/json_path.h"
 
 namespace hinfdob::io {
@@ -73,25 +74,9 @@ TEST(Sweep, ParetoFrontByHand) {
   EXPECT_EQ(f, (std::vector<size_t>{0, 2, 4, 5}));
 }
 
-struct CmdResult {
-  int status = -1;
-  std::string out, err;
-};
-CmdResult Exec(const std::string& args) {
-  static int calls = 0;
-  const std::string err_file = ::testing::TempDir() + "/hinfdob_sweep_err_" + std::to_string(::getpid()) + "_" +
-                               std::to_string(calls++) + ".txt";
-  CmdResult r;
-  FILE* p = popen((std::string(HINFDOB_BINARY) + " " + args + " 2>" + err_file).c_str(), "r");
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
-  return r;
-}
+using hinfdob::testing::CmdResult;
+using hinfdob::testing::Exec;
+using hinfdob::testing::Slurp;
 std::vector<json> Lines(const std::string& file, bool drop_time = true) {
   std::vector<json> v;
   std::ifstream in(file);

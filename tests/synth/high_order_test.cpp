@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "flexible_spec.h"
+#include "test_util.h"
 #include "io/spec.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
@@ -14,16 +15,6 @@ namespace {
 
 using nlohmann::json;
 constexpr double kRealizationSpread = 1e-4;  // as for the example (issue 4)
-
-json Mat(const Eigen::MatrixXd& m) {
-  json a = json::array();
-  for (int i = 0; i < m.rows(); ++i) {
-    json row = json::array();
-    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
-    a.push_back(row);
-  }
-  return a;
-}
 
 TEST(HighOrder, Order24IsStableVerifiedAndRealizationIndependent) {
   const json doc = testing::FlexibleSpec(24);
@@ -45,7 +36,7 @@ TEST(HighOrder, Order24IsStableVerifiedAndRealizationIndependent) {
   for (int i = 0; i < n; ++i) T(i, (7 * i + 3) % n) = std::pow(10.0, -3.0 + 6.0 * ((5 * i) % n) / (n - 1));
   const lft::StateSpace gs = lft::SimilarityTransform(g, T);
   json ss = doc;
-  ss["plant"] = {{"ss", {{"A", Mat(gs.A)}, {"B", Mat(gs.B)}, {"C", Mat(gs.C)}, {"D", Mat(gs.D)}}}};
+  ss["plant"] = {{"ss", {{"A", testing::JsonMatrix(gs.A)}, {"B", testing::JsonMatrix(gs.B)}, {"C", testing::JsonMatrix(gs.C)}, {"D", testing::JsonMatrix(gs.D)}}}};
   const io::Spec spec2 = io::ParseSpec(ss);
   const SynthesisResult r2 = SynthesizeDob(BuildGeneralizedPlant(spec2.Models()), spec2.synthesis);
   ASSERT_TRUE(r2.ok) << r2.message;

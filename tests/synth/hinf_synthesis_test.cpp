@@ -136,16 +136,7 @@ TEST(HinfSynthesis, SameAnswerForEveryRealization) {
   for (int i = 0; i < 5; ++i) T(i, perm[i]) = sc[i];
   const lft::StateSpace gs = lft::SimilarityTransform(g, T);
   json ss = base;
-  auto mat = [](const Eigen::MatrixXd& m) {
-    json a = json::array();
-    for (int i = 0; i < m.rows(); ++i) {
-      json row = json::array();
-      for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
-      a.push_back(row);
-    }
-    return a;
-  };
-  ss["plant"] = {{"ss", {{"A", mat(gs.A)}, {"B", mat(gs.B)}, {"C", mat(gs.C)}, {"D", mat(gs.D)}}}};
+  ss["plant"] = {{"ss", {{"A", testing::JsonMatrix(gs.A)}, {"B", testing::JsonMatrix(gs.B)}, {"C", testing::JsonMatrix(gs.C)}, {"D", testing::JsonMatrix(gs.D)}}}};
   for (const auto& [label, doc] : std::vector<std::pair<std::string, json>>{{"zpk", z}, {"tf", t}, {"ss", ss}}) {
     const SynthesisResult r = Synth(doc);
     ASSERT_TRUE(r.ok) << label << ": " << r.message;
