@@ -20,7 +20,6 @@
 #include "io/check.h"
 #include "io/simulation_report.h"
 #include "io/sweep.h"
-#include "io/plot.h"
 #include <unistd.h>
 #include "synth/simulation.h"
 #include "synth/dob_analysis.h"
@@ -309,34 +308,22 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
   const std::vector<size_t> front = io::ParetoFront(lines);
   io::StagedDir out(out_dir);
   out.WriteText("sweep.jsonl", jsonl);
-  // Pareto plot: every ok point, the front marked and joined
-  io::Figure fig{"Weight sweep: disturbance bandwidth against noise amplification", "peak of |n -> d_hat| (dB)",
-                 false, {}, 900, 560};
-  io::Panel p{"-3 dB bandwidth of d -> d_hat (Hz)", {}, true, 0.0, 0.0, {}};
-  io::Series all{"grid points", {}, {}, 0, false, true}, fr{"Pareto front", {}, {}, 1, false, false},
-      frm{"", {}, {}, 1, false, true};
-  int ok = 0;
-  for (const auto& l : lines)
-    if (l["status"] == "ok" && l["d_to_dhat_3db_hz"].is_number()) {
-      all.x.push_back(l["n_to_dhat_peak_db"]), all.y.push_back(l["d_to_dhat_3db_hz"]);
-      ++ok;
-    }
-  std::vector<std::pair<double, double>> fp;
-  for (size_t i : front) fp.push_back({lines[i]["n_to_dhat_peak_db"], lines[i]["d_to_dhat_3db_hz"]});
-  std::sort(fp.begin(), fp.end());
-  for (const auto& [x, y] : fp) fr.x.push_back(x), fr.y.push_back(y);
-  p.series = {all, fr};
-  fig.panels.push_back(p);
-  if (ok > 0) io::WriteSvg(fig, out.File("pareto.svg").string());
+  const int ok = io::WriteParetoSvg(lines, front, out.File("pareto.svg").string());
   out.Commit();
   int failed = 0;
   for (const auto& l : lines) failed += l["status"] != "ok";
-  std::printf("swept %zu of %zu grid points (shard %d/%d) on %d threads in %.1f s: %d ok, %d failed\n",
+  std::printf("swept %zu of %zu grid points (shard %d/%d) on %d workers in %.1f s: %d ok, %d failed\n",
               lines.size(), grid.size(), o.shard, o.shards,
               threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())), wall, ok,
               failed);
   std::printf("Pareto front (max bandwidth, min noise peak): %zu points\n", front.size());
-  for (const auto& [x, y] : fp) std::printf("  n -> d_hat peak %7.2f dB   d -> d_hat -3 dB %.3f Hz\n", x, y);
+  std::vector<size_t> by_noise = front;
+  std::sort(by_noise.begin(), by_noise.end(), [&](size_t a, size_t b) {
+    return lines[a]["n_to_dhat_peak_db"].get<double>() < lines[b]["n_to_dhat_peak_db"].get<double>();
+  });
+  for (size_t i : by_noise)
+    std::printf("  n -> d_hat peak %7.2f dB   d -> d_hat -3 dB %.3f Hz\n", lines[i]["n_to_dhat_peak_db"].get<double>(),
+                lines[i]["d_to_dhat_3db_hz"].get<double>());
   std::printf("wrote %s/sweep.jsonl%s\n", out_dir.c_str(), ok > 0 ? ", pareto.svg" : "");
   return kExitOk;
 }

@@ -69,6 +69,13 @@ void WriteSvg(const Figure& fig, const std::string& path) {
     if (fig.log_x) x0 /= 2, x1 *= 2;
     else x0 -= pad, x1 += pad;
   }
+  bool markers = false;
+  for (const auto& p : fig.panels)
+    for (const auto& s : p.series) markers |= s.markers;
+  if (markers && !fig.log_x) {  // room for the symbols at the edges
+    const double pad = 0.03 * (x1 - x0);
+    x0 -= pad, x1 += pad;
+  }
   const auto tx = [&](double x) { return fig.log_x ? std::log10(x) : x; };
 
   std::lock_guard<std::mutex> lock(g_plplot_mutex);
@@ -95,7 +102,7 @@ void WriteSvg(const Figure& fig, const std::string& path) {
           y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
     if (p.y_min < p.y_max) y0 = p.y_min, y1 = p.y_max;
     if (!(y0 <= y1)) throw std::runtime_error("plot " + path + ": panel '" + p.y_label + "' has no finite data");
-    const double pad = y1 > y0 ? 0.05 * (y1 - y0) : std::max(1.0, std::abs(y0) * 0.1);
+    const double pad = y1 > y0 ? 0.06 * (y1 - y0) : std::max(1.0, std::abs(y0) * 0.1);
     if (!(p.y_min < p.y_max)) y0 -= pad, y1 += pad;
     const double vy1 = top - k * (ph + gap), vy0 = vy1 - ph;
     plvpor(0.09, 0.97, vy0, vy1);
@@ -152,7 +159,8 @@ void WriteSvg(const Figure& fig, const std::string& path) {
       PLFLT lwid, lhei;
       std::vector<PLINT> tcol(text.size(), 1);
       plcol0(1);
-      pllegend(&lwid, &lhei, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_TOP | PL_POSITION_RIGHT |
+      pllegend(&lwid, &lhei, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+               (p.legend_bottom ? PL_POSITION_BOTTOM : PL_POSITION_TOP) | PL_POSITION_RIGHT |
                PL_POSITION_INSIDE, 0.01, 0.02, 0.08, 0, 1, 1, 0, 0, static_cast<PLINT>(text.size()), opts.data(),
                0.8, 0.8, 2.0, 0.0, tcol.data(), text.data(), nullptr, nullptr, nullptr, nullptr, lcol.data(),
                lsty.data(), lw.data(), scol.data(), sscale.data(), snum.data(), sym.data());

@@ -26,6 +26,7 @@ struct Panel {
   double y_min = 0.0, y_max = 0.0;
   /// Horizontal reference lines (e.g. -3 dB), drawn dotted.
   std::vector<double> y_marks;
+  bool legend_bottom = false;  ///< legend in the lower right corner instead of the upper right
 };
 
 struct Figure {

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "io/bode.h"
+#include "io/plot.h"
 #include "io/json_path.h"
 #include "io/spec.h"
 #include "synth/dob_analysis.h"
@@ -334,6 +335,36 @@ std::vector<size_t> ParetoFront(const std::vector<json>& lines) {
     if (!dominated) front.push_back(i);
   }
   return front;
+}
+
+int WriteParetoSvg(const std::vector<json>& lines, const std::vector<size_t>& front, const std::string& path) {
+  Figure fig{"Weight sweep: disturbance bandwidth against noise amplification", "peak of |n -> d_hat| (dB)", false,
+             {}, 900, 560};
+  Panel p{"-3 dB bandwidth of d -> d_hat (Hz)", {}, true, 0.0, 0.0, {}, true};  // the front rises to the upper right
+  Series rest{"other grid points", {}, {}, 0, false, true}, marks{"on the Pareto front", {}, {}, 1, false, true},
+      curve{"Pareto front", {}, {}, 1, false, false};
+  std::vector<bool> on_front(lines.size(), false);
+  for (size_t i : front) on_front[i] = true;
+  int n = 0;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const json& l = lines[i];
+    if (l.value("status", "") != "ok" || !l["d_to_dhat_3db_hz"].is_number() || !l["n_to_dhat_peak_db"].is_number())
+      continue;
+    Series& dst = on_front[i] ? marks : rest;
+    dst.x.push_back(l["n_to_dhat_peak_db"]);
+    dst.y.push_back(l["d_to_dhat_3db_hz"]);
+    ++n;
+  }
+  if (n == 0) return 0;
+  std::vector<std::pair<double, double>> fp;
+  for (size_t i : front) fp.push_back({lines[i]["n_to_dhat_peak_db"], lines[i]["d_to_dhat_3db_hz"]});
+  std::sort(fp.begin(), fp.end());
+  for (const auto& [x, y] : fp) curve.x.push_back(x), curve.y.push_back(y);
+  p.series = {curve, marks};
+  if (!rest.x.empty()) p.series.push_back(rest);
+  fig.panels.push_back(p);
+  WriteSvg(fig, path);
+  return n;
 }
 
 }  // namespace hinfdob::io

@@ -59,4 +59,9 @@ std::vector<nlohmann::json> RunSweep(const nlohmann::json& spec, const SweepGrid
 /// d -> d_hat bandwidth and minimum n -> d_hat peak.
 std::vector<size_t> ParetoFront(const std::vector<nlohmann::json>& lines);
 
+/// pareto.svg: noise peak (x) against bandwidth (y) for the "ok" points, the
+/// front joined and marked apart from the others. Returns the number of points
+/// plotted; writes nothing when there are none.
+int WriteParetoSvg(const std::vector<nlohmann::json>& lines, const std::vector<size_t>& front, const std::string& path);
+
 }  // namespace hinfdob::io

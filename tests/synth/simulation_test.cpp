@@ -9,6 +9,8 @@
 #include "lft/freq_response.h"
 #include "synth/hinf_synthesis.h"
 
+#include <unsupported/Eigen/KroneckerProduct>
+
 namespace hinfdob::synth {
 namespace {
 
@@ -137,6 +139,38 @@ TEST(Simulation, SineResponseMatchesTheFrequencyResponse) {
     const std::complex<double> sim(p, q), ref = H(ch, 0);  // sin input: response Im(H e^{jwt}) = |H| sin(wt + arg H)
     EXPECT_LT(std::abs(sim - ref), 1e-6 * std::abs(ref)) << "channel " << ch << " sim " << sim << " ref " << ref;
   }
+}
+
+// Energy: with noise only, the stationary variance of the position error is
+// sigma^2 C P C^T with P = A P A^T + B_n B_n^T of the connected hover loop (the
+// discrete Lyapunov equation, solved densely here); the simulated sample
+// variance over 2 x 10^5 samples must agree (the tolerance is 5 standard errors
+// of a variance estimate from ~N/tau independent samples, tau the loop's slowest
+// time constant in samples).
+TEST(Simulation, NoiseEnergyMatchesTheLyapunovPrediction) {
+  const Example& e = GetExample();
+  const double sigma = 0.01, kp = 0.95;
+  const lft::StateSpace L = HoverLoop(e.m, &e.dob, kp);
+  const int n = static_cast<int>(L.order());
+  const Eigen::MatrixXd Bn = L.B.col(1), Cx = L.C.row(0);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Identity(n * n, n * n) - Eigen::kroneckerProduct(L.A, L.A);
+  const Eigen::MatrixXd Q = Bn * Bn.transpose();
+  const Eigen::VectorXd p = K.partialPivLu().solve(Eigen::Map<const Eigen::VectorXd>(Q.data(), n * n));
+  const Eigen::MatrixXd P = Eigen::Map<const Eigen::MatrixXd>(p.data(), n, n);
+  const double predicted = sigma * sigma * (Cx * P * Cx.transpose())(0, 0);
+  const int N = 200000, burn = 20000;
+  GaussianNoise g(11);
+  std::vector<double> d(N, 0.0), nz(N);
+  for (int k = 0; k < N; ++k) nz[k] = sigma * g.Next();
+  const Trace t = SimulateHover(e.m, &e.dob, kp, d, nz);
+  double sq = 0.0;
+  for (int k = burn; k < N; ++k) sq += t.x[k] * t.x[k];
+  const double measured = sq / (N - burn);
+  const double rho = lft::SpectralRadius(L), tau = 1.0 / (1.0 - rho);
+  const double rel_tol = 5.0 * std::sqrt(2.0 * 2.0 * tau / (N - burn));
+  std::printf("position variance: predicted %.4e, simulated %.4e (tolerance %.0f%%)\n", predicted, measured,
+              100 * rel_tol);
+  EXPECT_NEAR(measured, predicted, rel_tol * predicted);
 }
 
 TEST(Simulation, StageMetricsOfAKnownTrace) {
