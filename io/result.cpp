@@ -1,9 +1,12 @@
 #include "io/result.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "io/json_path.h"
 #include "io/report.h"
+#include "lft/analysis.h"
+#include "lft/hinf_norm.h"
 
 namespace hinfdob::io {
 
@@ -67,6 +70,14 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
                        {"backoff", r.conditioning.backoff},
                        {"loop_shift_rcond", r.loop_shift_rcond},
                        {"retries", r.retries}};
+  {  // the DOB itself: how fast (natural frequency |ln p|/Ts of its fastest pole) and how large its gain
+    double fastest = 0.0;
+    for (const auto& p : lft::Poles(r.dob))
+      fastest = std::max(fastest, std::abs(std::log(std::max(std::abs(p), 1e-300)) + lft::Complex(0, std::arg(p))) / r.dob.Ts);
+    j["conditioning"]["dob_spectral_radius"] = lft::SpectralRadius(r.dob);
+    j["conditioning"]["dob_fastest_pole_rad_s"] = fastest;
+    j["conditioning"]["dob_peak_gain"] = Num(lft::HinfNorm(r.dob).value);
+  }
   j["solver"] = {{"name", "ipopt-barrier"},
                  {"status", lmi::ToString(r.gamma_solve.status)},
                  {"iterations", r.gamma_solve.iterations + r.conditioning_solve.iterations},

@@ -65,6 +65,11 @@ TEST(Cli, SynthWritesVerifiedResult) {
   EXPECT_EQ(j.at("dob").at("inputs"), nlohmann::json({"u_e", "y_m"}));
   EXPECT_EQ(j.at("provenance").at("spec_sha256").get<std::string>().size(), 64u);
   EXPECT_LT(j.at("gamma").get<double>(), j.at("gamma_baseline").get<double>());
+  // the DOB's own speed and size are reported with the conditioning
+  const auto& c = j.at("conditioning");
+  EXPECT_LT(c.at("dob_spectral_radius").get<double>(), 1.0);  // this DOB is stable
+  EXPECT_GT(c.at("dob_fastest_pole_rad_s").get<double>(), 0.0);
+  EXPECT_GT(c.at("dob_peak_gain").get<double>(), 0.0);
 }
 
 TEST(Cli, SynthFailureWritesNothing) {
