@@ -136,13 +136,14 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
                   {"gamma_rel_change", f32.gamma_rel_change}, {"max_pole_shift", f32.max_pole_shift}};
   j["header"] = {{"file", spec.name + "_dob.h"}, {"realization", "modal"}, {"integrator_states", integrators}};
   const synth::DobModels models = spec.Models();
-  const synth::DobAnalysis an = synth::AnalyzeDob(models, r.dob);
+  const synth::DobLoops loops = synth::BuildDobLoops(models, r.dob);
+  const synth::DobAnalysis an = synth::Analyze(loops);
   const nlohmann::json aj = io::AnalysisJson(an);
   j["margins"] = {{"baseline", aj["baseline"]}, {"dob", aj["dob"]}};
   j["bandwidth"] = aj["bandwidth"];
   j["spec"] = spec.json;  // result.json is self-contained: bode, check and simulate need the models
   io::StagedDir out(out_dir);
-  io::WriteBode(out, "plots", synth::BuildDobLoops(models, r.dob), r.dob);
+  io::WriteBode(out, "plots", loops, r.dob);
   out.WriteText("result.json", j.dump(2) + "\n");
   out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, modal, integrators, parts, r.gamma, f32));
   if (spec.export_options.double_precision)
@@ -206,10 +207,11 @@ int RunBode(const std::string& result_path, const std::string& out_dir, bool as_
   using namespace hinfdob;
   const LoadedResult l = LoadResult(result_path);
   const synth::DobModels models = l.spec.Models();
-  const synth::DobAnalysis an = synth::AnalyzeDob(models, l.dob);
+  const synth::DobLoops loops = synth::BuildDobLoops(models, l.dob);
+  const synth::DobAnalysis an = synth::Analyze(loops);
   const nlohmann::json aj = io::AnalysisJson(an);
   io::StagedDir out(out_dir);
-  const auto files = io::WriteBode(out, ".", synth::BuildDobLoops(models, l.dob), l.dob);
+  const auto files = io::WriteBode(out, ".", loops, l.dob);
   out.WriteText("analysis.json", aj.dump(2) + "\n");
   out.Commit();
   if (as_json) {

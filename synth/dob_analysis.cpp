@@ -23,6 +23,22 @@ lft::StateSpace Negate(lft::StateSpace s) {
 double Db(double mag) { return 20.0 * std::log10(mag); }
 }  // namespace
 
+lft::StateSpace DobLoopGain(const lft::StateSpace& G, const lft::StateSpace& C, const lft::StateSpace& dob) {
+  // Through Connect with ONE copy of the DOB's states: building it from D1 and
+  // D2 separately would duplicate them, and an unstable DOB would then leave
+  // hidden unstable modes that make 1/(1 + L) look unstable when the loop is not.
+  const lft::StateSpace S = lft::Append(lft::Append(G, C), dob);
+  // block inputs [g_in, c_in, dob_u_e, dob_y_m], outputs [v, u, d_hat]; w = the plant input
+  Eigen::MatrixXd Hy(4, 3), Hw(4, 1), Ky(1, 3), Kw = Eigen::MatrixXd::Zero(1, 1);
+  Hy << 0, 0, 0,  // g_in = w
+      -1, 0, 0,   // c_in = -y_m (u = -C y_m)
+      0, 1, -1,   // u_e = u - d_hat
+      1, 0, 0;    // y_m = v
+  Hw << 1, 0, 0, 0;
+  Ky << 0, -1, 1;  // -u_e: negative-feedback loop gain
+  return lft::Connect(S, Hy, Hw, Ky, Kw);
+}
+
 DobLoops BuildDobLoops(const DobModels& m, const lft::StateSpace& dob) {
   DobLoops l;
   const double ts = m.plant.Ts;
@@ -31,21 +47,7 @@ DobLoops BuildDobLoops(const DobModels& m, const lft::StateSpace& dob) {
   l.D1 = lft::Select(dob, {0}, {0});
   l.D2 = lft::Select(dob, {0}, {1});
   l.L0 = lft::Series(l.G, l.C);
-  // L_dob through Connect with ONE copy of the DOB's states: building it from
-  // D1 and D2 separately would duplicate them, and an unstable DOB would then
-  // leave hidden unstable modes that make 1/(1 + L) look unstable when the loop is not.
-  {
-    const lft::StateSpace S = lft::Append(lft::Append(l.G, l.C), dob);
-    // block inputs [g_in, c_in, dob_u_e, dob_y_m], outputs [v, u, d_hat]; w = the plant input
-    Eigen::MatrixXd Hy(4, 3), Hw(4, 1), Ky(1, 3), Kw = Eigen::MatrixXd::Zero(1, 1);
-    Hy << 0, 0, 0,  // g_in = w
-        -1, 0, 0,   // c_in = -y_m (u = -C y_m)
-        0, 1, -1,   // u_e = u - d_hat
-        1, 0, 0;    // y_m = v
-    Hw << 1, 0, 0, 0;
-    Ky << 0, -1, 1;  // -u_e: negative-feedback loop gain
-    l.L_dob = lft::Connect(S, Hy, Hw, Ky, Kw);
-  }
+  l.L_dob = DobLoopGain(l.G, l.C, dob);
   l.S0 = lft::Feedback(One(ts), l.L0, -1);
   l.S_dob = lft::Feedback(One(ts), l.L_dob, -1);
   // The generalized plant with unit weights maps [n, d, d_hat] to [z = d - d_hat, u_e, y_m].
@@ -93,8 +95,9 @@ EstimationBandwidth Bandwidth(const DobLoops& l) {
   return b;
 }
 
-DobAnalysis AnalyzeDob(const DobModels& m, const lft::StateSpace& dob) {
-  const DobLoops l = BuildDobLoops(m, dob);
+DobAnalysis AnalyzeDob(const DobModels& m, const lft::StateSpace& dob) { return Analyze(BuildDobLoops(m, dob)); }
+
+DobAnalysis Analyze(const DobLoops& l) {
   DobAnalysis a;
   a.baseline = lft::Margins(l.L0);
   a.with_dob = lft::Margins(l.L_dob);

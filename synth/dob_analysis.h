@@ -21,6 +21,9 @@ struct DobLoops {
   lft::StateSpace d_to_dhat, n_to_dhat; ///< unweighted closed loop, d and n to d_hat
 };
 
+/// L_dob alone (what the conventional DOB's tuning loop needs, without the rest).
+lft::StateSpace DobLoopGain(const lft::StateSpace& G, const lft::StateSpace& C, const lft::StateSpace& dob);
+
 /// Builds the loops of `dob` (inputs [u_e, y_m], output d_hat) around m.plant
 /// and m.baseline (the weights are not used). Throws std::domain_error if an
 /// interconnection is ill-posed (1 + D1(inf) = 0).
@@ -44,6 +47,8 @@ struct DobAnalysis {
 };
 
 DobAnalysis AnalyzeDob(const DobModels& m, const lft::StateSpace& dob);
+/// The same from loops already built (synth and bode also write their Bode data).
+DobAnalysis Analyze(const DobLoops& loops);
 EstimationBandwidth Bandwidth(const DobLoops& loops);
 
 }  // namespace hinfdob::synth

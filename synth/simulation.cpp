@@ -120,7 +120,6 @@ ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOption
   // continuous 1/s matches Ts/(z - 1) up to half a sample of delay
   c.T = std::max(ts, delay + (c.integrator ? 0.5 * ts : 0.0));
   const lft::StateSpace Ch = HoverController(m, o.position_gain);
-  const DobModels hover{m.plant, Ch, m.noise_weight, m.disturbance_weight};
   const bool fixed = o.conventional_tau_s > 0;
   for (double tau = fixed ? o.conventional_tau_s : ts; tau <= kTauMax; tau *= kTauStep, ++c.tau_steps) {
     Eigen::VectorXd qden(3), qnum(1), gnum(3);
@@ -138,7 +137,7 @@ ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOption
     const lft::StateSpace dob = Row(D1, D2);
     lft::LoopMargins mg;
     try {
-      mg = lft::Margins(BuildDobLoops(hover, dob).L_dob);
+      mg = lft::Margins(DobLoopGain(m.plant, Ch, dob));
     } catch (const std::exception&) {
       continue;  // ill-posed at this tau (1 + D1(inf) = 0)
     }
@@ -233,9 +232,9 @@ StageMetrics Stage(const Trace& tr, double ts, double on, double off, const Simu
 SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o) {
   SimulationResult r;
   const double ts = m.plant.Ts, kp = o.position_gain;
-  const DobModels hover{m.plant, HoverController(m, kp), m.noise_weight, m.disturbance_weight};
-  r.hinf_hover_margins = lft::Margins(BuildDobLoops(hover, hinf).L_dob);
-  r.baseline_hover_margins = lft::Margins(BuildDobLoops(hover, hinf).L0);
+  const lft::StateSpace Ch = HoverController(m, kp);
+  r.hinf_hover_margins = lft::Margins(DobLoopGain(m.plant, Ch, hinf));
+  r.baseline_hover_margins = lft::Margins(lft::Series(m.plant, Ch));
   r.required_disk_alpha = o.conventional_min_disk_alpha > 0 ? o.conventional_min_disk_alpha : r.hinf_hover_margins.disk.alpha;
   r.conventional = DesignConventionalDob(m, o, r.required_disk_alpha);
   if (!r.conventional.ok) throw std::runtime_error("conventional DOB of [18]: " + r.conventional.message);
