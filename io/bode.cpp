@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 
+#include "io/json_path.h"
 #include "io/plot.h"
 #include "lft/freq_response.h"
 #include "synth/dob_parts.h"
@@ -16,7 +17,6 @@ using nlohmann::json;
 using Complex = std::complex<double>;
 constexpr double kPi = 3.14159265358979323846;
 
-json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 struct Response {
   std::string name;
@@ -114,19 +114,19 @@ json MarginsJson(const lft::LoopMargins& m) {
   json g = json::array(), p = json::array();
   for (const auto& c : m.gain_crossovers)
     g.push_back({{"w_rad_s", c.w}, {"phase_margin_deg", c.phase_margin_deg}, {"delay_margin_s", c.delay_margin_s}});
-  for (const auto& c : m.phase_crossovers) p.push_back({{"w_rad_s", c.w}, {"gain_margin_db", Num(c.gain_margin_db)}});
+  for (const auto& c : m.phase_crossovers) p.push_back({{"w_rad_s", c.w}, {"gain_margin_db", FiniteOrNull(c.gain_margin_db)}});
   return {{"closed_loop_stable", m.closed_loop_stable},
           {"closed_loop_spectral_radius", m.closed_loop_spectral_radius},
-          {"gain_margin_db", Num(m.gain_margin_db)},
-          {"gain_margin_abs_db", Num(std::abs(m.gain_margin_db))},
-          {"gain_margin_w_rad_s", Num(m.gain_margin_w)},
-          {"phase_margin_deg", Num(m.phase_margin_deg)},
-          {"phase_margin_w_rad_s", Num(m.phase_margin_w)},
-          {"delay_margin_s", Num(m.delay_margin_s)},
-          {"delay_margin_samples", Num(m.delay_margin_samples)},
+          {"gain_margin_db", FiniteOrNull(m.gain_margin_db)},
+          {"gain_margin_abs_db", FiniteOrNull(std::abs(m.gain_margin_db))},
+          {"gain_margin_w_rad_s", FiniteOrNull(m.gain_margin_w)},
+          {"phase_margin_deg", FiniteOrNull(m.phase_margin_deg)},
+          {"phase_margin_w_rad_s", FiniteOrNull(m.phase_margin_w)},
+          {"delay_margin_s", FiniteOrNull(m.delay_margin_s)},
+          {"delay_margin_samples", FiniteOrNull(m.delay_margin_samples)},
           {"disk_margin",
            {{"alpha", m.disk.alpha},
-            {"gain_margin_db", Num(m.disk.gain_margin_db)},
+            {"gain_margin_db", FiniteOrNull(m.disk.gain_margin_db)},
             {"phase_margin_deg", m.disk.phase_margin_deg},
             {"w_rad_s", m.disk.w}}},
           {"gain_crossovers", g},
@@ -140,13 +140,13 @@ json AnalysisJson(const synth::DobAnalysis& a) {
           {"dob", MarginsJson(a.with_dob)},
           {"bandwidth",
            {{"d_to_dhat_band_db", synth::kBandDb},
-            {"d_to_dhat_band_low_hz", Num(b.band_low_hz)},
-            {"d_to_dhat_band_high_hz", Num(b.band_high_hz)},
-            {"d_to_dhat_3db_hz", Num(b.bw_3db_hz)},
-            {"d_to_dhat_peak_db", Num(b.d_peak_db)},
-            {"d_to_dhat_peak_hz", Num(b.d_peak_hz)},
-            {"n_to_dhat_peak_db", Num(b.n_peak_db)},
-            {"n_to_dhat_peak_hz", Num(b.n_peak_hz)}}}};
+            {"d_to_dhat_band_low_hz", FiniteOrNull(b.band_low_hz)},
+            {"d_to_dhat_band_high_hz", FiniteOrNull(b.band_high_hz)},
+            {"d_to_dhat_3db_hz", FiniteOrNull(b.bw_3db_hz)},
+            {"d_to_dhat_peak_db", FiniteOrNull(b.d_peak_db)},
+            {"d_to_dhat_peak_hz", FiniteOrNull(b.d_peak_hz)},
+            {"n_to_dhat_peak_db", FiniteOrNull(b.n_peak_db)},
+            {"n_to_dhat_peak_hz", FiniteOrNull(b.n_peak_hz)}}}};
 }
 
 std::vector<std::string> WriteBode(const StagedDir& out, const std::string& subdir, const synth::DobLoops& l,

@@ -179,4 +179,6 @@ json ParseJsonFile(const std::string& path, std::string* raw_text) {
   return ParseJsonText(text, path);
 }
 
+nlohmann::json FiniteOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 }  // namespace hinfdob::io

@@ -38,6 +38,10 @@ std::string GetString(const nlohmann::json& v, const std::string& path);
 const nlohmann::json& GetArray(const nlohmann::json& v, const std::string& path);
 const nlohmann::json& GetObject(const nlohmann::json& v, const std::string& path);
 
+/// v as a JSON number, or null when it is not finite (JSON has no inf/nan:
+/// result.json writes an unbounded margin, a missing bandwidth as null).
+nlohmann::json FiniteOrNull(double v);
+
 /// A JSON type name for messages ("number", "string", "array", ...).
 std::string TypeName(const nlohmann::json& v);
 

@@ -13,16 +13,15 @@ namespace hinfdob::io {
 using nlohmann::json;
 
 namespace {
-json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json Vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
 json SolveJson(const lmi::SdpResult& r) {
   json d = json::object();
   static const char* names[6] = {"err1", "err2", "err3", "err4", "err5", "err6"};
-  for (size_t k = 0; k < r.dimacs.size(); ++k) d[names[k]] = Num(r.dimacs[k]);
-  return {{"status", lmi::ToString(r.status)}, {"message", r.message}, {"objective", Num(r.primal_objective)},
-          {"dual_objective", Num(r.dual_objective)}, {"iterations", r.iterations}, {"time_s", r.time_s},
+  for (size_t k = 0; k < r.dimacs.size(); ++k) d[names[k]] = FiniteOrNull(r.dimacs[k]);
+  return {{"status", lmi::ToString(r.status)}, {"message", r.message}, {"objective", FiniteOrNull(r.primal_objective)},
+          {"dual_objective", FiniteOrNull(r.dual_objective)}, {"iterations", r.iterations}, {"time_s", r.time_s},
           {"dimacs", d}};
 }
 }  // namespace
@@ -63,9 +62,9 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
   j["Q"] = SisoJson(parts.Q);
   j["Gn_inv"] = SisoJson(parts.Gn_inv);
   j["closed_loop"] = {{"spectral_radius", r.closed_loop_spectral_radius}, {"stable", r.closed_loop_stable}};
-  j["conditioning"] = {{"cond_X", Num(r.conditioning.cond_X)},
-                       {"cond_Y", Num(r.conditioning.cond_Y)},
-                       {"cond_I_minus_XY", Num(r.conditioning.cond_I_minus_XY)},
+  j["conditioning"] = {{"cond_X", FiniteOrNull(r.conditioning.cond_X)},
+                       {"cond_Y", FiniteOrNull(r.conditioning.cond_Y)},
+                       {"cond_I_minus_XY", FiniteOrNull(r.conditioning.cond_I_minus_XY)},
                        {"kappa", r.conditioning.kappa},
                        {"backoff", r.conditioning.backoff},
                        {"loop_shift_rcond", r.loop_shift_rcond},
@@ -76,7 +75,7 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
       fastest = std::max(fastest, std::abs(std::log(std::max(std::abs(p), 1e-300)) + lft::Complex(0, std::arg(p))) / r.dob.Ts);
     j["conditioning"]["dob_spectral_radius"] = lft::SpectralRadius(r.dob);
     j["conditioning"]["dob_fastest_pole_rad_s"] = fastest;
-    j["conditioning"]["dob_peak_gain"] = Num(lft::HinfNorm(r.dob).value);
+    j["conditioning"]["dob_peak_gain"] = FiniteOrNull(lft::HinfNorm(r.dob).value);
   }
   j["solver"] = {{"name", "ipopt-barrier"},
                  {"status", lmi::ToString(r.gamma_solve.status)},

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "io/json_path.h"
 #include "io/plot.h"
 
 namespace hinfdob::io {
@@ -13,8 +14,7 @@ using nlohmann::json;
 double Ratio(double a, double b) { return std::abs(b) > 0 ? std::abs(a) / std::abs(b) : INFINITY; }
 
 json RatiosJson(const Ratios& r) {
-  auto n = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return {{"max_pos", n(r.pos)}, {"max_neg", n(r.neg)}, {"mean_abs", n(r.mean)}};
+  return {{"max_pos", FiniteOrNull(r.pos)}, {"max_neg", FiniteOrNull(r.neg)}, {"mean_abs", FiniteOrNull(r.mean)}};
 }
 
 json StageJson(const synth::StageMetrics& m) {
@@ -59,8 +59,7 @@ json SimulationJson(const synth::SimulationResult& r, const synth::SimulationOpt
             {"tau_steps", c.tau_steps},
             {"required_disk_alpha", r.required_disk_alpha},
             {"hover_disk_alpha", c.margins.disk.alpha},
-            {"hover_phase_margin_deg", std::isfinite(c.margins.phase_margin_deg) ? json(c.margins.phase_margin_deg)
-                                                                                  : json(nullptr)}}},
+            {"hover_phase_margin_deg", FiniteOrNull(c.margins.phase_margin_deg)}}},
           {"hover_loop",
            {{"baseline_spectral_radius", r.baseline_hover_spectral_radius},
             {"hinf_spectral_radius", r.hinf_hover_spectral_radius},
@@ -115,7 +114,7 @@ std::string SimulationTables(const synth::SimulationResult& r, const synth::Simu
     };
     s += "  improvement (max pos, max neg, mean)\n";
     ratio_row("    H-inf vs baseline", Improvement(sc.m_baseline, sc.m_hinf));
-    ratio_row(constant ? "    H-inf vs baseline, paper (Table II)" : "    H-inf vs baseline, paper (Table II)",
+    ratio_row("    H-inf vs baseline, paper (Table II)",
               constant ? kPaperHinfVsBaselineConstant : kPaperHinfVsBaselinePeriodic);
     ratio_row("    conventional vs baseline", Improvement(sc.m_baseline, sc.m_conventional));
     ratio_row("    H-inf vs conventional", Improvement(sc.m_conventional, sc.m_hinf));

@@ -70,7 +70,16 @@ std::vector<double> Range(const json& v, const std::string& path, bool log) {
   return out;
 }
 
-json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+}  // namespace
+
+namespace {
+// {path: value} of one grid point, as every line of sweep.jsonl carries it.
+json ParamsJson(const SweepGrid& grid, size_t index) {
+  json params = json::object();
+  const std::vector<double> v = grid.Point(index);
+  for (size_t k = 0; k < v.size(); ++k) params[grid.parameters[k].path] = v[k];
+  return params;
+}
 }  // namespace
 
 size_t SweepGrid::size() const {
@@ -149,11 +158,7 @@ json ApplyPoint(const json& spec, const SweepGrid& grid, size_t index) {
 
 json RunPoint(const json& spec, const SweepGrid& grid, size_t index) {
   const auto t0 = std::chrono::steady_clock::now();
-  json line = {{"index", index}};
-  json params = json::object();
-  const std::vector<double> v = grid.Point(index);
-  for (size_t k = 0; k < v.size(); ++k) params[grid.parameters[k].path] = v[k];
-  line["params"] = params;
+  json line = {{"index", index}, {"params", ParamsJson(grid, index)}};
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   Spec sp;
   try {
@@ -183,12 +188,12 @@ json RunPoint(const json& spec, const SweepGrid& grid, size_t index) {
     line["gamma"] = r.gamma;
     line["gamma_lmi"] = r.gamma_lmi;
     line["closed_loop_spectral_radius"] = r.closed_loop_spectral_radius;
-    line["d_to_dhat_3db_hz"] = Num(a.bandwidth.bw_3db_hz);
-    line["d_to_dhat_band_high_hz"] = Num(a.bandwidth.band_high_hz);
-    line["n_to_dhat_peak_db"] = Num(a.bandwidth.n_peak_db);
-    line["margins"] = {{"phase_margin_deg", Num(a.with_dob.phase_margin_deg)},
-                       {"gain_margin_abs_db", Num(std::abs(a.with_dob.gain_margin_db))},
-                       {"delay_margin_s", Num(a.with_dob.delay_margin_s)},
+    line["d_to_dhat_3db_hz"] = FiniteOrNull(a.bandwidth.bw_3db_hz);
+    line["d_to_dhat_band_high_hz"] = FiniteOrNull(a.bandwidth.band_high_hz);
+    line["n_to_dhat_peak_db"] = FiniteOrNull(a.bandwidth.n_peak_db);
+    line["margins"] = {{"phase_margin_deg", FiniteOrNull(a.with_dob.phase_margin_deg)},
+                       {"gain_margin_abs_db", FiniteOrNull(std::abs(a.with_dob.gain_margin_db))},
+                       {"delay_margin_s", FiniteOrNull(a.with_dob.delay_margin_s)},
                        {"disk_alpha", a.with_dob.disk.alpha},
                        {"closed_loop_stable", a.with_dob.closed_loop_stable}};
   } catch (const std::exception& e) {
@@ -237,7 +242,11 @@ std::vector<json> RunSweep(const json& spec, const SweepGrid& grid, const SweepO
         try {
           rec = RunPoint(spec, grid, mine[k]).dump();
         } catch (const std::exception& e) {
-          rec = json({{"index", mine[k]}, {"status", "failed"}, {"reason", std::string("error: ") + e.what()}}).dump();
+          rec = json({{"index", mine[k]},
+                      {"params", ParamsJson(grid, mine[k])},
+                      {"status", "failed"},
+                      {"reason", std::string("error: ") + e.what()}})
+                    .dump();
         }
         const uint64_t hdr[2] = {k, rec.size()};
         std::string out(reinterpret_cast<const char*>(hdr), sizeof hdr);
@@ -301,20 +310,14 @@ std::vector<json> RunSweep(const json& spec, const SweepGrid& grid, const SweepO
     ::waitpid(w.pid, &status, 0);
     if (WIFSIGNALED(status)) deaths += " signal " + std::to_string(WTERMSIG(status));
   }
-  for (size_t k = 0; k < mine.size(); ++k)
-    if (!have[k])
-      lines[k] = {{"index", mine[k]},
-                  {"params", json::object()},
-                  {"status", "failed"},
-                  {"reason", "the worker process died before returning this point (" +
-                                 (deaths.empty() ? std::string("no signal") : deaths.substr(1)) + ")"}};
-  for (size_t k = 0; k < mine.size(); ++k)
-    if (!have[k]) {  // restore the parameters of the lost point
-      json params = json::object();
-      const std::vector<double> v = grid.Point(mine[k]);
-      for (size_t q = 0; q < v.size(); ++q) params[grid.parameters[q].path] = v[q];
-      lines[k]["params"] = params;
-    }
+  for (size_t k = 0; k < mine.size(); ++k) {
+    if (have[k]) continue;
+    lines[k] = {{"index", mine[k]},
+                {"params", ParamsJson(grid, mine[k])},
+                {"status", "failed"},
+                {"reason", "the worker process died before returning this point (" +
+                               (deaths.empty() ? std::string("no signal") : deaths.substr(1)) + ")"}};
+  }
   return lines;
 }
 

@@ -265,6 +265,16 @@ lmi::SdpProblem FilteringSdp(const lft::StateSpace& P, int nw, int nu, int nz, i
   return lmi.ToSdp();
 }
 
+namespace {
+// Singular values above kNullRankTol * sigma_max.
+int NumericalRank(const Eigen::VectorXd& sg) {
+  const double tol = kNullRankTol * (sg.size() ? sg[0] : 0.0);
+  int rank = 0;
+  for (int i = 0; i < sg.size(); ++i) rank += sg[i] > tol;
+  return rank;
+}
+}  // namespace
+
 double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int points, double* peak_w) {
   const lft::FrequencyEvaluator ev(P);
   const double nyquist = M_PI / P.Ts;
@@ -276,18 +286,12 @@ double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int
     double v = 0.0;
     {  // directions xi with P21 xi = 0
       Eigen::JacobiSVD<Eigen::MatrixXcd> sv(H.bottomLeftCorner(ny, nw), Eigen::ComputeFullV);
-      const auto& sg = sv.singularValues();
-      const double tol = kNullRankTol * (sg.size() ? sg[0] : 0.0);
-      int rank = 0;
-      for (int i = 0; i < sg.size(); ++i) rank += sg[i] > tol;
+      const int rank = NumericalRank(sv.singularValues());
       if (rank < nw) v = std::max(v, lft::MaxSingularValue(Eigen::MatrixXcd(P11 * sv.matrixV().rightCols(nw - rank))));
     }
     {  // directions eta with eta^* P12 = 0
       Eigen::JacobiSVD<Eigen::MatrixXcd> sv(H.topRightCorner(nz, nu), Eigen::ComputeFullU);
-      const auto& sg = sv.singularValues();
-      const double tol = kNullRankTol * (sg.size() ? sg[0] : 0.0);
-      int rank = 0;
-      for (int i = 0; i < sg.size(); ++i) rank += sg[i] > tol;
+      const int rank = NumericalRank(sv.singularValues());
       if (rank < nz)
         v = std::max(v, lft::MaxSingularValue(Eigen::MatrixXcd(sv.matrixU().rightCols(nz - rank).adjoint() * P11)));
     }
