@@ -32,6 +32,7 @@ hinfdob_test(synth_tests synth/generalized_plant_test.cpp synth/hinf_synthesis_t
 find_package(benchmark REQUIRED)
 add_executable(hinfdob_bench bench/sdp_bench.cpp)
 target_link_libraries(hinfdob_bench PRIVATE hinfdob_io benchmark::benchmark)
+target_include_directories(hinfdob_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(hinfdob_bench PRIVATE HINFDOB_SHARED_DIR="${HINFDOB_SHARED_DIR}" HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(hinfdob_bench PRIVATE ${HINFDOB_WARNINGS})
 

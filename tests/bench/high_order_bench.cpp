@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "csdp_util.h"
 #include "flexible_spec.h"
 #include "io/spec.h"
 #include "lft/hinf_norm.h"
@@ -73,19 +74,6 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
   return r;
 }
 
-double CsdpSeconds(const std::string& file, std::string* status, double* objective) {
-  const std::string out = file + ".csdp.txt";
-  const auto t0 = Clock::now();
-  const int rc = std::system(("timeout 600 csdp " + file + " > " + out + " 2>&1").c_str());
-  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-  const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  *status = code == 0 ? "solved" : code == 3 ? "partial success" : code == 124 ? "timeout 600 s" : "code " + std::to_string(code);
-  std::ifstream f(out);
-  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  const auto pos = text.find("Dual objective value:");
-  *objective = pos == std::string::npos ? std::nan("") : std::atof(text.c_str() + pos + 21);
-  return s;
-}
 
 std::vector<int> Orders() {
   std::vector<int> v;
@@ -99,7 +87,7 @@ std::vector<int> Orders() {
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  const bool csdp = std::system("command -v csdp >/dev/null 2>&1") == 0;
+  const bool csdp = hinfdob::testing::HaveCsdp();
   const std::vector<int> orders = Orders();
   std::vector<Run> ours(orders.size());  // sized up front: the benchmarks hold pointers into it
   for (size_t k = 0; k < orders.size(); ++k) {
@@ -130,7 +118,8 @@ int main(int argc, char** argv) {
                                   ("hinfdob_flex" + std::to_string(order) + (b == 0 ? "_bounded" : "_unbounded") + ".dat-s"))
                                      .string();
         hinfdob::lmi::WriteSdpaFile(hinfdob::synth::GammaSdp(gp, nullptr, b == 0), file);
-        cs[b] = CsdpSeconds(file, &cstat[b], &cobj[b]);
+        const hinfdob::testing::CsdpRun run = hinfdob::testing::RunCsdp(file, 600);
+        cs[b] = run.seconds, cstat[b] = run.status, cobj[b] = run.objective;
       }
     }
     const Run& o = ours[k];

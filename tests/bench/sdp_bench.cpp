@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "csdp_util.h"
 #include "lmi/sdp_solver.h"
 #include "io/spec.h"
 #include "lmi/sdpa_io.h"
@@ -25,7 +26,6 @@ const char* kProblems[] = {"control1", "control2", "hinf1", "hinf2", "hinf4", "h
 
 std::string Dir() { return std::string(HINFDOB_SHARED_DIR) + "/data/sdplib"; }
 
-bool HaveCsdp() { return std::system("command -v csdp >/dev/null 2>&1") == 0; }
 
 double Seconds(const std::chrono::steady_clock::time_point& t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -33,15 +33,9 @@ double Seconds(const std::chrono::steady_clock::time_point& t0) {
 
 // Wall time of one CSDP run on the file (process start included, as the data README measures).
 double CsdpSeconds(const std::string& file, std::string* status) {
-  const std::string out = std::filesystem::temp_directory_path() / "hinfdob_csdp_bench.txt";
-  const auto t0 = std::chrono::steady_clock::now();
-  const int rc = std::system(("csdp " + file + " > " + out + " 2>&1").c_str());
-  const double s = Seconds(t0);
-  if (status) {
-    const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    *status = code == 0 ? "solved" : "code " + std::to_string(code);
-  }
-  return s;
+  const hinfdob::testing::CsdpRun r = hinfdob::testing::RunCsdp(file);
+  if (status) *status = r.status;
+  return r.seconds;
 }
 
 double Median(std::vector<double> v) {
@@ -65,7 +59,7 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   const std::string example = ExampleLmiFile();
   const bool data = std::filesystem::exists(Dir());
-  const bool csdp = HaveCsdp();
+  const bool csdp = hinfdob::testing::HaveCsdp();
   if (data) {
     for (const char* name : kProblems) {
       const std::string file = Dir() + "/" + name + ".dat-s";

@@ -9,6 +9,7 @@
 #include "lft/hinf_norm.h"
 #include "lmi/lmi_model.h"
 #include "lmi/sdpa_io.h"
+#include "csdp_util.h"
 #include "sdp_examples.h"
 #include "test_util.h"
 
@@ -149,18 +150,10 @@ TEST(SdpSolver, Sdplib) {
 
 TEST(SdpSolver, AgreesWithCsdpWhenInstalled) {
   const std::string dir = std::string(HINFDOB_SHARED_DIR) + "/data/sdplib";
-  if (!std::filesystem::exists(dir) || std::system("command -v csdp >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "csdp or data not available";
+  if (!std::filesystem::exists(dir) || !testing::HaveCsdp()) GTEST_SKIP() << "csdp or data not available";
   for (const char* name : {"control1", "theta1", "truss1"}) {
-    // CSDP reads an SDPA file as  max F_0.X s.t. F_i.X = c_i  with dual  min c^T y: its dual is our primal.
-    const std::string cmd = "csdp " + dir + "/" + name + ".dat-s 2>/dev/null | grep 'Dual objective value'";
-    FILE* f = popen(cmd.c_str(), "r");
-    ASSERT_NE(f, nullptr);
-    char line[256] = {0};
-    const bool got = fgets(line, sizeof line, f) != nullptr;
-    pclose(f);
-    ASSERT_TRUE(got) << name;
-    const double csdp = std::atof(std::strchr(line, ':') + 1);
+    const double csdp = testing::RunCsdp(dir + "/" + name + ".dat-s").objective;  // its dual is our primal
+    ASSERT_FALSE(std::isnan(csdp)) << name;
     const SdpResult r = kSolver.Solve(ReadSdpaFile(dir + "/" + name + ".dat-s"));
     EXPECT_NEAR(r.primal_objective, csdp, 1e-6 * (1 + std::abs(csdp))) << name;
   }

@@ -16,6 +16,7 @@
 #include "lft/interconnect.h"
 #include "lmi/sdpa_io.h"
 #include "synth/dob_parts.h"
+#include "csdp_util.h"
 #include "test_util.h"
 
 namespace hinfdob::synth {
@@ -184,17 +185,11 @@ json RandomSpec(std::mt19937& rng, int order) {
 // CSDP's objective on an SDPA file, or NaN when CSDP is absent or did not solve
 // it (codes other than 0 / 3, or a relative gap above 1e-3).
 double CsdpObjective(const std::string& file) {
-  if (std::system("command -v csdp >/dev/null 2>&1") != 0) return std::nan("");
-  const std::string log = file + ".csdp.txt";
-  const int rc = std::system(("csdp " + file + " > " + log + " 2>&1").c_str());
-  const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  std::ifstream in(log);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto pos = text.find("Dual objective value:");
-  const auto gpos = text.find("Real Relative Gap:");
-  const double gap = gpos == std::string::npos ? 1.0 : std::atof(text.c_str() + gpos + 18);
-  if ((code != 0 && code != 3) || pos == std::string::npos || std::abs(gap) > 1e-3) return std::nan("");
-  return std::atof(text.c_str() + pos + 21);
+  if (!testing::HaveCsdp()) return std::nan("");
+  const testing::CsdpRun r = testing::RunCsdp(file);
+  const double gap = std::isnan(r.relative_gap) ? 1.0 : r.relative_gap;
+  if ((r.code != 0 && r.code != 3) || std::isnan(r.objective) || std::abs(gap) > 1e-3) return std::nan("");
+  return r.objective;
 }
 
 // CSDP's optimum of the gamma LMI as synth solves it (bounded variables, the

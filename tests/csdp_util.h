@@ -1,0 +1,51 @@
+// Running the csdp binary (Debian coinor-csdp) on an SDPA file, for the
+// independent cross-checks in tests and benchmarks. Never a runtime dependency.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+namespace hinfdob::testing {
+
+inline bool HaveCsdp() { return std::system("command -v csdp >/dev/null 2>&1") == 0; }
+
+struct CsdpRun {
+  int code = -1;        ///< csdp's exit code (0 solved, 3 partial success, 124 timeout)
+  std::string status;   ///< "solved", "partial success", "timeout N s", "code N"
+  double seconds = 0.0; ///< wall time of the process, start included
+  /// CSDP's "Dual objective value": CSDP reads an SDPA file as max F_0.X s.t.
+  /// F_i.X = c_i with dual min c^T y, so its dual is our primal c^T x. NaN if absent.
+  double objective = std::nan("");
+  double relative_gap = std::nan("");  ///< its "Real Relative Gap", NaN if absent
+};
+
+/// Runs csdp on `file` (output to file + ".csdp.<pid>.txt"); timeout_s > 0 wraps it in timeout(1).
+inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0) {
+  const std::string out = file + ".csdp." + std::to_string(::getpid()) + ".txt";
+  const std::string cmd =
+      (timeout_s > 0 ? "timeout " + std::to_string(timeout_s) + " " : std::string()) + "csdp " + file + " > " + out + " 2>&1";
+  CsdpRun r;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = std::system(cmd.c_str());
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.status = r.code == 0   ? "solved"
+             : r.code == 3 ? "partial success"
+             : r.code == 124 && timeout_s > 0 ? "timeout " + std::to_string(timeout_s) + " s"
+                                              : "code " + std::to_string(r.code);
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto pos = text.find("Dual objective value:");
+  if (pos != std::string::npos) r.objective = std::atof(text.c_str() + pos + 21);
+  const auto gpos = text.find("Real Relative Gap:");
+  if (gpos != std::string::npos) r.relative_gap = std::atof(text.c_str() + gpos + 18);
+  return r;
+}
+
+}  // namespace hinfdob::testing
