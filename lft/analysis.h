@@ -31,6 +31,9 @@ bool IsStable(const StateSpace& sys, double margin = 0.0);
 
 /// Finite invariant zeros of a square system: finite generalized eigenvalues of
 /// the pencil z [I 0; 0 0] - [A B; C D], by QZ on the balanced pencil.
+/// A computed pole this close to z = 1 is an integrator: a double pole at 1
+/// comes out of eig() split by ~sqrt(eps) = 1.5e-8, so the margin is generous.
+inline constexpr double kIntegratorPoleTol = 1e-6;
 /// Eigenvalues with |alpha| > kInfiniteEigRatio |beta| count as infinite.
 Roots InvariantZeros(const StateSpace& sys);
 inline constexpr double kInfiniteEigRatio = 1e10;

@@ -24,9 +24,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kCandidateCircleTol = 1e-4;
 /// Two refined roots closer than this (relative, in theta) are one crossing.
 constexpr double kSameRootTol = 1e-9;
-/// A pole this close to z = 1 is an integrator (L(1) is then rounding noise);
-/// a double integrator's computed eigenvalues split by ~sqrt(eps) = 1.5e-8.
-constexpr double kPoleAtOneTol = 1e-6;
 
 using Fn = std::function<double(double)>;
 
@@ -198,7 +195,7 @@ LoopMargins Margins(const StateSpace& L) {
     th.push_back(kPi);
   // DC counts only without a pole at z = 1 (an integrator's "-180 at 0" is no crossing)
   bool pole_at_one = false;
-  for (const Complex& p : Poles(L)) pole_at_one |= std::abs(p - 1.0) <= kPoleAtOneTol;
+  for (const Complex& p : Poles(L)) pole_at_one |= std::abs(p - 1.0) <= kIntegratorPoleTol;
   const Complex l_0 = Lof(0.0);
   if (!pole_at_one && std::isfinite(l_0.real()) && l_0.real() < 0) th.insert(th.begin(), 0.0);
   for (double t : th) {

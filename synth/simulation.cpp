@@ -14,8 +14,6 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 constexpr double kPi = 3.14159265358979323846;
-/// A pole of G this close to z = 1 is its integrator (computed double roots split by ~1e-8).
-constexpr double kIntegratorTol = 1e-6;
 
 lft::StateSpace One(double ts) { return lft::StateSpace::Gain(MatrixXd::Identity(1, 1), ts); }
 
@@ -99,7 +97,7 @@ ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOption
   lft::Complex num = g.gain, den = 1.0;
   double delay = 0.0;
   for (const auto& p : g.poles) {
-    if (std::abs(p - 1.0) <= kIntegratorTol) {
+    if (std::abs(p - 1.0) <= lft::kIntegratorPoleTol) {
       ++integrators;
       continue;
     }
