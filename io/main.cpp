@@ -166,8 +166,12 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
     std::printf("  lower bound          none certified\n");
   std::printf("  closed loop          %s, spectral radius %.6f (the Wd pole stays)\n",
               r.closed_loop_stable ? "stable" : "UNSTABLE", r.closed_loop_spectral_radius);
-  std::printf("  conditioning         cond(X) %.2g, cond(Y) %.2g, cond(I-XY) %.2g, kappa %.4g\n",
-              r.conditioning.cond_X, r.conditioning.cond_Y, r.conditioning.cond_I_minus_XY, r.conditioning.kappa);
+  if (r.formulation == "observer")
+    std::printf("  conditioning         observer LMI: cond(P) %.2g, |L| %.3g, |M| %.3g\n", r.conditioning.cond_P,
+                r.conditioning.norm_L, r.conditioning.norm_M);
+  else
+    std::printf("  conditioning         cond(X) %.2g, cond(Y) %.2g, cond(I-XY) %.2g, kappa %.4g\n",
+                r.conditioning.cond_X, r.conditioning.cond_Y, r.conditioning.cond_I_minus_XY, r.conditioning.kappa);
   std::printf("  parts                D1 %s, D2 %s, Q %s, Gn^-1 %s\n", parts.D1.stable ? "stable" : "unstable",
               parts.D2.stable ? "stable" : "unstable", parts.Q.stable ? "stable" : "unstable",
               !parts.Gn_inv.proper ? "improper" : parts.Gn_inv.stable ? "stable" : "unstable");
@@ -365,10 +369,19 @@ int RunExportSdpa(const std::string& spec_path, const std::string& out_file) {
   const io::Spec spec = io::ParseSpecFile(spec_path);
   const auto gp = synth::BuildGeneralizedPlant(spec.Models());
   int gi = -1;
-  const lmi::SdpProblem p = synth::GammaSdp(gp, &gi);
-  const std::string comment = "hinfdob " HINFDOB_VERSION ": gamma-minimizing LMI of spec '" + spec.name +
-                              "' (sha256 " + spec.sha256 + ")\nminimize c'x = gamma = x_" + std::to_string(gi + 1) +
-                              " (1-based, SDPA numbering); the other variables are X, Y, A_hat, B_hat, C_hat, D_hat";
+  std::string why;
+  const std::string formulation = synth::ChooseFormulation(gp, spec.synthesis, &why);
+  if (formulation.empty()) {
+    std::fprintf(stderr, "error: %s: synthesis.formulation \"observer\" does not apply: %s\n", spec_path.c_str(),
+                 why.c_str());
+    return kExitUnsolved;
+  }
+  const lmi::SdpProblem p = synth::GammaSdp(gp, formulation, &gi);
+  const std::string comment =
+      "hinfdob " HINFDOB_VERSION ": gamma-minimizing LMI of spec '" + spec.name + "' (sha256 " + spec.sha256 +
+      ", formulation " + formulation + ")\nminimize c'x = gamma = x_" + std::to_string(gi + 1) +
+      " (1-based, SDPA numbering); the other variables are " +
+      (formulation == "observer" ? "P, W = P L, M" : "X, Y, A_hat, B_hat, C_hat, D_hat");
   const std::string tmp = out_file + ".tmp";
   lmi::WriteSdpaFile(p, tmp, comment);
   std::filesystem::rename(tmp, out_file);

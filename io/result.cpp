@@ -66,6 +66,9 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
                        {"cond_Y", FiniteOrNull(r.conditioning.cond_Y)},
                        {"cond_I_minus_XY", FiniteOrNull(r.conditioning.cond_I_minus_XY)},
                        {"kappa", r.conditioning.kappa},
+                       {"cond_P", FiniteOrNull(r.conditioning.cond_P)},
+                       {"norm_L", FiniteOrNull(r.conditioning.norm_L)},
+                       {"norm_M", FiniteOrNull(r.conditioning.norm_M)},
                        {"backoff", r.conditioning.backoff},
                        {"loop_shift_rcond", r.loop_shift_rcond},
                        {"retries", r.retries}};
@@ -77,6 +80,7 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
     j["conditioning"]["dob_fastest_pole_rad_s"] = fastest;
     j["conditioning"]["dob_peak_gain"] = FiniteOrNull(lft::HinfNorm(r.dob).value);
   }
+  j["formulation"] = r.formulation;
   j["solver"] = {{"name", "ipopt-barrier"},
                  {"status", lmi::ToString(r.gamma_solve.status)},
                  {"iterations", r.gamma_solve.iterations + r.conditioning_solve.iterations},
@@ -87,6 +91,7 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
   j["synthesis_options"] = {{"tolerance", spec.synthesis.tolerance},
                             {"backoff", spec.synthesis.backoff},
                             {"verify_tolerance", spec.synthesis.verify_tolerance},
+                            {"formulation", spec.synthesis.formulation},
                             {"max_iterations", spec.synthesis.max_iterations},
                             {"time_limit_s", spec.synthesis.time_limit_s}};
   j["timing"] = {{"parse_s", t.parse_s}, {"plant_s", t.plant_s}, {"solve_s", t.solve_s},

@@ -1,5 +1,6 @@
 #include "lmi/barrier_oracle.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hinfdob::lmi::internal {
@@ -17,6 +18,121 @@ BarrierOracle::BarrierOracle(const SdpProblem& p) : p_(p), uses_(p.num_blocks())
   }
   grad_ = Eigen::VectorXd::Zero(p.num_vars());
   H_ = Eigen::MatrixXd::Zero(p.num_vars(), p.num_vars());
+  // A block's structure is used only if it covers every variable that has
+  // entries in the block (otherwise the generic path, which is always right).
+  structured_.assign(p.num_blocks(), false);
+  if (static_cast<int>(p.structure.size()) == p.num_blocks()) {
+    for (int b = 0; b < p.num_blocks(); ++b) {
+      const BlockStructure& bs = p.structure[b];
+      if (bs.empty() || p.IsDiagonal(b)) continue;
+      std::vector<bool> covered(p.num_vars(), false);
+      for (const auto& t : bs.terms)
+        for (int k = 0; k < (t.symmetric ? t.rows * (t.rows + 1) / 2 : t.rows * t.cols); ++k)
+          covered[t.offset + k] = true;
+      for (const auto& s : bs.scalars) covered[s.var] = true;
+      bool ok = true;
+      for (const auto& u : uses_[b]) ok = ok && covered[u.var];
+      structured_[b] = ok;
+    }
+  }
+}
+
+std::vector<int> BarrierOracle::EntryMap(const KronTerm& t) {
+  // E is er x ec (er = L.cols()); entry (a, c) of E is entry (a, c) of V, or
+  // (c, a) when E = V^T; symmetric V: scalar of (min, max), upper triangle row-major.
+  const int er = static_cast<int>(t.L.cols()), ec = static_cast<int>(t.R.rows());
+  std::vector<int> map(static_cast<size_t>(er) * ec);
+  for (int a = 0; a < er; ++a)
+    for (int c = 0; c < ec; ++c) {
+      int p = t.transposed ? c : a, q = t.transposed ? a : c;
+      int k;
+      if (t.symmetric) {
+        if (p > q) std::swap(p, q);
+        k = p * t.rows - p * (p - 1) / 2 + (q - p);
+      } else {
+        k = p * t.cols + q;
+      }
+      map[static_cast<size_t>(a) * ec + c] = k;
+    }
+  return map;
+}
+
+// H_ij += tr(W F_i W F_j) for the scalars of block b, upper triangle only, from
+//   tr(W L_t E_ab R_t W L_s E_cd R_s) = (R_t W L_s)_bc (R_s W L_t)_da
+// for every pair of terms (t, s) whose variables are ordered (offset_t <= offset_s),
+// and G_s = W M_s W for the scalar parts. For the observer LMI at order 44
+// (m = 1081, N = 91) this is ~9 n^4 = 3e7 multiply-adds against ~2e9 for the
+// generic rank-one path below.
+void BarrierOracle::AddStructuredHessian(int b) {
+  const BlockStructure& bs = p_.structure[b];
+  const Eigen::MatrixXd& W = W_[b];
+  const int nt = static_cast<int>(bs.terms.size());
+  std::vector<Eigen::MatrixXd> WL(nt);
+  std::vector<std::vector<int>> maps(nt);
+  for (int t = 0; t < nt; ++t) {
+    WL[t].noalias() = W * bs.terms[t].L;
+    maps[t] = EntryMap(bs.terms[t]);
+  }
+  auto nscal = [](const KronTerm& t) { return t.symmetric ? t.rows * (t.rows + 1) / 2 : t.rows * t.cols; };
+  // Distinct variables of the terms, in offset order.
+  std::vector<int> offs;
+  for (const auto& t : bs.terms) offs.push_back(t.offset);
+  std::sort(offs.begin(), offs.end());
+  offs.erase(std::unique(offs.begin(), offs.end()), offs.end());
+  using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  for (size_t iu = 0; iu < offs.size(); ++iu)
+    for (size_t iv = iu; iv < offs.size(); ++iv) {
+      int nu = 0, nv = 0;
+      for (const auto& t : bs.terms) {
+        if (t.offset == offs[iu]) nu = nscal(t);
+        if (t.offset == offs[iv]) nv = nscal(t);
+      }
+      RowMat K = RowMat::Zero(nu, nv);
+      for (int t = 0; t < nt; ++t) {
+        if (bs.terms[t].offset != offs[iu]) continue;
+        const KronTerm& T = bs.terms[t];
+        const int ert = static_cast<int>(T.L.cols()), ect = static_cast<int>(T.R.rows());
+        for (int s = 0; s < nt; ++s) {
+          if (bs.terms[s].offset != offs[iv]) continue;
+          const KronTerm& S = bs.terms[s];
+          const int ers = static_cast<int>(S.L.cols()), ecs = static_cast<int>(S.R.rows());
+          const Eigen::MatrixXd A = T.R * WL[s];  // ect x ers
+          const Eigen::MatrixXd B = S.R * WL[t];  // ecs x ert
+          for (int a = 0; a < ert; ++a)
+            for (int bb = 0; bb < ect; ++bb) {
+              double* row = K.row(maps[t][static_cast<size_t>(a) * ect + bb]).data();
+              const double* Bcol = B.col(a).data();
+              for (int c = 0; c < ers; ++c) {
+                const double coef = A(bb, c);
+                if (coef == 0.0) continue;
+                const int* mrow = &maps[s][static_cast<size_t>(c) * ecs];
+                for (int d = 0; d < ecs; ++d) row[mrow[d]] += coef * Bcol[d];
+              }
+            }
+        }
+      }
+      if (iu == iv) {
+        for (int i = 0; i < nu; ++i)
+          for (int j = i; j < nv; ++j) H_(offs[iu] + i, offs[iv] + j) += K(i, j);
+      } else {
+        H_.block(offs[iu], offs[iv], nu, nv) += K;
+      }
+    }
+  // Scalar parts: G_s = W M_s W; H(s, term scalars) and H(s, s').
+  auto add_upper = [&](int i, int j, double v) { H_(std::min(i, j), std::max(i, j)) += v; };
+  for (size_t q = 0; q < bs.scalars.size(); ++q) {
+    const KronScalar& sc = bs.scalars[q];
+    const Eigen::MatrixXd G = W * sc.M * W;
+    for (int t = 0; t < nt; ++t) {
+      const KronTerm& T = bs.terms[t];
+      const Eigen::MatrixXd C = T.R * G * T.L;  // ec x er: tr(G L E_ac R) = C(c, a)
+      const int er = static_cast<int>(T.L.cols()), ec = static_cast<int>(T.R.rows());
+      for (int a = 0; a < er; ++a)
+        for (int c = 0; c < ec; ++c) add_upper(sc.var, T.offset + maps[t][static_cast<size_t>(a) * ec + c], C(c, a));
+    }
+    for (size_t r = q; r < bs.scalars.size(); ++r)
+      add_upper(sc.var, bs.scalars[r].var, (G.array() * bs.scalars[r].M.transpose().array()).sum());
+  }
 }
 
 bool BarrierOracle::Evaluate(const Eigen::VectorXd& x) {
@@ -60,6 +176,10 @@ const Eigen::MatrixXd& BarrierOracle::Hessian() {
   if (hessian_valid_) return H_;
   H_.setZero();
   for (int b = 0; b < p_.num_blocks(); ++b) {
+    if (structured_[b]) {
+      AddStructuredHessian(b);
+      continue;
+    }
     const auto& uses = uses_[b];
     const Eigen::MatrixXd& W = W_[b];
     const int n = p_.BlockDim(b);

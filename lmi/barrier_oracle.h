@@ -29,14 +29,22 @@ class BarrierOracle {
   const BlockMatrix& W() const { return W_; }
   const BlockMatrix& X() const { return X_; }
   const SdpProblem& problem() const { return p_; }
+  /// Whether block b's Hessian comes from its Kronecker structure.
+  bool structured(int b) const { return structured_[b]; }
 
  private:
   struct BlockUse {
     int var;                      // constraint index 0..m-1
     std::vector<SdpEntry> entries;  // F_{var+1} restricted to this block
   };
+  // A block's Hessian part from its Kronecker structure (SdpProblem::structure).
+  void AddStructuredHessian(int b);
+  // Scalar index (relative to the variable) of entry (a, b) of term t's E matrix.
+  static std::vector<int> EntryMap(const KronTerm& t);
   const SdpProblem& p_;
   std::vector<std::vector<BlockUse>> uses_;  // per block
+  std::vector<bool> structured_;             // per block: use p_.structure[b]
+  std::vector<std::vector<int>> entry_maps_; // per term of structured blocks, flattened in block order
   BlockMatrix X_, W_;
   double phi_ = 0.0;
   Eigen::VectorXd grad_;

@@ -283,6 +283,58 @@ void Expand(const Expr& e, std::vector<Trip>& out) {
                          s.M(a, b), false});
 }
 
+// The Kronecker structure of a dense LMI (see BlockStructure): every term as
+// full-size (L, R), then terms of the same variable merged where they share L
+// (R's add) and then where they share R (L's add). For the bounded-real LMIs
+// this leaves ~3 terms per matrix variable, e.g. P [I A B 0] + [0 A' B' 0]' P + P
+// in the second diagonal block.
+BlockStructure Structure(const Expr& e) {
+  const int N = e.rows();
+  BlockStructure bs;
+  auto same = [](const MatrixXd& a, const MatrixXd& b) {
+    return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
+  };
+  std::vector<KronTerm> raw;
+  for (const auto& t : e.terms()) {
+    KronTerm k;
+    k.offset = t.var.offset;
+    k.rows = t.var.rows;
+    k.cols = t.var.cols;
+    k.symmetric = t.var.symmetric;
+    k.transposed = t.transposed && !t.var.symmetric;
+    k.L = MatrixXd::Zero(N, t.L.cols());
+    k.L.middleRows(t.row_offset, t.L.rows()) = t.L;
+    k.R = MatrixXd::Zero(t.R.rows(), N);
+    k.R.middleCols(t.col_offset, t.R.cols()) = t.R;
+    raw.push_back(std::move(k));
+  }
+  auto merge = [&](std::vector<KronTerm> in, bool by_left) {
+    std::vector<KronTerm> out;
+    for (auto& k : in) {
+      auto it = std::find_if(out.begin(), out.end(), [&](const KronTerm& o) {
+        return o.offset == k.offset && o.transposed == k.transposed && (by_left ? same(o.L, k.L) : same(o.R, k.R));
+      });
+      if (it == out.end())
+        out.push_back(std::move(k));
+      else if (by_left)
+        it->R += k.R;
+      else
+        it->L += k.L;
+    }
+    return out;
+  };
+  bs.terms = merge(merge(std::move(raw), true), false);
+  for (const auto& s : e.scalar_terms()) {
+    auto it = std::find_if(bs.scalars.begin(), bs.scalars.end(), [&](const KronScalar& k) { return k.var == s.var.offset; });
+    if (it == bs.scalars.end()) {
+      bs.scalars.push_back({s.var.offset, MatrixXd::Zero(N, N)});
+      it = bs.scalars.end() - 1;
+    }
+    it->M.block(s.row_offset, s.col_offset, s.M.rows(), s.M.cols()) += s.M;
+  }
+  return bs;
+}
+
 }  // namespace
 
 SdpProblem LmiProblem::ToSdp() const {
@@ -306,8 +358,10 @@ SdpProblem LmiProblem::ToSdp() const {
   for (size_t k = 0; k < lmis_.size(); ++k)
     if (lmis_[k].e.rows() == 1) diag_index[k] = next_diag++;
 
+  p.structure.assign(p.block_sizes.size(), BlockStructure{});
   for (size_t k = 0; k < lmis_.size(); ++k) {
     const Expr& e = lmis_[k].e;
+    if (dense_block[k] >= 0) p.structure[dense_block[k]] = Structure(e);
     std::vector<Trip> trips;
     Expand(e, trips);
     const MatrixXd& C = e.constant();

@@ -21,6 +21,32 @@ struct SdpEntry {
   double value = 0.0;
 };
 
+/// Optional Kronecker structure of one dense block, filled by LmiProblem::ToSdp:
+/// the block's part of sum_i x_i F_i equals
+///   sum_t L_t E_t R_t  +  sum_s x_s M_s,
+/// where E_t is the matrix variable of term t (scalars x[offset..]) or its
+/// transpose, placed between full-size L_t (N x er) and R_t (ec x N). The
+/// barrier Hessian then needs, per pair of terms, only the products R_t W L_s:
+/// tr(W L_t E_ab R_t W L_s E_cd R_s) = (R_t W L_s)_bc (R_s W L_t)_da, i.e.
+/// O(n^4) per pair instead of O(m nnz N^2) for generic sparse F_i (notes in
+/// barrier_oracle.cpp). It changes no result, only how fast H is assembled.
+struct KronTerm {
+  int offset = 0;  ///< first scalar of the variable
+  int rows = 0, cols = 0;
+  bool symmetric = false;
+  bool transposed = false;  ///< E_t = V^T (never set for symmetric V)
+  Eigen::MatrixXd L, R;     ///< N x er and ec x N (er x ec = the shape of E_t)
+};
+struct KronScalar {
+  int var = 0;       ///< scalar index
+  Eigen::MatrixXd M; ///< N x N
+};
+struct BlockStructure {
+  std::vector<KronTerm> terms;
+  std::vector<KronScalar> scalars;
+  bool empty() const { return terms.empty() && scalars.empty(); }
+};
+
 struct SdpProblem {
   /// Block sizes in SDPA style: n > 0 a dense symmetric n x n block, n < 0 a
   /// diagonal block of size |n|.
@@ -29,6 +55,9 @@ struct SdpProblem {
   /// F[0] = F_0, F[i] for i = 1..m: sparse upper-triangle entries, sorted by
   /// (block, row, col), no duplicates; diagonal blocks only have row == col.
   std::vector<std::vector<SdpEntry>> F;
+  /// Empty, or one entry per block (an empty entry: no structure known, the
+  /// generic sparse path is used). Must describe the same F_i as the entries.
+  std::vector<BlockStructure> structure;
 
   int num_vars() const { return static_cast<int>(c.size()); }
   int num_blocks() const { return static_cast<int>(block_sizes.size()); }

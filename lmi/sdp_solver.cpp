@@ -342,6 +342,7 @@ SdpProblem WithBox(const SdpProblem& p, double B) {
   SdpProblem q = p;
   const int box = p.num_blocks();
   q.block_sizes.push_back(-2 * m);
+  if (!q.structure.empty()) q.structure.emplace_back();
   for (int i = 0; i < m; ++i) {
     q.F[i + 1].push_back({box, 2 * i, 2 * i, -1.0});
     q.F[i + 1].push_back({box, 2 * i + 1, 2 * i + 1, 1.0});
@@ -363,6 +364,13 @@ SdpProblem PhaseOneProblem(const SdpProblem& p, double T) {
   q.c[m] = 1.0;
   q.F = p.F;
   q.F[0].push_back({tb, 0, 0, -T});
+  if (!p.structure.empty()) {  // t I in every structured block
+    q.structure = p.structure;
+    for (int b = 0; b < p.num_blocks(); ++b)
+      if (!q.structure[b].empty())
+        q.structure[b].scalars.push_back({m, Eigen::MatrixXd::Identity(p.BlockDim(b), p.BlockDim(b))});
+    q.structure.emplace_back();
+  }
   std::vector<SdpEntry> ident;
   for (int b = 0; b < p.num_blocks(); ++b)
     for (int k = 0; k < p.BlockDim(b); ++k) ident.push_back({b, k, k, 1.0});

@@ -3,7 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <memory>
 #include <limits>
+#include <stdexcept>
 
 #include "lft/analysis.h"
 #include "lft/freq_response.h"
@@ -29,6 +32,12 @@ constexpr double kKappas[] = {1.1, 1.01, 1.001, 1.0};
 // 1e7 gives 0.95229 with more margin from that edge; larger R let the path
 // wander again (1e12: 173).
 constexpr double kVariableNormBound = 1e7;
+// The conditioning step of the observer form bounds the observer gain in P's
+// norm, L^T P L <= kObserverGainBound2 I. Measured on the example (backoff 1e-3,
+// verified gamma 0.95275..0.95282 for every value tried): without it |L| = 1.7e3
+// and D1 has zeros at -20.7 and 1.17 (Gn^-1 unstable); 1e7: |L| 7.8; 1e6: |L| 10.4,
+// Gn^-1 stable; 1e2: a zero at 1.04 again; 1: infeasible at this gamma.
+constexpr double kObserverGainBound2 = 1e6;
 // Retries of the verification with 10x the backoff before giving up.
 constexpr int kMaxRetries = 3;
 
@@ -77,6 +86,7 @@ Controller Reconstruct(const SynthesisLmi& L, const Eigen::VectorXd& x, const Pl
   c.cond.cond_I_minus_XY = Cond(IXY);
   c.cond.norm_X = X.norm();
   c.cond.norm_Y = Y.norm();
+  c.cond.cond_P = c.cond.norm_L = c.cond.norm_M = std::numeric_limits<double>::quiet_NaN();
   // I - XY = N M^T with balanced factors N = U S^1/2, M = V S^1/2.
   Eigen::JacobiSVD<MatrixXd> svd(IXY, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::VectorXd sq = svd.singularValues().cwiseSqrt();
@@ -225,9 +235,30 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz,
   return L;
 }
 
-lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index, bool bounded) {
+std::string ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options, std::string* why) {
   using Ch = PlantChannels;
-  SynthesisLmi L = BuildSynthesisLmi(ScaleSignals(gp).gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, -1.0, bounded);
+  std::string w;
+  const bool oe = IsOutputEstimation(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, &w);
+  if (why) *why = w;
+  if (options.formulation == "change_of_variables") return "change_of_variables";
+  if (options.formulation == "observer") return oe ? "observer" : "";
+  return oe ? "observer" : "change_of_variables";
+}
+
+lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, const std::string& formulation, int* gamma_index, bool bounded) {
+  using Ch = PlantChannels;
+  SynthesisOptions o;
+  o.formulation = formulation;
+  std::string why;
+  const std::string f = ChooseFormulation(gp, o, &why);
+  if (f.empty()) throw std::invalid_argument("formulation \"observer\" does not apply: " + why);
+  const lft::StateSpace P = ScaleSignals(gp).gp.P;
+  if (f == "observer") {
+    ObserverLmi L = BuildObserverLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, -1.0, bounded);
+    if (gamma_index) *gamma_index = L.gamma.offset;
+    return L.problem.ToSdp();
+  }
+  SynthesisLmi L = BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, -1.0, bounded);
   if (gamma_index) *gamma_index = L.gamma.offset;
   return L.problem.ToSdp();
 }
@@ -263,6 +294,61 @@ lmi::SdpProblem FilteringSdp(const lft::StateSpace& P, int nw, int nu, int nz, i
   lmi.Minimize(Expr(g));
   if (gamma_index) *gamma_index = g.offset;
   return lmi.ToSdp();
+}
+
+ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, int nw, int nu, int nz, int ny, double gamma_fixed,
+                             bool bounded) {
+  const PlantParts s = Split(Pl, nw, nu, nz, ny);
+  const int n = static_cast<int>(Pl.order());
+  ObserverLmi L;
+  auto& lmi = L.problem;
+  L.P = lmi.Symmetric(n, "P");
+  L.W = lmi.Full(n, ny, "W");
+  L.M = lmi.Full(nz, ny, "M");
+  L.gamma_is_variable = gamma_fixed < 0;
+  const Expr P(L.P), W(L.W), M(L.M);
+  Expr gw, gz;
+  if (L.gamma_is_variable) {
+    L.gamma = lmi.Scalar("gamma");
+    gw = L.gamma * MatrixXd::Identity(nw, nw);
+    gz = L.gamma * MatrixXd::Identity(nz, nz);
+  } else {
+    gw = Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nw, nw)));
+    gz = Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nz, nz)));
+  }
+  const Expr brl = lmi::SymBlock({{P, P * s.A - W * s.C2, P * s.B1 - W * s.D21, Expr(MatrixXd::Zero(n, nz))},
+                                  {Expr(), P, Expr(MatrixXd::Zero(n, nw)), (Expr(s.C1) - M * s.C2).T()},
+                                  {Expr(), Expr(), gw, (Expr(s.D11) - M * s.D21).T()},
+                                  {Expr(), Expr(), Expr(), gz}});
+  lmi.AddLmi(brl, "bounded real (observer form)");
+  if (bounded) {
+    const double R = kVariableNormBound;
+    lmi.AddLmi(Expr(MatrixXd(R * MatrixXd::Identity(n, n))) - P, "P <= R I");
+    const Expr G = lmi::Block({{W}, {M}});
+    lmi.AddLmi(lmi::SymBlock({{Expr(MatrixXd(R * MatrixXd::Identity(n + nz, n + nz))), G},
+                              {Expr(), Expr(MatrixXd(R * MatrixXd::Identity(ny, ny)))}}),
+               "observer variables bounded");
+  }
+  if (L.gamma_is_variable) lmi.Minimize(Expr(L.gamma));
+  return L;
+}
+
+bool IsOutputEstimation(const lft::StateSpace& Pl, int nw, int nu, int nz, int ny, std::string* why) {
+  auto fail = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (nz != nu) return fail("D12 is not square");
+  const PlantParts s = Split(Pl, nw, nu, nz, ny);
+  if (!(1.0 / Cond(s.D12) > lft::kWellPosedRcond)) return fail("D12 is singular");
+  const MatrixXd Ar = s.A - s.B2 * s.D12.inverse() * s.C1;
+  const double rho = Ar.eigenvalues().cwiseAbs().maxCoeff();
+  if (!(rho < 1.0)) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "P12 has a zero outside the open unit disk (|z| = %.6g)", rho);
+    return fail(buf);
+  }
+  return true;
 }
 
 namespace {
@@ -312,6 +398,119 @@ SynthesisResult SynthesizeDob(const GeneralizedPlant& gp_in, const SynthesisOpti
   return res;
 }
 
+namespace {
+
+// The observer controller (BuildObserverLmi) from the LMI's P, W, M: no loop
+// shift (it is built for the plant with D22), but (D12 - M D22) must be invertible.
+Controller ReconstructObserver(const ObserverLmi& L, const Eigen::VectorXd& x, const PlantParts& s, double ts) {
+  Controller c;
+  const MatrixXd P = L.problem.Value(L.P, x), W = L.problem.Value(L.W, x), M = L.problem.Value(L.M, x);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  c.cond.cond_X = c.cond.cond_Y = c.cond.cond_I_minus_XY = c.cond.norm_X = c.cond.norm_Y = nan;
+  c.cond.cond_P = Cond(P);
+  Eigen::LLT<MatrixXd> llt(P);
+  if (llt.info() != Eigen::Success) {
+    c.why = "P is not positive definite";
+    return c;
+  }
+  const MatrixXd Lg = llt.solve(W);
+  c.cond.norm_L = Lg.norm();
+  c.cond.norm_M = M.norm();
+  const MatrixXd E = s.D12 - M * s.D22;
+  c.shift_rcond = 1.0 / Cond(E);
+  if (!(c.shift_rcond > lft::kWellPosedRcond)) {
+    c.why = "ill-posed: D12 - M D22 is singular";
+    return c;
+  }
+  const MatrixXd Ei = E.inverse();
+  const MatrixXd Ck = -Ei * (s.C1 - M * s.C2);
+  const MatrixXd Dk = -Ei * M;
+  const MatrixXd Bu = s.B2 - Lg * s.D22;
+  const MatrixXd Ak = s.A - Lg * s.C2 + Bu * Ck;
+  const MatrixXd Bk = Lg + Bu * Dk;
+  c.K = lft::Balance(lft::StateSpace(Ak, Bk, Ck, Dk, ts));
+  c.ok = Ak.allFinite() && Bk.allFinite() && Ck.allFinite() && Dk.allFinite();
+  if (!c.ok) c.why = "controller reconstruction produced non-finite matrices";
+  return c;
+}
+
+// What SynthesizeScaled needs of a formulation: the gamma-minimizing SDP, and a
+// controller from the SDP at a fixed gamma (analytic center: the conditioning
+// step) or from the gamma_min point.
+struct Formulation {
+  lmi::SdpProblem gamma_sdp;
+  int gamma_offset = 0;
+  // Conditioning solves at gamma_used from x_start; sets *solve; ok controller or why not.
+  std::function<Controller(double gamma_used, const Eigen::VectorXd& x_start, lmi::SdpResult* solve)> condition;
+  std::function<Controller(const Eigen::VectorXd& x_min)> at_min;
+};
+
+Formulation ObserverFormulation(const lft::StateSpace& P, const PlantParts& s, const lmi::IpoptSdpSolver& solver,
+                                const lmi::SdpSolverOptions& so) {
+  using Ch = PlantChannels;
+  Formulation f;
+  auto L0 = std::make_shared<ObserverLmi>(BuildObserverLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny));
+  f.gamma_sdp = L0->problem.ToSdp();
+  f.gamma_offset = L0->gamma.offset;
+  f.condition = [&P, s, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
+    // No objective: the analytic center of {observer LMI at g, P <= R I, [W; M] bounded}.
+    ObserverLmi L = BuildObserverLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, g);
+    // LimitRS-style gain limit: L^T P L = W^T P^-1 W <= l2 I, [P, W; W^T, l2 I] >= 0.
+    L.problem.AddLmi(lmi::SymBlock({{Expr(L.P), Expr(L.W)},
+                                    {Expr(), Expr(MatrixXd(kObserverGainBound2 * MatrixXd::Identity(Ch::ny, Ch::ny)))}}),
+                     "observer gain bounded");
+    const lmi::SdpProblem sdp = L.problem.ToSdp();
+    *solve = solver.Solve(sdp, so, x1);
+    Controller c;
+    if (!PrimalUsable(sdp, *solve)) {
+      c.why = "conditioning solve: " + Describe(*solve);
+      return c;
+    }
+    return ReconstructObserver(L, solve->x, s, P.Ts);
+  };
+  f.at_min = [L0, s, ts = P.Ts](const Eigen::VectorXd& x) { return ReconstructObserver(*L0, x, s, ts); };
+  return f;
+}
+
+Formulation ChangeOfVariablesFormulation(const lft::StateSpace& P, const PlantParts& s,
+                                         const lmi::IpoptSdpSolver& solver, const lmi::SdpSolverOptions& so) {
+  using Ch = PlantChannels;
+  Formulation f;
+  auto L0 = std::make_shared<SynthesisLmi>(BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny));
+  f.gamma_sdp = L0->problem.ToSdp();
+  f.gamma_offset = L0->gamma.offset;
+  f.condition = [&P, s, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
+    Controller ctl;
+    for (double kappa : kKappas) {
+      SynthesisLmi L = BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, g);
+      auto& lmi = L.problem;
+      const int n = static_cast<int>(P.order());
+      const MatrixXd In = MatrixXd::Identity(n, n);
+      if (kappa > 1.0)
+        lmi.AddLmi(lmi::SymBlock({{Expr(L.Y), Expr(MatrixXd(kappa * In))}, {Expr(), Expr(L.X)}}), "kappa");
+      // No objective: the solve ends at the analytic center of {LMI at g, kappa,
+      // the variable bounds}. Measured on the example against minimizing
+      // tr X + tr Y + ||[A^ B^; C^ D^]||: the centering solve converges
+      // ("optimal" instead of a stalled path), and the verified gamma varies
+      // 2.3e-4 instead of 7e-4 across realizations of the plant.
+      const lmi::SdpProblem sdp1 = lmi.ToSdp();
+      *solve = solver.Solve(sdp1, so, x1);
+      if (!PrimalUsable(sdp1, *solve)) {
+        ctl.why = "conditioning solve: " + Describe(*solve);
+        continue;
+      }
+      ctl = Reconstruct(L, solve->x, s, P.Ts);
+      ctl.cond.kappa = kappa;
+      if (ctl.ok) break;
+    }
+    return ctl;
+  };
+  f.at_min = [L0, s, ts = P.Ts](const Eigen::VectorXd& x) { return Reconstruct(*L0, x, s, ts); };
+  return f;
+}
+
+}  // namespace
+
 SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOptions& options) {
   using Ch = PlantChannels;
   SynthesisResult res;
@@ -319,64 +518,49 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   const PlantParts s = Split(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
   const lmi::IpoptSdpSolver solver;
   const lmi::SdpSolverOptions so = SolverOptions(options);
+  const lft::StateSpace& P = gp.P;
+  std::string why;
+  res.formulation = ChooseFormulation(gp, options, &why);
+  if (res.formulation.empty()) {
+    res.message = "formulation \"observer\" does not apply: " + why;
+    return res;
+  }
+  const Formulation f = res.formulation == "observer" ? ObserverFormulation(P, s, solver, so)
+                                                      : ChangeOfVariablesFormulation(P, s, solver, so);
 
   // 1. gamma_min.
-  SynthesisLmi L0 = BuildSynthesisLmi(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
-  const lmi::SdpProblem sdp0 = L0.problem.ToSdp();
-  res.gamma_solve = solver.Solve(sdp0, so);
+  res.gamma_solve = solver.Solve(f.gamma_sdp, so);
   // gamma_min must come from the end of the barrier path (a centered primal-dual
   // pair, dimacs filled in); a solve that never centered (iteration or time
   // limit) gives a feasible but far-from-optimal gamma and is refused. Whether
   // the pair met the solver's accuracy is reported as gamma_min_certified.
   const auto st0 = res.gamma_solve.status;
   res.gamma_min_certified = st0 == lmi::SdpStatus::kOptimal || st0 == lmi::SdpStatus::kInaccurate;
-  if (res.gamma_solve.dimacs.size() != 6 || !PrimalUsable(sdp0, res.gamma_solve)) {
+  if (res.gamma_solve.dimacs.size() != 6 || !PrimalUsable(f.gamma_sdp, res.gamma_solve)) {
     res.message = "gamma minimization failed: " + Describe(res.gamma_solve);
     return res;
   }
-  res.gamma_min_lmi = res.gamma_solve.x[L0.gamma.offset];
-  // Lower bound. Neither the main LMI's dual nor the filtering LMI's (FilteringSdp)
-  // has an interior on the DOB problem (P21 has normal rank 1; README, "Lower
-  // bound"), so no dual certificate is attempted: the pointwise bound is what is
-  // certified today.
+  res.gamma_min_lmi = res.gamma_solve.x[f.gamma_offset];
+  // Lower bound. Neither LMI's dual has an interior on the DOB problem (P21 has
+  // normal rank 1; README, "Lower bound"), so no dual certificate is attempted:
+  // the pointwise bound is what is certified today.
   res.gamma_lower_bound = PointwiseLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
   res.gamma_lower_bound_method = "pointwise_parrott";
 
   // 2. Conditioning at gamma = (1 + backoff) gamma_min, then 3. reconstruction and verification.
   double backoff = options.backoff;
-  const lft::StateSpace& P = gp.P;
   for (int attempt = 0; attempt <= kMaxRetries; ++attempt, backoff = std::max(10.0 * backoff, 1e-4)) {
     res.retries = attempt;
     Controller ctl;
     double gamma_used = res.gamma_min_lmi;
     if (backoff > 0.0) {
       gamma_used = res.gamma_min_lmi * (1.0 + backoff);
-      for (double kappa : kKappas) {
-        SynthesisLmi L = BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, gamma_used);
-        auto& lmi = L.problem;
-        const int n = static_cast<int>(P.order());
-        const MatrixXd In = MatrixXd::Identity(n, n);
-        if (kappa > 1.0)
-          lmi.AddLmi(lmi::SymBlock({{Expr(L.Y), Expr(MatrixXd(kappa * In))}, {Expr(), Expr(L.X)}}), "kappa");
-        // No objective: the solve ends at the analytic center of {LMI at gamma_used,
-        // kappa, the variable bounds}, the point farthest (in the log-det sense)
-        // from every constraint. Measured on the example against minimizing
-        // tr X + tr Y + ||[A^ B^; C^ D^]||: the centering solve converges
-        // ("optimal" instead of a stalled path), and the verified gamma varies
-        // 2.3e-4 instead of 7e-4 across realizations of the plant.
-        const lmi::SdpProblem sdp1 = lmi.ToSdp();
-        // Start from the gamma_min point: strictly feasible for the main LMI at gamma > gamma_min.
-        const Eigen::VectorXd x1 = res.gamma_solve.x.head(L0.gamma.offset);
-        res.conditioning_solve = solver.Solve(sdp1, so, x1);
-        if (!PrimalUsable(sdp1, res.conditioning_solve)) continue;
-        ctl = Reconstruct(L, res.conditioning_solve.x, s, P.Ts);
-        ctl.cond.kappa = kappa;
-        if (ctl.ok) break;
-      }
+      // Start from the gamma_min point: strictly feasible for the main LMI at gamma > gamma_min.
+      ctl = f.condition(gamma_used, res.gamma_solve.x.head(f.gamma_offset), &res.conditioning_solve);
     }
     if (!ctl.ok) {
       // backoff 0, or every conditioning solve failed: the gamma_min point itself.
-      ctl = Reconstruct(L0, res.gamma_solve.x, s, P.Ts);
+      ctl = f.at_min(res.gamma_solve.x);
       gamma_used = res.gamma_min_lmi;
     }
     ctl.cond.backoff = gamma_used / res.gamma_min_lmi - 1.0;

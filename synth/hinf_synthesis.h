@@ -31,15 +31,54 @@ struct SynthesisLmi {
 SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed = -1.0,
                               bool bounded = true);
 
+/// The observer-form LMI of an output-estimation problem (D12 square and
+/// invertible, A - B2 D12^-1 C1 stable: the DOB problem, where z = d - d_hat
+/// and P12's zeros are stable). The controller is an observer of the plant,
+///   x^+ = A x^ + B2 u + L (y - C2 x^ - D22 u),
+///   (D12 - M D22) u = -C1 x^ - M (y - C2 x^),
+/// and the closed loop from w to z is exactly the estimation error system
+///   (A - L C2, B1 - L D21, C1 - M C2, D11 - M D21)
+/// (the other closed-loop modes are those of A - B2 D12^-1 C1). Bounded real
+/// lemma with W = P L:
+///   [P, PA - W C2, PB1 - W D21, 0; *, P, 0, (C1 - M C2)^T; *, *, gI, (D11 - M D21)^T; *, *, *, gI] >= 0.
+/// Eliminating (W, M) leaves exactly the filtering condition of FilteringSdp, so
+/// its infimum is gamma_opt of the DOB problem (the change-of-variables LMI's
+/// X-half is satisfied as X -> inf). Size 2n + nw + nz, n(n+1)/2 + n ny + nz ny
+/// (+1) variables instead of ~2n^2, and no I - XY to invert: the LMI's gamma is
+/// the closed loop's norm. gamma_fixed < 0: gamma is the variable to minimize.
+struct ObserverLmi {
+  lmi::LmiProblem problem;
+  lmi::Variable P, W, M, gamma;
+  bool gamma_is_variable = true;
+};
+ObserverLmi BuildObserverLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed = -1.0,
+                             bool bounded = true);
+
+/// Whether the plant is an output-estimation problem the observer LMI solves:
+/// nz == nu, D12 invertible (rcond > lft::kWellPosedRcond) and A - B2 D12^-1 C1
+/// Schur stable. `why` says which condition failed.
+bool IsOutputEstimation(const lft::StateSpace& P, int nw, int nu, int nz, int ny, std::string* why = nullptr);
+
+/// The formulation SynthesizeDob solves for this plant: "observer" or
+/// "change_of_variables" (options.formulation "auto" picks observer when
+/// IsOutputEstimation holds). Empty, with `why`, when "observer" was asked
+/// for a plant it does not apply to.
+std::string ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options, std::string* why = nullptr);
+
+/// Condition numbers of the solution the controller came from. NaN where the
+/// formulation has no such matrix (X, Y for the observer form; P, L, M for the
+/// change of variables).
 struct Conditioning {
   double cond_X = 0.0, cond_Y = 0.0, cond_I_minus_XY = 0.0;
   double norm_X = 0.0, norm_Y = 0.0;
+  double cond_P = 0.0, norm_L = 0.0, norm_M = 0.0;  ///< observer form: P, L = P^-1 W, M
   double kappa = 1.0;    ///< [Y, kappa I; kappa I, X] >= 0 was imposed (1 = none)
   double backoff = 0.0;  ///< relative backoff from gamma_min actually used
 };
 
 struct SynthesisResult {
   bool ok = false;
+  std::string formulation;         ///< "observer" or "change_of_variables"
   std::string message;             ///< what failed, with solver status and residuals
   lft::StateSpace dob;             ///< D = [D1 D2]: inputs [u_e, y_m], output d_hat (loop-shifted)
   double gamma = 0.0;              ///< verified closed-loop H-inf norm of `dob`
@@ -63,9 +102,12 @@ struct SynthesisResult {
 /// than options.verify_tolerance (it retries with 10x the backoff first).
 SynthesisResult SynthesizeDob(const GeneralizedPlant& gp, const SynthesisOptions& options);
 
-/// The gamma-minimizing SDP exactly as SynthesizeDob solves it (for export-sdpa),
-/// and the index of gamma among its variables (0-based).
-lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, int* gamma_index, bool bounded = true);
+/// The gamma-minimizing SDP exactly as SynthesizeDob solves it (for export-sdpa)
+/// in `formulation` ("auto": ChooseFormulation with default options), and the
+/// index of gamma among its variables (0-based). Throws std::invalid_argument
+/// for "observer" on a plant it does not apply to.
+lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, const std::string& formulation, int* gamma_index,
+                         bool bounded = true);
 
 /// The output-estimation half of the projection conditions for discrete H-inf
 /// synthesis (Gahinet and Apkarian 1994): with N a basis of null([C2 D21]),

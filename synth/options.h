@@ -14,6 +14,10 @@ struct SynthesisOptions {
   /// Accepted excess of the verified (frequency-domain) norm over the LMI's gamma,
   /// relative. Beyond it synthesis fails rather than export an unverified DOB.
   double verify_tolerance = 1e-6;
+  /// Which LMI: "observer" (the output-estimation form, BuildObserverLmi),
+  /// "change_of_variables" (the general full-order form), or "auto" (observer
+  /// whenever the plant is an output-estimation problem, as the DOB problem is).
+  std::string formulation = "auto";
   /// Solver limits.
   int max_iterations = 500;
   double time_limit_s = 300.0;

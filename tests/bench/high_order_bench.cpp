@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
         const std::string file = (std::filesystem::temp_directory_path() /
                                   ("hinfdob_flex" + std::to_string(order) + (b == 0 ? "_bounded" : "_unbounded") + ".dat-s"))
                                      .string();
-        hinfdob::lmi::WriteSdpaFile(hinfdob::synth::GammaSdp(gp, nullptr, b == 0), file);
+        hinfdob::lmi::WriteSdpaFile(hinfdob::synth::GammaSdp(gp, "change_of_variables", nullptr, b == 0), file);
         const hinfdob::testing::CsdpRun run = hinfdob::testing::RunCsdp(file, 600);
         cs[b] = run.seconds, cstat[b] = run.status, cobj[b] = run.objective;
       }

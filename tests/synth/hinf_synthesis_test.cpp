@@ -199,7 +199,7 @@ double CsdpObjective(const std::string& file) {
 double CsdpGamma(const GeneralizedPlant& gp, const std::string& stem, std::string* which) {
   for (bool bounded : {true, false}) {
     const std::string file = stem + (bounded ? "_bounded" : "_unbounded") + ".dat-s";
-    lmi::WriteSdpaFile(GammaSdp(gp, nullptr, bounded), file);
+    lmi::WriteSdpaFile(GammaSdp(gp, "auto", nullptr, bounded), file);
     const double v = CsdpObjective(file);
     if (!std::isnan(v)) {
       *which = bounded ? "bounded LMI" : "unbounded LMI";

@@ -1,0 +1,130 @@
+// The structured (Kronecker) Hessian of the barrier against the generic sparse
+// one, on LMIs with symmetric, full, transposed and scalar variables.
+#include "lmi/barrier_oracle.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "lmi/lmi_model.h"
+
+namespace hinfdob::lmi {
+namespace {
+
+using Eigen::MatrixXd;
+
+MatrixXd Rand(int r, int c, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  MatrixXd m(r, c);
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < c; ++j) m(i, j) = u(rng);
+  return m;
+}
+
+// Hessians at x with and without the structure; also checks the structure is used.
+void CompareHessians(const SdpProblem& p, const Eigen::VectorXd& x, double* rel_err, bool expect_structured = true) {
+  SdpProblem generic = p;
+  generic.structure.clear();
+  internal::BarrierOracle so(p), go(generic);
+  ASSERT_TRUE(so.Evaluate(x));
+  ASSERT_TRUE(go.Evaluate(x));
+  EXPECT_EQ(so.structured(0), expect_structured);
+  EXPECT_FALSE(go.structured(0));
+  const MatrixXd& Hs = so.Hessian();
+  const MatrixXd& Hg = go.Hessian();
+  *rel_err = (Hs - Hg).norm() / Hg.norm();
+}
+
+TEST(BarrierOracle, StructuredHessianEqualsGenericOnABoundedRealLmi) {
+  std::mt19937 rng(7);
+  const int n = 5, nw = 2, ny = 2, nz = 1;
+  const MatrixXd A = 0.5 * Rand(n, n, rng), B1 = Rand(n, nw, rng), C1 = Rand(nz, n, rng), C2 = Rand(ny, n, rng);
+  const MatrixXd D11 = Rand(nz, nw, rng), D21 = Rand(ny, nw, rng);
+  LmiProblem lmi;
+  const Variable P = lmi.Symmetric(n, "P");
+  const Variable Wv = lmi.Full(n, ny, "W");
+  const Variable M = lmi.Full(nz, ny, "M");
+  const Variable g = lmi.Scalar("gamma");
+  const Expr Pe(P), We(Wv), Me(M);
+  const Expr brl = SymBlock({{Pe, Pe * A - We * C2, Pe * B1 - We * D21, Expr(MatrixXd::Zero(n, nz))},
+                             {Expr(), Pe, Expr(MatrixXd::Zero(n, nw)), (Expr(C1) - Me * C2).T()},
+                             {Expr(), Expr(), g * MatrixXd::Identity(nw, nw), (Expr(D11) - Me * D21).T()},
+                             {Expr(), Expr(), Expr(), g * MatrixXd::Identity(nz, nz)}});
+  lmi.AddLmi(brl, "brl");
+  // A full variable used transposed and a second LMI with a scalar on an off-diagonal block.
+  lmi.AddLmi(SymBlock({{Expr(MatrixXd(10.0 * MatrixXd::Identity(ny, ny))), We.T() * MatrixXd(Rand(n, 3, rng))},
+                       {Expr(), g * MatrixXd::Identity(3, 3) + Expr(MatrixXd(5.0 * MatrixXd::Identity(3, 3)))}}),
+             "transposed");
+  lmi.Minimize(Expr(g));
+  const SdpProblem p = lmi.ToSdp();
+  ASSERT_EQ(p.structure.size(), p.block_sizes.size());
+  ASSERT_FALSE(p.structure[0].empty());
+  // A point where both LMIs hold: P = 2 I, W = 0, M = 0, gamma large.
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(p.num_vars());
+  MatrixXd Pv = 2.0 * MatrixXd::Identity(n, n) + 0.1 * Rand(n, n, rng);
+  Pv = 0.5 * (Pv + Pv.transpose()).eval();
+  for (int i = 0, k = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) x[P.offset + k++] = Pv(i, j);
+  for (int i = 0; i < Wv.NumScalars(); ++i) x[Wv.offset + i] = 0.01 * (i % 3 - 1);
+  x[M.offset] = 0.05;
+  x[g.offset] = 50.0;
+  double err = 1.0;
+  CompareHessians(p, x, &err);
+  EXPECT_LT(err, 1e-12);
+}
+
+TEST(BarrierOracle, StructuredHessianSurvivesPhaseOneAndTheBoxAndDetectsGaps) {
+  // A problem whose structure does not cover a variable (hand-added entry) must
+  // fall back to the generic path and still agree.
+  std::mt19937 rng(3);
+  LmiProblem lmi;
+  const Variable X = lmi.Symmetric(3, "X");
+  const MatrixXd A = Rand(3, 3, rng);
+  lmi.AddLmi(Expr(MatrixXd(4.0 * MatrixXd::Identity(3, 3))) - MatrixXd(A.transpose()) * Expr(X) * A + Expr(X), "lyap");
+  SdpProblem p = lmi.ToSdp();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(p.num_vars());
+  x[0] = 0.3;
+  double err = 1.0;
+  CompareHessians(p, x, &err);
+  EXPECT_LT(err, 1e-12);
+  // Append a variable with an entry in block 0 that the structure does not know.
+  p.c.conservativeResize(p.num_vars() + 1);
+  p.c[p.num_vars() - 1] = 0.0;
+  p.F.push_back({{0, 0, 1, 1.0}});
+  p.Validate();
+  x.conservativeResize(p.num_vars());
+  x[p.num_vars() - 1] = 0.2;
+  CompareHessians(p, x, &err, false);
+  EXPECT_LT(err, 1e-12);
+}
+
+TEST(BarrierOracle, SolverGivesTheSameOptimumWithAndWithoutStructure) {
+  // Phase I (from an infeasible start) and the box are built from the structured
+  // problem; the whole solve must match the generic one.
+  std::mt19937 rng(11);
+  const int n = 4;
+  const MatrixXd A = 0.6 * Rand(n, n, rng), B = Rand(n, 1, rng), C = Rand(1, n, rng);
+  LmiProblem lmi;
+  const Variable P = lmi.Symmetric(n, "P");
+  const Variable g = lmi.Scalar("gamma");
+  const Expr Pe(P);
+  lmi.AddLmi(SymBlock({{Pe, Pe * A, Pe * B, Expr(MatrixXd::Zero(n, 1))},
+                       {Expr(), Pe, Expr(MatrixXd::Zero(n, 1)), Expr(MatrixXd(C.transpose()))},
+                       {Expr(), Expr(), Expr(g), Expr(MatrixXd::Zero(1, 1))},
+                       {Expr(), Expr(), Expr(), Expr(g)}}),
+             "brl");
+  lmi.AddLmi(Pe - Expr(MatrixXd(1e-6 * MatrixXd::Identity(n, n))), "P > 0");
+  lmi.Minimize(Expr(g));
+  const SdpProblem p = lmi.ToSdp();
+  SdpProblem generic = p;
+  generic.structure.clear();
+  const IpoptSdpSolver solver;
+  const SdpResult rs = solver.Solve(p), rg = solver.Solve(generic);
+  ASSERT_EQ(rs.status, SdpStatus::kOptimal) << rs.message;
+  ASSERT_EQ(rg.status, SdpStatus::kOptimal) << rg.message;
+  EXPECT_GT(rs.phase1_iterations, 0);
+  EXPECT_NEAR(rs.primal_objective, rg.primal_objective, 1e-7 * std::abs(rg.primal_objective));
+}
+
+}  // namespace
+}  // namespace hinfdob::lmi
