@@ -3,7 +3,7 @@
 
 PACKAGES := cmake g++ make pkg-config libeigen3-dev coinor-libipopt-dev libsuitesparse-dev \
             nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev libplplot-dev \
-            libssl-dev
+            libssl-dev libopenblas0-serial
 # Independent cross-checks for tests and benchmarks (never linked): CSDP and SDPA.
 CHECK_PACKAGES := coinor-csdp sdpa
 

@@ -136,6 +136,16 @@ void BarrierOracle::AddStructuredHessian(int b) {
 }
 
 bool BarrierOracle::Evaluate(const Eigen::VectorXd& x) {
+  // Ipopt evaluates the Hessian at the iterate the intermediate callback has
+  // just tested (the Newton decrement needs it too): keep it for the same x.
+  if (have_point_ && x.size() == x_.size() && x == x_) return point_ok_;
+  have_point_ = true;
+  x_ = x;
+  point_ok_ = EvaluateAt(x);
+  return point_ok_;
+}
+
+bool BarrierOracle::EvaluateAt(const Eigen::VectorXd& x) {
   hessian_valid_ = false;
   X_ = EvaluateSlack(p_, x);
   W_.assign(p_.num_blocks(), Eigen::MatrixXd());

@@ -37,6 +37,9 @@ class BarrierOracle {
     int var;                      // constraint index 0..m-1
     std::vector<SdpEntry> entries;  // F_{var+1} restricted to this block
   };
+  bool EvaluateAt(const Eigen::VectorXd& x);
+  Eigen::VectorXd x_;  // the point of X_, W_, grad_ (and H_ when hessian_valid_)
+  bool have_point_ = false, point_ok_ = false;
   // A block's Hessian part from its Kronecker structure (SdpProblem::structure).
   void AddStructuredHessian(int b);
   // Scalar index (relative to the variable) of entry (a, b) of term t's E matrix.

@@ -77,12 +77,20 @@ struct NewtonInfo {
 Eigen::VectorXd SolveHessian(internal::BarrierOracle& o, const Eigen::VectorXd& v) {
   const Eigen::MatrixXd& H = o.Hessian();
   const Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(d.asDiagonal() * H * d.asDiagonal());
+  const Eigen::MatrixXd Hs = d.asDiagonal() * H * d.asDiagonal();
+  // Blocked Cholesky first (H is positive definite unless rounding says
+  // otherwise; Eigen's LDLT is unblocked, 5-10x slower at m ~ 1000), LDLT if it fails.
+  auto refine = [&](const auto& f) -> Eigen::VectorXd {
+    Eigen::VectorXd y = d.cwiseProduct(f.solve(d.cwiseProduct(v)));
+    for (int k = 0; k < 2; ++k) y += d.cwiseProduct(f.solve(d.cwiseProduct(v - H * y)));
+    if (!y.allFinite()) return {};
+    return y;
+  };
+  Eigen::LLT<Eigen::MatrixXd> llt(Hs);
+  if (llt.info() == Eigen::Success) return refine(llt);
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(Hs);
   if (ldlt.info() != Eigen::Success) return {};
-  Eigen::VectorXd y = d.cwiseProduct(ldlt.solve(d.cwiseProduct(v)));
-  for (int k = 0; k < 2; ++k) y += d.cwiseProduct(ldlt.solve(d.cwiseProduct(v - H * y)));
-  if (!y.allFinite()) return {};
-  return y;
+  return refine(ldlt);
 }
 
 NewtonInfo Newton(internal::BarrierOracle& o, const Eigen::VectorXd& c, double mu) {
@@ -499,6 +507,8 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     r.iterations += so.iterations;
     x = so.x;
     if (!oracle.Evaluate(x)) break;
+    r.stage_x.push_back(x.head(m));
+    if (r.x_lowest.size() == 0 || p.c.dot(x) < p.c.dot(r.x_lowest)) r.x_lowest = x.head(m);
     const NewtonInfo ni = Newton(oracle, p.c, mu);
     if (ni.ok && ni.delta < 1.0) {
       BlockMatrix Z = CorrectedDual(p, oracle, ni.dx, mu);
@@ -507,8 +517,8 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       if (opt.verbose) {
         const Eigen::MatrixXd& H = oracle.Hessian();
         Eigen::JacobiSVD<Eigen::MatrixXd> svd(H);
-        std::fprintf(stderr, "stage %d mu %.3e delta %.3e gap %.3e res %.3e cond(H) %.3e |x| %.3e lminZ %.3e\n",
-                     stage, mu, ni.delta, gap, (ApplyAdjoint(p, Z) - p.c).norm(),
+        std::fprintf(stderr, "stage %d its %d mu %.3e delta %.3e gap %.3e res %.3e cond(H) %.3e |x| %.3e lminZ %.3e\n",
+                     stage, so.iterations, mu, ni.delta, gap, (ApplyAdjoint(p, Z) - p.c).norm(),
                      svd.singularValues()(0) / svd.singularValues().tail(1)(0), x.cwiseAbs().maxCoeff(),
                      MinEigenvalue(p, Z));
       }

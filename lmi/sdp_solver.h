@@ -54,6 +54,12 @@ struct SdpResult {
   int phase1_iterations = 0;
   int stages = 0;
   double time_s = 0.0;
+  /// Phase II's centered iterates, one per stage (strictly feasible, each the
+  /// barrier minimizer for its mu to the stage's Newton decrement), and the
+  /// strictly feasible iterate with the smallest objective seen (which can be
+  /// below x when the path stalls after its best certified pair).
+  std::vector<Eigen::VectorXd> stage_x;
+  Eigen::VectorXd x_lowest;
   /// Infeasible: Z with F_i . Z = 0, trace(Z) = 1, F_0 . Z > 0 (Farkas certificate).
   /// Unbounded: a direction d with c^T d < 0 and sum d_i F_i PSD in `direction`.
   BlockMatrix infeasibility_certificate;

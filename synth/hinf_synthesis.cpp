@@ -32,11 +32,15 @@ constexpr double kKappas[] = {1.1, 1.01, 1.001, 1.0};
 // 1e7 gives 0.95229 with more margin from that edge; larger R let the path
 // wander again (1e12: 173).
 constexpr double kVariableNormBound = 1e7;
-// The conditioning step of the observer form bounds the observer gain in P's
-// norm, L^T P L <= kObserverGainBound2 I. Measured on the example (backoff 1e-3,
-// verified gamma 0.95275..0.95282 for every value tried): without it |L| = 1.7e3
-// and D1 has zeros at -20.7 and 1.17 (Gn^-1 unstable); 1e7: |L| 7.8; 1e6: |L| 10.4,
-// Gn^-1 stable; 1e2: a zero at 1.04 again; 1: infeasible at this gamma.
+// The observer LMI (both solves) bounds the observer gain in P's norm,
+// L^T P L <= kObserverGainBound2 I (MATLAB's LimitRS idea, as an LMI).
+// Measured on the example (backoff 1e-3, verified gamma 0.95275..0.95285 for
+// every value tried): without it |L| = 1.7e3 and D1 has zeros at -20.7 and
+// 1.17 (Gn^-1 unstable); 1e6: |L| 10.4, Gn^-1 stable; 1e2: a zero at 1.04
+// again; 1: infeasible. In the gamma solve it also cuts the recession
+// directions of P (states the DOB knows exactly, u_e being noise-free): at
+// order 24 the gamma solve takes 91 instead of 161 Newton iterations and the
+// conditioning solve 12 instead of 125 (no phase I), 1.6 s instead of 6.0 s.
 constexpr double kObserverGainBound2 = 1e6;
 // Retries of the verification with 10x the backoff before giving up.
 constexpr int kMaxRetries = 3;
@@ -123,7 +127,7 @@ Controller Reconstruct(const SynthesisLmi& L, const Eigen::VectorXd& x, const Pl
 
 lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   lmi::SdpSolverOptions so;
-  so.gap_tol = std::min(1e-8, 0.01 * o.tolerance);
+  so.gap_tol = 0.01 * o.tolerance;
   so.max_iterations = o.max_iterations;
   so.time_limit_s = o.time_limit_s;
   // The LMI variables grow without bound as gamma approaches its infimum
@@ -328,6 +332,9 @@ ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, int nw, int nu, int nz, 
     lmi.AddLmi(lmi::SymBlock({{Expr(MatrixXd(R * MatrixXd::Identity(n + nz, n + nz))), G},
                               {Expr(), Expr(MatrixXd(R * MatrixXd::Identity(ny, ny)))}}),
                "observer variables bounded");
+    // LimitRS-style gain limit: L^T P L = W^T P^-1 W <= l2 I.
+    lmi.AddLmi(lmi::SymBlock({{P, W}, {Expr(), Expr(MatrixXd(kObserverGainBound2 * MatrixXd::Identity(ny, ny)))}}),
+               "observer gain bounded");
   }
   if (L.gamma_is_variable) lmi.Minimize(Expr(L.gamma));
   return L;
@@ -387,16 +394,23 @@ double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int
   return best;
 }
 
+namespace {
+// u = su K~ (Sy y): the DOB of the original plant from that of the scaled one.
+void Unscale(const ScaledPlant& sc, lft::StateSpace& K) {
+  if (!K.D.size()) return;
+  K.B = K.B * sc.sy.asDiagonal();
+  K.D = sc.su * K.D * sc.sy.asDiagonal();
+  K.C *= sc.su;
+}
+}  // namespace
+
 SynthesisResult SynthesizeDob(const GeneralizedPlant& gp_in, const SynthesisOptions& options) {
   const ScaledPlant sc = ScaleSignals(gp_in);
   SynthesisResult res = SynthesizeScaled(sc.gp, options);
-  if (res.dob.D.size()) {  // u = su K~ (Sy y): undo the scaling on the DOB
-    res.dob.B = res.dob.B * sc.sy.asDiagonal();
-    res.dob.D = sc.su * res.dob.D * sc.sy.asDiagonal();
-    res.dob.C *= sc.su;
-  }
+  Unscale(sc, res.dob);
   return res;
 }
+
 
 namespace {
 
@@ -453,12 +467,9 @@ Formulation ObserverFormulation(const lft::StateSpace& P, const PlantParts& s, c
   f.gamma_sdp = L0->problem.ToSdp();
   f.gamma_offset = L0->gamma.offset;
   f.condition = [&P, s, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
-    // No objective: the analytic center of {observer LMI at g, P <= R I, [W; M] bounded}.
-    ObserverLmi L = BuildObserverLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, g);
-    // LimitRS-style gain limit: L^T P L = W^T P^-1 W <= l2 I, [P, W; W^T, l2 I] >= 0.
-    L.problem.AddLmi(lmi::SymBlock({{Expr(L.P), Expr(L.W)},
-                                    {Expr(), Expr(MatrixXd(kObserverGainBound2 * MatrixXd::Identity(Ch::ny, Ch::ny)))}}),
-                     "observer gain bounded");
+    // No objective: the analytic center of {observer LMI at g, P <= R I, [W; M]
+    // bounded, the observer gain bounded}.
+    const ObserverLmi L = BuildObserverLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, g);
     const lmi::SdpProblem sdp = L.problem.ToSdp();
     *solve = solver.Solve(sdp, so, x1);
     Controller c;
@@ -540,7 +551,17 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     res.message = "gamma minimization failed: " + Describe(res.gamma_solve);
     return res;
   }
-  res.gamma_min_lmi = res.gamma_solve.x[f.gamma_offset];
+  // The lowest strictly feasible gamma the path reached (a stalled path can end
+  // below its best certified pair; any feasible point is an upper bound, and the
+  // verification below is independent).
+  Eigen::VectorXd xg = res.gamma_solve.x;
+  const Eigen::VectorXd& xl = res.gamma_solve.x_lowest;
+  if (xl.size() == xg.size() && xl[f.gamma_offset] < xg[f.gamma_offset]) {
+    lmi::SdpResult probe;
+    probe.x = xl;
+    if (PrimalUsable(f.gamma_sdp, probe)) xg = xl;
+  }
+  res.gamma_min_lmi = xg[f.gamma_offset];
   // Lower bound. Neither LMI's dual has an interior on the DOB problem (P21 has
   // normal rank 1; README, "Lower bound"), so no dual certificate is attempted:
   // the pointwise bound is what is certified today.
@@ -555,12 +576,21 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     double gamma_used = res.gamma_min_lmi;
     if (backoff > 0.0) {
       gamma_used = res.gamma_min_lmi * (1.0 + backoff);
-      // Start from the gamma_min point: strictly feasible for the main LMI at gamma > gamma_min.
-      ctl = f.condition(gamma_used, res.gamma_solve.x.head(f.gamma_offset), &res.conditioning_solve);
+      // Start from the first point of the gamma path with gamma below gamma_min +
+      // backoff / 2: strictly feasible at gamma_used with margin, and far more
+      // central than the gamma_min point (measured at order 24: the centering
+      // then takes N instead of 109 Newton iterations).
+      Eigen::VectorXd x1 = xg;
+      for (const auto& xs : res.gamma_solve.stage_x)
+        if (xs[f.gamma_offset] <= res.gamma_min_lmi * (1.0 + 0.5 * backoff)) {
+          x1 = xs;
+          break;
+        }
+      ctl = f.condition(gamma_used, x1.head(f.gamma_offset), &res.conditioning_solve);
     }
     if (!ctl.ok) {
       // backoff 0, or every conditioning solve failed: the gamma_min point itself.
-      ctl = f.at_min(res.gamma_solve.x);
+      ctl = f.at_min(xg);
       gamma_used = res.gamma_min_lmi;
     }
     ctl.cond.backoff = gamma_used / res.gamma_min_lmi - 1.0;
@@ -600,6 +630,32 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   }
   res.time_solve_s = std::chrono::duration<double>(Clock::now() - t0).count() - res.time_verify_s;
   return res;
+}
+
+PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::VectorXd& x) {
+  using Ch = PlantChannels;
+  PointVerification v;
+  const ScaledPlant sc = ScaleSignals(gp);
+  const ObserverLmi L = BuildObserverLmi(sc.gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, -1.0, false);
+  if (x.size() != L.problem.num_scalars()) {
+    v.why = "point has " + std::to_string(x.size()) + " entries, the LMI " + std::to_string(L.problem.num_scalars());
+    return v;
+  }
+  Controller c = ReconstructObserver(L, x, Split(sc.gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny), gp.P.Ts);
+  v.gamma_lmi = x[L.gamma.offset];
+  v.conditioning = c.cond;
+  if (!c.ok) {
+    v.why = c.why;
+    return v;
+  }
+  Unscale(sc, c.K);
+  v.dob = c.K;
+  const lft::StateSpace cl = lft::LftLower(gp.P, v.dob);
+  v.spectral_radius = lft::SpectralRadius(cl);
+  v.gamma = lft::HinfNorm(cl).value;
+  v.ok = v.spectral_radius < 1.0;
+  if (!v.ok) v.why = "closed loop unstable";
+  return v;
 }
 
 }  // namespace hinfdob::synth

@@ -9,7 +9,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
+
+#include <Eigen/Dense>
 
 namespace hinfdob::testing {
 
@@ -23,13 +27,16 @@ struct CsdpRun {
   /// F_i.X = c_i with dual min c^T y, so its dual is our primal c^T x. NaN if absent.
   double objective = std::nan("");
   double relative_gap = std::nan("");  ///< its "Real Relative Gap", NaN if absent
+  /// With want_solution: CSDP's y, which is our x (the first line of its solution file).
+  Eigen::VectorXd x;
 };
 
 /// Runs csdp on `file` (output to file + ".csdp.<pid>.txt"); timeout_s > 0 wraps it in timeout(1).
-inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0) {
+inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0, bool want_solution = false) {
   const std::string out = file + ".csdp." + std::to_string(::getpid()) + ".txt";
-  const std::string cmd =
-      (timeout_s > 0 ? "timeout " + std::to_string(timeout_s) + " " : std::string()) + "csdp " + file + " > " + out + " 2>&1";
+  const std::string sol = file + ".csdp." + std::to_string(::getpid()) + ".sol";
+  const std::string cmd = (timeout_s > 0 ? "timeout " + std::to_string(timeout_s) + " " : std::string()) + "csdp " +
+                          file + (want_solution ? " " + sol : std::string()) + " > " + out + " 2>&1";
   CsdpRun r;
   const auto t0 = std::chrono::steady_clock::now();
   const int rc = std::system(cmd.c_str());
@@ -45,6 +52,17 @@ inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0) {
   if (pos != std::string::npos) r.objective = std::atof(text.c_str() + pos + 21);
   const auto gpos = text.find("Real Relative Gap:");
   if (gpos != std::string::npos) r.relative_gap = std::atof(text.c_str() + gpos + 18);
+  if (want_solution) {
+    std::ifstream sin(sol);
+    std::string line;
+    if (std::getline(sin, line)) {
+      std::istringstream ls(line);
+      std::vector<double> v;
+      for (double d; ls >> d;) v.push_back(d);
+      r.x = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    }
+    std::remove(sol.c_str());
+  }
   return r;
 }
 

@@ -255,6 +255,30 @@ TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
   EXPECT_LE(r.gamma, csdp * (1 + spec.synthesis.backoff + 1e-4)) << "CSDP " << csdp;
 }
 
+// An independent solver's point of the observer LMI gives, through our
+// reconstruction, a DOB whose verified closed-loop norm is its LMI gamma (the
+// closed loop is exactly the estimation error system); and ours is no worse.
+TEST(HinfSynthesis, CsdpsObserverPointVerifiesAtItsGamma) {
+  if (!testing::HaveCsdp()) {
+    std::printf("csdp not installed: nothing to compare\n");
+    return;
+  }
+  const io::Spec spec = io::ParseSpec(ExampleJson());
+  const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
+  const std::string file = ::testing::TempDir() + "/example_observer_" + std::to_string(::getpid()) + ".dat-s";
+  lmi::WriteSdpaFile(GammaSdp(gp, "observer", nullptr, false), file);
+  const testing::CsdpRun run = testing::RunCsdp(file, 120, true);
+  ASSERT_EQ(run.code, 0) << run.status;
+  const PointVerification v = VerifyObserverPoint(gp, run.x);
+  ASSERT_TRUE(v.ok) << v.why;
+  std::printf("CSDP: gamma %.7f, its DOB verifies at %.7f (cond P %.2g, |L| %.3g)\n", v.gamma_lmi, v.gamma,
+              v.conditioning.cond_P, v.conditioning.norm_L);
+  EXPECT_NEAR(v.gamma, v.gamma_lmi, 1e-4 * v.gamma_lmi);
+  const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_LE(r.gamma_min_lmi, v.gamma * (1 + 1e-4));
+}
+
 TEST(HinfSynthesis, PartsReconstructTheConventionalDob) {
   const json doc = ExampleJson();
   const SynthesisResult r = Synth(doc);
