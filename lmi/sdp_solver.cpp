@@ -61,6 +61,10 @@ constexpr double kPolishDelta = 1e-3;
 // Stages without a better certified pair after which the path stops: below
 // mu ~ 1e-10 the dual residual of ill-conditioned problems stops improving.
 constexpr int kStallStages = 3;
+// See objective_stall_tol: the predicted gap n mu may exceed the stall
+// tolerance by this factor (measured at order 34 of the DOB problem: the stage
+// that gained 6e-6 had n mu = 2.9e-5, the next ones gained 6e-10 in 111 iterations).
+constexpr double kStallGapFactor = 10.0;
 
 
 // Newton quantities at the current point of a stage.
@@ -499,7 +503,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   BlockMatrix bestZ;
   Eigen::VectorXd bestx;
   double best_gap = std::numeric_limits<double>::infinity();
-  bool certified = false;
+  bool certified = false, stopped_on_objective = false;
   int stalled = 0;
   for (int stage = 0; r.iterations < opt.max_iterations; ++stage) {
     r.stages = stage + 1;
@@ -508,7 +512,16 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     x = so.x;
     if (!oracle.Evaluate(x)) break;
     r.stage_x.push_back(x.head(m));
-    if (r.x_lowest.size() == 0 || p.c.dot(x) < p.c.dot(r.x_lowest)) r.x_lowest = x.head(m);
+    const double obj_before = r.x_lowest.size() ? p.c.dot(r.x_lowest) : std::numeric_limits<double>::infinity();
+    if (r.x_lowest.size() == 0 || p.c.dot(x) < obj_before) r.x_lowest = x.head(m);
+    // A stage that gains less than objective_stall_tol counts as the end of the
+    // path only where the path itself says little is left: at a centered point
+    // the gap is ~ n mu, so n mu must be within kStallGapFactor of the
+    // tolerance (a stage that failed to move early on is not convergence).
+    const double stall_scale = opt.objective_stall_tol * (1.0 + std::abs(obj_before));
+    const bool objective_stalled = opt.objective_stall_tol > 0 && !p.c.isZero() && std::isfinite(obj_before) &&
+                                   obj_before - p.c.dot(r.x_lowest) < stall_scale &&
+                                   ntot * mu < kStallGapFactor * stall_scale;
     const NewtonInfo ni = Newton(oracle, p.c, mu);
     if (ni.ok && ni.delta < 1.0) {
       BlockMatrix Z = CorrectedDual(p, oracle, ni.dx, mu);
@@ -517,8 +530,8 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       if (opt.verbose) {
         const Eigen::MatrixXd& H = oracle.Hessian();
         Eigen::JacobiSVD<Eigen::MatrixXd> svd(H);
-        std::fprintf(stderr, "stage %d its %d mu %.3e delta %.3e gap %.3e res %.3e cond(H) %.3e |x| %.3e lminZ %.3e\n",
-                     stage, so.iterations, mu, ni.delta, gap, (ApplyAdjoint(p, Z) - p.c).norm(),
+        std::fprintf(stderr, "stage %d its %d obj %.9g mu %.3e delta %.3e gap %.3e res %.3e cond(H) %.3e |x| %.3e lminZ %.3e\n",
+                     stage, so.iterations, pobj, mu, ni.delta, gap, (ApplyAdjoint(p, Z) - p.c).norm(),
                      svd.singularValues()(0) / svd.singularValues().tail(1)(0), x.cwiseAbs().maxCoeff(),
                      MinEigenvalue(p, Z));
       }
@@ -560,10 +573,17 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       const double mu_next = (measured > 0 ? std::min(mu, measured) : mu) * opt.mu_factor;
       mu = mu_next;
     } else {
+      if (opt.verbose)
+        std::fprintf(stderr, "stage %d its %d obj %.9g mu %.3e not centered (Newton decrement %.3g)\n", stage,
+                     so.iterations, p.c.dot(x), mu, ni.ok ? ni.delta : -1.0);
       if (certified && ++stalled >= kStallStages) break;
       mu *= std::sqrt(opt.mu_factor);  // not centered: reduce gently
     }
     if (runner.Remaining() <= 0) break;
+    if (objective_stalled && certified) {
+      stopped_on_objective = true;
+      break;
+    }
   }
   r.time_s = elapsed();
   if (!certified) {
@@ -600,9 +620,10 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   } else {
     r.status = SdpStatus::kFailed;
   }
-  std::snprintf(buf, sizeof buf, "%s: relative gap %.3g, max DIMACS error %.3g, %d stages, %d Newton iterations%s",
+  std::snprintf(buf, sizeof buf, "%s: relative gap %.3g, max DIMACS error %.3g, %d stages, %d Newton iterations%s%s",
                 ToString(r.status).c_str(), best_gap, worst, r.stages, r.iterations,
-                box_active ? " (|x| near the variable bound: the optimal face may be unbounded)" : "");
+                box_active ? " (|x| near the variable bound: the optimal face may be unbounded)" : "",
+                stopped_on_objective ? " (stopped: the objective fell by less than objective_stall_tol in a stage)" : "");
   r.message = buf;
   return r;
 }

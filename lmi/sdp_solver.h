@@ -32,6 +32,10 @@ struct SdpSolverOptions {
   /// The solver adds |x_i| <= variable_bound (see WithBox in sdp_solver.cpp);
   /// results with some |x_i| above a tenth of it are flagged.
   double variable_bound = 1e6;
+  /// > 0: stop the path when a stage lowers the objective by less than this,
+  /// relative to 1 + |c^T x| (for callers that need the primal value only to
+  /// that accuracy; the result's status still reflects the best certified pair).
+  double objective_stall_tol = 0.0;
   int max_iterations = 500;      ///< total Newton iterations over all stages
   int max_stage_iterations = 80; ///< Newton iterations in one centering problem
   double time_limit_s = 300.0;

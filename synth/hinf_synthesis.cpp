@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 #include <limits>
@@ -128,6 +129,14 @@ Controller Reconstruct(const SynthesisLmi& L, const Eigen::VectorXd& x, const Pl
 lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   lmi::SdpSolverOptions so;
   so.gap_tol = 0.01 * o.tolerance;
+  // On this problem the late stages' Newton systems are numerically broken
+  // (cond(H) ~ 1e17..1e19) and lower gamma by ~1e-9 at great cost (order 34:
+  // stages 7-9 took 111 of 236 iterations for a relative 6e-7): stop once a
+  // stage gains less than a tenth of the asked accuracy.
+  so.objective_stall_tol = 0.1 * o.tolerance;
+  // One line per barrier stage on stderr (README: "Tracing the SDP solves").
+  const char* trace = std::getenv("HINFDOB_SDP_TRACE");
+  so.verbose = trace != nullptr && std::string(trace) == "1";
   so.max_iterations = o.max_iterations;
   so.time_limit_s = o.time_limit_s;
   // The LMI variables grow without bound as gamma approaches its infimum

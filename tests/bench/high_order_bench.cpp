@@ -1,7 +1,7 @@
 // make bench (second part): end-to-end synthesis on generated specs whose
-// generalized plant has order 14, 24 (default; 34, 44 with
-// HINFDOB_BENCH_ORDERS=14,24,34,44), side by side with CSDP on the exported LMI of
-// the same spec in the same run. Each synthesis runs in a forked child, so its
+// generalized plant has order 14, 24, 34, 44 (HINFDOB_BENCH_ORDERS=14,24 for a
+// quick run), side by side with CSDP on the exported LMIs of the same spec in
+// the same run. Each synthesis runs in a forked child, so its
 // peak memory (ru_maxrss of that child) is its own.
 #include <benchmark/benchmark.h>
 
@@ -78,7 +78,7 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
 std::vector<int> Orders() {
   std::vector<int> v;
   const char* env = std::getenv("HINFDOB_BENCH_ORDERS");
-  std::stringstream ss(env ? env : "14,24");
+  std::stringstream ss(env ? env : "14,24,34,44");
   for (std::string t; std::getline(ss, t, ',');) v.push_back(std::stoi(t));
   return v;
 }
@@ -103,29 +103,42 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kSecond);
   }
   benchmark::RunSpecifiedBenchmarks();
-  std::printf("\n| order of P | ours s | status | verified gamma | peak MiB | ||Wd|| | CSDP s (bounded LMI) | CSDP | objective | CSDP s (unbounded LMI) | CSDP | objective | ratio ours / CSDP unbounded |\n");
-  std::printf("|---:|---:|---|---:|---:|---:|---:|---|---:|---:|---|---:|---:|\n");
+  // CSDP on (a) the observer LMI without the variable bounds (the problem our
+  // synthesis solves, minus the bounds on which CSDP only reaches partial
+  // success), its point turned into a DOB and verified by our code; (b) the
+  // change-of-variables LMI as exported before the observer form (bounded: the
+  // file the CSDP times were measured on).
+  std::printf("\n| order of P | ours s | status | verified gamma | peak MiB | CSDP s, observer LMI | CSDP | objective |"
+              " CSDP's DOB verified | ours / CSDP | CSDP s, change-of-variables LMI | CSDP | ours / CSDP |\n");
+  std::printf("|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---|---:|\n");
   for (size_t k = 0; k < orders.size(); ++k) {
     const int order = orders[k];
     const nlohmann::json doc = hinfdob::testing::FlexibleSpec(order);
     std::string cstat[2] = {"not installed", "not installed"};
-    double cs[2] = {std::nan(""), std::nan("")}, cobj[2] = {std::nan(""), std::nan("")};
+    double cs[2] = {std::nan(""), std::nan("")}, cobj = std::nan(""), cver = std::nan("");
     if (csdp) {
       const auto spec = hinfdob::io::ParseSpec(doc);
       const auto gp = hinfdob::synth::BuildGeneralizedPlant(spec.Models());
       for (int b = 0; b < 2; ++b) {
         const std::string file = (std::filesystem::temp_directory_path() /
-                                  ("hinfdob_flex" + std::to_string(order) + (b == 0 ? "_bounded" : "_unbounded") + ".dat-s"))
+                                  ("hinfdob_flex" + std::to_string(order) + (b == 0 ? "_observer" : "_cov") + ".dat-s"))
                                      .string();
-        hinfdob::lmi::WriteSdpaFile(hinfdob::synth::GammaSdp(gp, "change_of_variables", nullptr, b == 0), file);
-        const hinfdob::testing::CsdpRun run = hinfdob::testing::RunCsdp(file, 600);
-        cs[b] = run.seconds, cstat[b] = run.status, cobj[b] = run.objective;
+        hinfdob::lmi::WriteSdpaFile(
+            hinfdob::synth::GammaSdp(gp, b == 0 ? "observer" : "change_of_variables", nullptr, b == 1), file);
+        const hinfdob::testing::CsdpRun run = hinfdob::testing::RunCsdp(file, 120, b == 0);
+        cs[b] = run.seconds, cstat[b] = run.status;
+        if (b == 0) {
+          cobj = run.objective;
+          const auto v = hinfdob::synth::VerifyObserverPoint(gp, run.x);
+          cver = v.ok ? v.gamma : std::nan("");
+        }
+        std::remove(file.c_str());
       }
     }
     const Run& o = ours[k];
-    std::printf("| %d | %.1f | %s | %.6f | %.1f | %.4f | %.1f | %s | %.6g | %.1f | %s | %.6g | %.1f |\n", order,
-                o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, o.peak_kib / 1024.0,
-                o.wd_norm, cs[0], cstat[0].c_str(), cobj[0], cs[1], cstat[1].c_str(), cobj[1], o.seconds / cs[1]);
+    std::printf("| %d | %.2f | %s | %.6f | %.1f | %.2f | %s | %.6f | %.6f | %.2f | %.1f | %s | %.2f |\n", order,
+                o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, o.peak_kib / 1024.0, cs[0],
+                cstat[0].c_str(), cobj, cver, o.seconds / cs[0], cs[1], cstat[1].c_str(), o.seconds / cs[1]);
     std::fflush(stdout);
   }
   return 0;

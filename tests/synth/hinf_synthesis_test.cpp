@@ -255,6 +255,36 @@ TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
   EXPECT_LE(r.gamma, csdp * (1 + spec.synthesis.backoff + 1e-4)) << "CSDP " << csdp;
 }
 
+// The observer LMI and the general change-of-variables LMI are two routes to the
+// same gamma_opt (the DOB problem is an output-estimation one): their gamma_min
+// agree, and so do the verified DOBs at the default backoff.
+TEST(HinfSynthesis, ObserverAndChangeOfVariablesAgree) {
+  json doc = ExampleJson();
+  const SynthesisResult obs = Synth(doc);
+  doc["synthesis"]["formulation"] = "change_of_variables";
+  const SynthesisResult cov = Synth(doc);
+  ASSERT_TRUE(obs.ok) << obs.message;
+  ASSERT_TRUE(cov.ok) << cov.message;
+  EXPECT_EQ(obs.formulation, "observer");
+  EXPECT_EQ(cov.formulation, "change_of_variables");
+  std::printf("gamma_min observer %.7f, change of variables %.7f; verified %.7f / %.7f\n", obs.gamma_min_lmi,
+              cov.gamma_min_lmi, obs.gamma, cov.gamma);
+  EXPECT_NEAR(obs.gamma_min_lmi, cov.gamma_min_lmi, 1e-4 * cov.gamma_min_lmi);
+  EXPECT_NEAR(obs.gamma, cov.gamma, 1e-4 * cov.gamma);
+  EXPECT_LE(cov.gamma, 0.9535);
+  // "observer" on a plant that is not an output-estimation problem: a clear failure.
+  EXPECT_TRUE(IsOutputEstimation(BuildGeneralizedPlant(io::ParseSpec(doc).Models()).P, Ch::nw, Ch::nu, Ch::nz, Ch::ny));
+  lft::StateSpace P(Eigen::MatrixXd::Constant(1, 1, 0.5), Eigen::MatrixXd::Ones(1, 3), Eigen::MatrixXd::Ones(3, 1),
+                    Eigen::MatrixXd::Zero(3, 3), 0.01);
+  std::string why;
+  EXPECT_FALSE(IsOutputEstimation(P, 2, 1, 1, 2, &why));
+  EXPECT_EQ(why, "D12 is singular");
+  P.D(0, 2) = -1.0;
+  P.A(0, 0) = 0.5;  // A - B2 D12^-1 C1 = 0.5 + 1 = 1.5: P12 has the zero 1.5
+  EXPECT_FALSE(IsOutputEstimation(P, 2, 1, 1, 2, &why));
+  EXPECT_NE(why.find("outside the open unit disk"), std::string::npos) << why;
+}
+
 // An independent solver's point of the observer LMI gives, through our
 // reconstruction, a DOB whose verified closed-loop norm is its LMI gamma (the
 // closed loop is exactly the estimation error system); and ours is no worse.
