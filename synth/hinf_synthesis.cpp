@@ -46,6 +46,26 @@ constexpr double kObserverGainBound2 = 1e6;
 // Retries of the verification with 10x the backoff before giving up.
 constexpr int kMaxRetries = 3;
 
+// The gamma I blocks of a bounded-real LMI: gamma a new variable (gamma_fixed < 0) or the constant.
+struct GammaBlocks {
+  Expr w, z;
+};
+GammaBlocks MakeGammaBlocks(lmi::LmiProblem& lmi, double gamma_fixed, int nw, int nz, lmi::Variable* gamma) {
+  if (gamma_fixed < 0) {
+    *gamma = lmi.Scalar("gamma");
+    return {*gamma * MatrixXd::Identity(nw, nw), *gamma * MatrixXd::Identity(nz, nz)};
+  }
+  return {Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nw, nw))),
+          Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nz, nz)))};
+}
+
+Expr ScaledIdentity(double r, int n) { return Expr(MatrixXd(r * MatrixXd::Identity(n, n))); }
+
+// ||G|| <= r as [r I, G; G^T, r I] >= 0.
+void AddNormBound(lmi::LmiProblem& lmi, const Expr& G, double r, const std::string& name) {
+  lmi.AddLmi(lmi::SymBlock({{ScaledIdentity(r, G.rows()), G}, {Expr(), ScaledIdentity(r, G.cols())}}), name);
+}
+
 struct PlantParts {
   MatrixXd A, B1, B2, C1, C2, D11, D12, D21, D22;
 };
@@ -215,15 +235,8 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz,
   const Expr Bcl = lmi::Block({{Expr(s.B1) + s.B2 * Dh * s.D21}, {X * s.B1 + Bh * s.D21}});
   const Expr Ccl = lmi::Block({{s.C1 * Y + s.D12 * Ch, Expr(s.C1) + s.D12 * Dh * s.C2}});
   const Expr Dcl = Expr(s.D11) + s.D12 * Dh * s.D21;
-  Expr gw, gz;
-  if (L.gamma_is_variable) {
-    L.gamma = lmi.Scalar("gamma");
-    gw = L.gamma * MatrixXd::Identity(nw, nw);
-    gz = L.gamma * MatrixXd::Identity(nz, nz);
-  } else {
-    gw = Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nw, nw)));
-    gz = Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nz, nz)));
-  }
+  const GammaBlocks g = MakeGammaBlocks(lmi, gamma_fixed, nw, nz, &L.gamma);
+  const Expr &gw = g.w, &gz = g.z;
   const Expr brl = lmi::SymBlock({{S, AclT, Bcl, Expr(MatrixXd::Zero(2 * n, nz))},
                                   {Expr(), S, Expr(MatrixXd::Zero(2 * n, nw)), Ccl.T()},
                                   {Expr(), Expr(), gw, Dcl.T()},
@@ -238,12 +251,9 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz,
     if (L.gamma_is_variable) lmi.Minimize(Expr(L.gamma));
     return L;
   }
-  lmi.AddLmi(Expr(MatrixXd(R * In)) - X, "X <= R I");
-  lmi.AddLmi(Expr(MatrixXd(R * In)) - Y, "Y <= R I");
-  const Expr W = lmi::Block({{Ah, Bh}, {Ch, Dh}});
-  lmi.AddLmi(lmi::SymBlock({{Expr(MatrixXd(R * MatrixXd::Identity(W.rows(), W.rows()))), W},
-                            {Expr(), Expr(MatrixXd(R * MatrixXd::Identity(W.cols(), W.cols())))}}),
-             "controller variables bounded");
+  lmi.AddLmi(ScaledIdentity(R, n) - X, "X <= R I");
+  lmi.AddLmi(ScaledIdentity(R, n) - Y, "Y <= R I");
+  AddNormBound(lmi, lmi::Block({{Ah, Bh}, {Ch, Dh}}), R, "controller variables bounded");
   if (L.gamma_is_variable) lmi.Minimize(Expr(L.gamma));
   return L;
 }
@@ -320,15 +330,8 @@ ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, int nw, int nu, int nz, 
   L.M = lmi.Full(nz, ny, "M");
   L.gamma_is_variable = gamma_fixed < 0;
   const Expr P(L.P), W(L.W), M(L.M);
-  Expr gw, gz;
-  if (L.gamma_is_variable) {
-    L.gamma = lmi.Scalar("gamma");
-    gw = L.gamma * MatrixXd::Identity(nw, nw);
-    gz = L.gamma * MatrixXd::Identity(nz, nz);
-  } else {
-    gw = Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nw, nw)));
-    gz = Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nz, nz)));
-  }
+  const GammaBlocks g = MakeGammaBlocks(lmi, gamma_fixed, nw, nz, &L.gamma);
+  const Expr &gw = g.w, &gz = g.z;
   const Expr brl = lmi::SymBlock({{P, P * s.A - W * s.C2, P * s.B1 - W * s.D21, Expr(MatrixXd::Zero(n, nz))},
                                   {Expr(), P, Expr(MatrixXd::Zero(n, nw)), (Expr(s.C1) - M * s.C2).T()},
                                   {Expr(), Expr(), gw, (Expr(s.D11) - M * s.D21).T()},
@@ -336,13 +339,10 @@ ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, int nw, int nu, int nz, 
   lmi.AddLmi(brl, "bounded real (observer form)");
   if (bounded) {
     const double R = kVariableNormBound;
-    lmi.AddLmi(Expr(MatrixXd(R * MatrixXd::Identity(n, n))) - P, "P <= R I");
-    const Expr G = lmi::Block({{W}, {M}});
-    lmi.AddLmi(lmi::SymBlock({{Expr(MatrixXd(R * MatrixXd::Identity(n + nz, n + nz))), G},
-                              {Expr(), Expr(MatrixXd(R * MatrixXd::Identity(ny, ny)))}}),
-               "observer variables bounded");
+    lmi.AddLmi(ScaledIdentity(R, n) - P, "P <= R I");
+    AddNormBound(lmi, lmi::Block({{W}, {M}}), R, "observer variables bounded");
     // LimitRS-style gain limit: L^T P L = W^T P^-1 W <= l2 I.
-    lmi.AddLmi(lmi::SymBlock({{P, W}, {Expr(), Expr(MatrixXd(kObserverGainBound2 * MatrixXd::Identity(ny, ny)))}}),
+    lmi.AddLmi(lmi::SymBlock({{P, W}, {Expr(), ScaledIdentity(kObserverGainBound2, ny)}}),
                "observer gain bounded");
   }
   if (L.gamma_is_variable) lmi.Minimize(Expr(L.gamma));

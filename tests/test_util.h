@@ -14,6 +14,15 @@ namespace hinfdob::testing {
 
 /// A random stable model of order n (poles of modulus <= rho), m inputs, p outputs:
 /// A = V diag-blocks V^-1 with well-conditioned V, so its poles are known.
+/// Entries uniform in [-1, 1].
+inline Eigen::MatrixXd RandomMatrix(int r, int c, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixXd m(r, c);
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < c; ++j) m(i, j) = u(rng);
+  return m;
+}
+
 inline lft::StateSpace RandomStable(int n, int m, int p, std::mt19937& rng, double rho = 0.97,
                                     double ts = 0.01) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), r(0.05, rho), th(0.05, 3.0);

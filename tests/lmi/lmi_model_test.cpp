@@ -4,18 +4,14 @@
 
 #include <random>
 
+#include "test_util.h"
+
 namespace hinfdob::lmi {
 namespace {
 
 using Eigen::MatrixXd;
 
-MatrixXd Rand(int r, int c, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  MatrixXd m(r, c);
-  for (int i = 0; i < r; ++i)
-    for (int j = 0; j < c; ++j) m(i, j) = u(rng);
-  return m;
-}
+MatrixXd Rand(int r, int c, std::mt19937& rng) { return testing::RandomMatrix(r, c, rng); }
 
 TEST(LmiModel, ExpressionsEvaluateAsMatrixAlgebra) {
   std::mt19937 rng(1);
