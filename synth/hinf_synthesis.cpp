@@ -43,6 +43,8 @@ constexpr double kVariableNormBound = 1e7;
 // order 24 the gamma solve takes 91 instead of 161 Newton iterations and the
 // conditioning solve 12 instead of 125 (no phase I), 1.6 s instead of 6.0 s.
 constexpr double kObserverGainBound2 = 1e6;
+// Ipopt iterations per barrier stage of the synthesis solves (SolverOptions).
+constexpr int kStageIterations = 30;
 // Retries of the verification with 10x the backoff before giving up.
 constexpr int kMaxRetries = 3;
 
@@ -154,6 +156,13 @@ lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   // stages 7-9 took 111 of 236 iterations for a relative 6e-7): stop once a
   // stage gains less than a tenth of the asked accuracy.
   so.objective_stall_tol = 0.1 * o.tolerance;
+  // Ipopt iterations per centering stage. The late stages of this problem do
+  // not center (cond(H) ~ 1e17) and used to run to the default 80 while gaining
+  // less and less; measured with 30 (and 20) against 80: the same gamma at
+  // orders 9-34, order 44 in 23.5 s instead of 52 s with gamma_min 0.976050
+  // instead of 0.976064 (the next stage, at smaller mu, does better than more
+  // iterations at this one). 20 lost 3e-5 at order 34.
+  so.max_stage_iterations = kStageIterations;
   // One line per barrier stage on stderr (README: "Tracing the SDP solves").
   const char* trace = std::getenv("HINFDOB_SDP_TRACE");
   so.verbose = trace != nullptr && std::string(trace) == "1";
