@@ -89,7 +89,8 @@ class SdpSolver {
 /// The barrier (central) path: for mu_k -> 0, Ipopt minimizes
 ///   c^T x / mu_k - log det X(x)
 /// (exact gradient and dense Hessian H_ij = tr(W F_i W F_j), W = X^-1, assembled
-/// blockwise, sparse F_i as rank-one sums), warm-started from the previous center.
+/// blockwise: from SdpProblem::structure where present, else sparse F_i as
+/// rank-one sums), warm-started from the previous center.
 /// Every stage yields a certified pair: x strictly feasible, and the
 /// Newton-corrected dual Z = mu (W - W dX W), dX = sum dx_i F_i, which satisfies
 /// F_i . Z = c_i exactly and is positive definite when the Newton decrement is < 1.
