@@ -21,18 +21,20 @@ BarrierOracle::BarrierOracle(const SdpProblem& p) : p_(p), uses_(p.num_blocks())
   // A block's structure is used only if it covers every variable that has
   // entries in the block (otherwise the generic path, which is always right).
   structured_.assign(p.num_blocks(), false);
+  entry_maps_.assign(p.num_blocks(), {});
   if (static_cast<int>(p.structure.size()) == p.num_blocks()) {
     for (int b = 0; b < p.num_blocks(); ++b) {
       const BlockStructure& bs = p.structure[b];
       if (bs.empty() || p.IsDiagonal(b)) continue;
       std::vector<bool> covered(p.num_vars(), false);
       for (const auto& t : bs.terms)
-        for (int k = 0; k < (t.symmetric ? t.rows * (t.rows + 1) / 2 : t.rows * t.cols); ++k)
-          covered[t.offset + k] = true;
+        for (int k = 0; k < t.NumScalars(); ++k) covered[t.offset + k] = true;
       for (const auto& s : bs.scalars) covered[s.var] = true;
       bool ok = true;
       for (const auto& u : uses_[b]) ok = ok && covered[u.var];
       structured_[b] = ok;
+      if (ok)
+        for (const auto& t : bs.terms) entry_maps_[b].push_back(EntryMap(t));
     }
   }
 }
@@ -48,7 +50,7 @@ std::vector<int> BarrierOracle::EntryMap(const KronTerm& t) {
       int k;
       if (t.symmetric) {
         if (p > q) std::swap(p, q);
-        k = p * t.rows - p * (p - 1) / 2 + (q - p);
+        k = SymIndex(t.rows, p, q);
       } else {
         k = p * t.cols + q;
       }
@@ -67,13 +69,9 @@ void BarrierOracle::AddStructuredHessian(int b) {
   const BlockStructure& bs = p_.structure[b];
   const Eigen::MatrixXd& W = W_[b];
   const int nt = static_cast<int>(bs.terms.size());
+  const std::vector<std::vector<int>>& maps = entry_maps_[b];
   std::vector<Eigen::MatrixXd> WL(nt);
-  std::vector<std::vector<int>> maps(nt);
-  for (int t = 0; t < nt; ++t) {
-    WL[t].noalias() = W * bs.terms[t].L;
-    maps[t] = EntryMap(bs.terms[t]);
-  }
-  auto nscal = [](const KronTerm& t) { return t.symmetric ? t.rows * (t.rows + 1) / 2 : t.rows * t.cols; };
+  for (int t = 0; t < nt; ++t) WL[t].noalias() = W * bs.terms[t].L;
   // Distinct variables of the terms, in offset order.
   std::vector<int> offs;
   for (const auto& t : bs.terms) offs.push_back(t.offset);
@@ -84,8 +82,8 @@ void BarrierOracle::AddStructuredHessian(int b) {
     for (size_t iv = iu; iv < offs.size(); ++iv) {
       int nu = 0, nv = 0;
       for (const auto& t : bs.terms) {
-        if (t.offset == offs[iu]) nu = nscal(t);
-        if (t.offset == offs[iv]) nv = nscal(t);
+        if (t.offset == offs[iu]) nu = t.NumScalars();
+        if (t.offset == offs[iv]) nv = t.NumScalars();
       }
       RowMat K = RowMat::Zero(nu, nv);
       for (int t = 0; t < nt; ++t) {

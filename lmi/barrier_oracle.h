@@ -47,7 +47,7 @@ class BarrierOracle {
   const SdpProblem& p_;
   std::vector<std::vector<BlockUse>> uses_;  // per block
   std::vector<bool> structured_;             // per block: use p_.structure[b]
-  std::vector<std::vector<int>> entry_maps_; // per term of structured blocks, flattened in block order
+  std::vector<std::vector<std::vector<int>>> entry_maps_;  // per structured block, per term: EntryMap
   BlockMatrix X_, W_;
   double phi_ = 0.0;
   Eigen::VectorXd grad_;

@@ -19,9 +19,6 @@ void SameSize(const Expr& a, const Expr& b, const char* op) {
   }
 }
 
-// Index of scalar (p, q), p <= q, of a symmetric n x n variable (upper triangle, row-major).
-int SymIndex(int n, int p, int q) { return p * n - p * (p - 1) / 2 + (q - p); }
-
 MatrixXd VariableValue(const Variable& v, const Eigen::VectorXd& x) {
   MatrixXd m(v.rows, v.cols);
   if (v.symmetric) {

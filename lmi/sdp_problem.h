@@ -30,12 +30,17 @@ struct SdpEntry {
 /// tr(W L_t E_ab R_t W L_s E_cd R_s) = (R_t W L_s)_bc (R_s W L_t)_da, i.e.
 /// O(n^4) per pair instead of O(m nnz N^2) for generic sparse F_i (notes in
 /// barrier_oracle.cpp). It changes no result, only how fast H is assembled.
+/// Index of scalar (p, q), p <= q, of a symmetric n x n matrix variable (upper
+/// triangle, row-major): the layout LmiProblem gives symmetric variables.
+inline int SymIndex(int n, int p, int q) { return p * n - p * (p - 1) / 2 + (q - p); }
+
 struct KronTerm {
   int offset = 0;  ///< first scalar of the variable
   int rows = 0, cols = 0;
   bool symmetric = false;
   bool transposed = false;  ///< E_t = V^T (never set for symmetric V)
   Eigen::MatrixXd L, R;     ///< N x er and ec x N (er x ec = the shape of E_t)
+  int NumScalars() const { return symmetric ? rows * (rows + 1) / 2 : rows * cols; }
 };
 struct KronScalar {
   int var = 0;       ///< scalar index

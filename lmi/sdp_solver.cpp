@@ -511,9 +511,9 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     r.iterations += so.iterations;
     x = so.x;
     if (!oracle.Evaluate(x)) break;
-    r.stage_x.push_back(x.head(m));
+    r.stage_x.push_back(x);
     const double obj_before = r.x_lowest.size() ? p.c.dot(r.x_lowest) : std::numeric_limits<double>::infinity();
-    if (r.x_lowest.size() == 0 || p.c.dot(x) < obj_before) r.x_lowest = x.head(m);
+    if (r.x_lowest.size() == 0 || p.c.dot(x) < obj_before) r.x_lowest = x;
     // A stage that gains less than objective_stall_tol counts as the end of the
     // path only where the path itself says little is left: at a centered point
     // the gap is ~ n mu, so n mu must be within kStallGapFactor of the

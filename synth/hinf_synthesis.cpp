@@ -595,9 +595,11 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     if (backoff > 0.0) {
       gamma_used = res.gamma_min_lmi * (1.0 + backoff);
       // Start from the first point of the gamma path with gamma below gamma_min +
-      // backoff / 2: strictly feasible at gamma_used with margin, and far more
-      // central than the gamma_min point (measured at order 24: the centering
-      // then takes N instead of 109 Newton iterations).
+      // backoff / 2: strictly feasible at gamma_used with margin and a center of
+      // the path rather than its end. Not what made the conditioning solve cheap:
+      // measured at order 24 before the observer-gain bound, 125 Newton iterations
+      // from this point against 109 from the gamma_min point; the bound (no phase
+      // I) took it to 12.
       Eigen::VectorXd x1 = xg;
       for (const auto& xs : res.gamma_solve.stage_x)
         if (xs[f.gamma_offset] <= res.gamma_min_lmi * (1.0 + 0.5 * backoff)) {
