@@ -20,7 +20,6 @@
 #include "csdp_util.h"
 #include "flexible_spec.h"
 #include "io/spec.h"
-#include "lft/hinf_norm.h"
 #include "lmi/sdpa_io.h"
 #include "synth/hinf_synthesis.h"
 
@@ -30,7 +29,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Run {
   bool ok = false;
-  double seconds = 0.0, gamma = 0.0, wd_norm = 0.0;
+  double seconds = 0.0, gamma = 0.0;
   long peak_kib = 0;
   std::string message;
 };
@@ -49,9 +48,8 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
     const auto gp = hinfdob::synth::BuildGeneralizedPlant(spec.Models());
     const auto r = hinfdob::synth::SynthesizeDob(gp, spec.synthesis);
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-    const double wd = hinfdob::lft::HinfNorm(spec.disturbance_weight.ss).value;
     char buf[512];
-    const int n = std::snprintf(buf, sizeof buf, "%d %.6f %.9g %.9g %s", r.ok ? 1 : 0, s, r.gamma, wd,
+    const int n = std::snprintf(buf, sizeof buf, "%d %.6f %.9g %s", r.ok ? 1 : 0, s, r.gamma,
                                 r.ok ? "verified" : r.message.substr(0, 300).c_str());
     if (write(fd[1], buf, n) < 0) _exit(2);
     _exit(0);
@@ -67,7 +65,7 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
   Run r;
   std::istringstream in(out);
   int ok = 0;
-  in >> ok >> r.seconds >> r.gamma >> r.wd_norm;
+  in >> ok >> r.seconds >> r.gamma;
   std::getline(in, r.message);
   r.ok = ok == 1;
   r.peak_kib = ru.ru_maxrss;

@@ -37,8 +37,6 @@ TEST(DobAnalysis, BaselineMarginsOfTheExample) {
 
 // The closed-loop channels against the scalar loop solved at each frequency
 // (independent of lft's interconnections), and the figures of the paper.
-constexpr double kLoopGainRelTol = 1e-7;
-
 TEST(DobAnalysis, ExampleChannelsAndBandwidth) {
   const io::Spec spec = Example();
   const DobModels m = spec.Models();
@@ -59,11 +57,7 @@ TEST(DobAnalysis, ExampleChannelsAndBandwidth) {
     EXPECT_LT(std::abs(ed.AtFrequency(w)(0, 0) - from_d(2)), 1e-8 * (1 + std::abs(from_d(2)))) << w;
     EXPECT_LT(std::abs(en.AtFrequency(w)(0, 0) - from_n(2)), 1e-8 * (1 + std::abs(from_n(2)))) << w;
     const lft::Complex Ldob = (C + D2) * G / (1.0 + D1);
-    // L_dob divides by 1 + D1 (0.011 at 0.01 rad/s: Q ~ 1 at low frequency) and
-    // both evaluations go through poles at |z - 1| ~ 4e-5 (integrators) and the
-    // DOB's copy of the Wd pole (1 - 0.9996): rounding is amplified by ~1e9 there
-    // (|L| = 4e5; measured relative difference 1.1e-8).
-    EXPECT_LT(std::abs(eL.AtFrequency(w)(0, 0) - Ldob), kLoopGainRelTol * (1 + std::abs(Ldob))) << w;
+    EXPECT_LT(std::abs(eL.AtFrequency(w)(0, 0) - Ldob), 1e-8 * (1 + std::abs(Ldob))) << w;
   }
   const EstimationBandwidth b = Bandwidth(l);
   // paper: the d -> d_hat bandwidth is about 2 Hz
