@@ -51,6 +51,7 @@ add_library(hinfdob_synth STATIC
   synth/options.cpp
   synth/generalized_plant.cpp
   synth/hinf_synthesis.cpp
+  synth/lower_bound.cpp
   synth/dob_parts.cpp
   synth/dob_analysis.cpp
   synth/simulation.cpp)

@@ -109,6 +109,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   const synth::SynthesisResult r = synth::SynthesizeDob(gp, spec.synthesis);
   timing.solve_s = r.time_solve_s;
   timing.verify_s = r.time_verify_s;
+  timing.lower_bound_s = r.lower_bound.time_s;
   if (!r.ok) {
     std::cerr << "hinfdob: synthesis failed: " << r.message << "\n";
     return kExitUnsolved;
@@ -145,6 +146,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   io::StagedDir out(out_dir);
   io::WriteBode(out, "plots", loops, r.dob);
   out.WriteText("result.json", j.dump(2) + "\n");
+  if (r.lower_bound.ok) out.WriteText("lower_bound.csv", io::LowerBoundCsv(r.lower_bound));
   out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, modal, integrators, parts, r.gamma, f32));
   if (spec.export_options.double_precision)
     out.WriteText(spec.name + "_dob_f64.h", io::GenerateHeader(spec, modal, integrators, parts, r.gamma, f32, true));
@@ -158,10 +160,14 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
               gamma_baseline);
   std::printf("  gamma (LMI)          %.6f  (gamma_min %.6f, backoff %.3g)\n", r.gamma_lmi, r.gamma_min_lmi,
               r.conditioning.backoff);
-  if (r.gamma_lower_bound > 0)
-    std::printf("  lower bound          %.6f  (pointwise bound, valid for every controller; the LMI's dual has no\n"
-                "                       interior here, so no dual certificate: the optimum is an unattained infimum)\n",
-                r.gamma_lower_bound);
+  if (r.lower_bound.ok)
+    std::printf("  lower bound          %.7f  (every causal DOB: a %d-sample disturbance that keeps u_e, y_m at\n"
+                "                       zero, residual %.1e; within %.2g of gamma, in %s/lower_bound.csv)\n",
+                r.gamma_lower_bound, r.lower_bound.horizon, r.lower_bound.residual,
+                r.gamma / r.gamma_lower_bound - 1.0, out_dir.c_str());
+  else if (r.gamma_lower_bound > 0)
+    std::printf("  lower bound          %.6f  (pointwise bound only: %s)\n", r.gamma_lower_bound,
+                r.lower_bound.why.c_str());
   else
     std::printf("  lower bound          none certified\n");
   std::printf("  closed loop          %s, spectral radius %.6f (the Wd pole stays)\n",
@@ -175,8 +181,8 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   std::printf("  parts                D1 %s, D2 %s, Q %s, Gn^-1 %s\n", parts.D1.stable ? "stable" : "unstable",
               parts.D2.stable ? "stable" : "unstable", parts.Q.stable ? "stable" : "unstable",
               !parts.Gn_inv.proper ? "improper" : parts.Gn_inv.stable ? "stable" : "unstable");
-  std::printf("  time                 %.2f s (parse %.3f, plant %.3f, solve %.2f, verify %.3f)\n", timing.total_s,
-              timing.parse_s, timing.plant_s, timing.solve_s, timing.verify_s);
+  std::printf("  time                 %.2f s (parse %.3f, plant %.3f, solve %.2f, verify %.3f, lower bound %.2f)\n",
+              timing.total_s, timing.parse_s, timing.plant_s, timing.solve_s, timing.verify_s, timing.lower_bound_s);
   std::printf("  float32              %s, gamma %.6f (%.2g relative change)\n", f32.stable ? "stable" : "UNSTABLE",
               f32.gamma, f32.gamma_rel_change);
   PrintAnalysis(an);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "io/json_path.h"
 #include "io/report.h"
@@ -53,6 +54,16 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
   j["gamma_min_certified"] = r.gamma_min_certified;
   j["gamma_lower_bound"] = r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound) : json(nullptr);
   j["gamma_lower_bound_method"] = r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound_method) : json(nullptr);
+  {
+    const auto& b = r.lower_bound;
+    j["lower_bound"] = {{"method", r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound_method) : json(nullptr)},
+                        {"certificate", b.ok ? json("lower_bound.csv") : json(nullptr)},
+                        {"horizon", b.ok ? json(b.horizon) : json(nullptr)},
+                        {"residual", b.ok ? json(b.residual) : json(nullptr)},
+                        {"head_energy", b.ok ? json(b.head_energy) : json(nullptr)},
+                        {"gamma_shorter_horizon", b.ok && b.gamma_shorter > 0 ? json(b.gamma_shorter) : json(nullptr)},
+                        {"why_not_certified", b.ok ? json(nullptr) : json(b.why)}};
+  }
   const auto& K = r.dob;
   j["dob"] = {{"sample_time", K.Ts},   {"inputs", {"u_e", "y_m"}}, {"output", "d_hat"},
               {"order", K.order()},    {"A", MatrixJson(K.A)},     {"B", MatrixJson(K.B)},
@@ -92,9 +103,11 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
                             {"backoff", spec.synthesis.backoff},
                             {"verify_tolerance", spec.synthesis.verify_tolerance},
                             {"formulation", spec.synthesis.formulation},
+                            {"lower_bound_max_horizon", spec.synthesis.lower_bound_max_horizon},
                             {"max_iterations", spec.synthesis.max_iterations},
                             {"time_limit_s", spec.synthesis.time_limit_s}};
   j["timing"] = {{"parse_s", t.parse_s}, {"plant_s", t.plant_s}, {"solve_s", t.solve_s},
+                 {"lower_bound_s", t.lower_bound_s},
                  {"verify_s", t.verify_s}, {"total_s", t.total_s}};
   j["provenance"] = {{"generator_version", HINFDOB_VERSION}, {"spec_sha256", spec.sha256}};
   return j;
@@ -126,6 +139,17 @@ lft::StateSpace DobFromResult(const json& result, const std::string& source) {
   } catch (const std::invalid_argument& e) {
     throw InputError(source + ": dob: " + e.what());
   }
+}
+
+std::string LowerBoundCsv(const synth::ZeroOutputBound& b) {
+  std::string out = "k,n_prime,d_prime,z,u_e,y_m\n";
+  char line[256];
+  for (Eigen::Index k = 0; k < b.disturbance.rows(); ++k) {
+    std::snprintf(line, sizeof line, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(k),
+                  b.disturbance(k, 0), b.disturbance(k, 1), b.response(k, 0), b.response(k, 1), b.response(k, 2));
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace hinfdob::io

@@ -10,11 +10,15 @@
 namespace hinfdob::io {
 
 struct Timing {
-  double parse_s = 0, plant_s = 0, solve_s = 0, verify_s = 0, total_s = 0;
+  double parse_s = 0, plant_s = 0, solve_s = 0, verify_s = 0, lower_bound_s = 0, total_s = 0;
 };
 
 nlohmann::json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth::SynthesisResult& r,
                           const synth::DobParts& parts, const Timing& t);
+
+/// The lower bound's certificate as CSV: k, the disturbance (n', d'), the open
+/// loop's z, u_e, y_m (u_e, y_m zero to rounding). Written as DIR/lower_bound.csv.
+std::string LowerBoundCsv(const synth::ZeroOutputBound& b);
 
 /// Model description: num/den (descending z), zeros, poles, gain, stable, proper.
 nlohmann::json SisoJson(const synth::SisoPart& p);

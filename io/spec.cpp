@@ -245,13 +245,18 @@ void ApplyValidate(const Options& o, const std::string& path) {
 }
 
 synth::SynthesisOptions ParseSynthesis(const json& v, const std::string& path) {
-  CheckKeys(v, path, {"tolerance", "backoff", "verify_tolerance", "formulation", "max_iterations", "time_limit_s"}, {});
+  CheckKeys(v, path,
+            {"tolerance", "backoff", "verify_tolerance", "formulation", "lower_bound_max_horizon", "max_iterations",
+             "time_limit_s"},
+            {});
   synth::SynthesisOptions o;
   if (v.contains("tolerance")) o.tolerance = GetNumber(v["tolerance"], JoinPath(path, "tolerance"));
   if (v.contains("backoff")) o.backoff = GetNumber(v["backoff"], JoinPath(path, "backoff"));
   if (v.contains("verify_tolerance"))
     o.verify_tolerance = GetNumber(v["verify_tolerance"], JoinPath(path, "verify_tolerance"));
   if (v.contains("formulation")) o.formulation = GetString(v["formulation"], JoinPath(path, "formulation"));
+  if (v.contains("lower_bound_max_horizon"))
+    o.lower_bound_max_horizon = GetInt(v["lower_bound_max_horizon"], JoinPath(path, "lower_bound_max_horizon"));
   if (v.contains("max_iterations")) o.max_iterations = GetInt(v["max_iterations"], JoinPath(path, "max_iterations"));
   if (v.contains("time_limit_s")) o.time_limit_s = GetNumber(v["time_limit_s"], JoinPath(path, "time_limit_s"));
   ApplyValidate(o, path);

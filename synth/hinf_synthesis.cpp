@@ -1,5 +1,6 @@
 #include "synth/hinf_synthesis.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -580,11 +581,28 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     if (PrimalUsable(f.gamma_sdp, probe)) xg = xl;
   }
   res.gamma_min_lmi = xg[f.gamma_offset];
-  // Lower bound. Neither LMI's dual has an interior on the DOB problem (P21 has
-  // normal rank 1; README, "Lower bound"), so no dual certificate is attempted:
-  // the pointwise bound is what is certified today.
-  res.gamma_lower_bound = PointwiseLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
-  res.gamma_lower_bound_method = "pointwise_parrott";
+  // Lower bound, valid for every causal DOB: the finite-horizon zero-output
+  // disturbance (lower_bound.h). Only y_m is nulled: u_e = -C y_m then vanishes
+  // with it (d_hat = 0), which the certificate's simulation checks. Neither
+  // LMI's dual has an interior here (P21 has normal rank 1), so the LMI dual
+  // certifies nothing; the pointwise bound is the fallback.
+  ZeroOutputOptions lbo;
+  lbo.max_horizon = options.lower_bound_max_horizon;
+  lbo.initial_horizon = std::min(lbo.initial_horizon, lbo.max_horizon);
+  if (lbo.max_horizon == 0) {
+    res.lower_bound.why = "not asked for (synthesis.lower_bound_max_horizon = 0)";
+  } else {
+    res.lower_bound = ZeroOutputLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, lbo);
+  }
+  if (lbo.max_horizon == 0) {
+    res.gamma_lower_bound = -1.0;
+  } else if (res.lower_bound.ok) {
+    res.gamma_lower_bound = res.lower_bound.gamma;
+    res.gamma_lower_bound_method = "finite_horizon_zero_output";
+  } else {
+    res.gamma_lower_bound = PointwiseLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+    res.gamma_lower_bound_method = "pointwise_parrott";
+  }
 
   // 2. Conditioning at gamma = (1 + backoff) gamma_min, then 3. reconstruction and verification.
   double backoff = options.backoff;
@@ -648,7 +666,8 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     res.message = "verified";
     break;
   }
-  res.time_solve_s = std::chrono::duration<double>(Clock::now() - t0).count() - res.time_verify_s;
+  res.time_solve_s =
+      std::chrono::duration<double>(Clock::now() - t0).count() - res.time_verify_s - res.lower_bound.time_s;
   return res;
 }
 

@@ -11,6 +11,7 @@
 #include "lmi/lmi_model.h"
 #include "lmi/sdp_solver.h"
 #include "synth/generalized_plant.h"
+#include "synth/lower_bound.h"
 #include "synth/options.h"
 
 namespace hinfdob::synth {
@@ -87,7 +88,10 @@ struct SynthesisResult {
   double gamma_min_lmi = 0.0;      ///< the gamma-minimizing solve's objective
   bool gamma_min_certified = false;  ///< its pair met the SDP solver's (inaccurate) accuracy
   double gamma_lower_bound = -1.0; ///< a certified lower bound on gamma_opt; < 0 when none
-  std::string gamma_lower_bound_method;  ///< "pointwise_parrott" (see PointwiseLowerBound)
+  /// "finite_horizon_zero_output" (lower_bound.h), or "pointwise_parrott"
+  /// (PointwiseLowerBound) when that fails
+  std::string gamma_lower_bound_method;
+  ZeroOutputBound lower_bound;     ///< the certificate (ok = false: why it failed)
   double closed_loop_spectral_radius = 0.0;
   bool closed_loop_stable = false;
   double loop_shift_rcond = 1.0;   ///< 1/cond(I + D22 D_K)

@@ -12,6 +12,8 @@ void SynthesisOptions::Validate() const {
   if (!(tolerance > 0.0 && tolerance < 0.1)) bad("tolerance", "must be in (0, 0.1)");
   if (!(backoff >= 0.0 && backoff <= 1.0)) bad("backoff", "must be in [0, 1]");
   if (!(verify_tolerance >= 0.0 && verify_tolerance < 0.1)) bad("verify_tolerance", "must be in [0, 0.1)");
+  if (lower_bound_max_horizon != 0 && (lower_bound_max_horizon < 16 || lower_bound_max_horizon > 4096))
+    bad("lower_bound_max_horizon", "must be 0 (no lower bound) or between 16 and 4096");
   if (formulation != "auto" && formulation != "observer" && formulation != "change_of_variables")
     bad("formulation", "must be \"auto\", \"observer\" or \"change_of_variables\"");
   if (max_iterations < 1 || max_iterations > 100000) bad("max_iterations", "must be in [1, 100000]");

@@ -18,6 +18,9 @@ struct SynthesisOptions {
   /// "change_of_variables" (the general full-order form), or "auto" (observer
   /// whenever the plant is an output-estimation problem, as the DOB problem is).
   std::string formulation = "auto";
+  /// Longest horizon (samples) of the zero-output lower bound (lower_bound.h);
+  /// its dense step costs O(k^3): about 0.2 s at 768. 0: no lower bound.
+  int lower_bound_max_horizon = 768;
   /// Solver limits.
   int max_iterations = 500;
   double time_limit_s = 300.0;

@@ -3,7 +3,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -70,6 +72,30 @@ TEST(Cli, SynthWritesVerifiedResult) {
   EXPECT_LT(c.at("dob_spectral_radius").get<double>(), 1.0);  // this DOB is stable
   EXPECT_GT(c.at("dob_fastest_pole_rad_s").get<double>(), 0.0);
   EXPECT_GT(c.at("dob_peak_gain").get<double>(), 0.0);
+  // The lower bound's certificate, re-checked from the CSV alone as a user would:
+  // u_e and y_m stay at zero, and ||z|| / ||w|| is the reported bound.
+  ASSERT_EQ(j.at("lower_bound").at("certificate"), "lower_bound.csv");
+  std::ifstream csv(out + "/lower_bound.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "k,n_prime,d_prime,z,u_e,y_m");
+  double ew = 0, ez = 0, ymax = 0, wmax = 0;
+  int rows = 0;
+  for (; std::getline(csv, line); ++rows) {
+    double k, n, d, z, ue, ym;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &k, &n, &d, &z, &ue, &ym), 6) << line;
+    ew += n * n + d * d;
+    ez += z * z;
+    ymax = std::max({ymax, std::abs(ue), std::abs(ym)});
+    wmax = std::max({wmax, std::abs(n), std::abs(d)});
+  }
+  EXPECT_EQ(rows, j.at("lower_bound").at("horizon").get<int>());
+  EXPECT_LE(ymax, 1e-12 * wmax);
+  const double lb = j.at("gamma_lower_bound").get<double>();
+  EXPECT_NEAR(std::sqrt(ez / ew), lb, 1e-12 * lb);
+  EXPECT_LE(lb, j.at("gamma").get<double>());
+  EXPECT_EQ(j.at("gamma_lower_bound_method"), "finite_horizon_zero_output");
+  EXPECT_NE(r.out.find("lower bound          0.95215"), std::string::npos) << r.out;
 }
 
 TEST(Cli, SynthFailureWritesNothing) {

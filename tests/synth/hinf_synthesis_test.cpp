@@ -78,11 +78,14 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
   const double sweep = SweepClosedLoop(spec.Models(), r.dob);
   EXPECT_LE(sweep, r.gamma * (1 + 1e-9));
   EXPECT_GE(sweep, r.gamma * (1 - 1e-4));
-  // The LMI's dual has no interior here (P21 has normal rank 1), so the bound is
-  // the pointwise one: below the achieved gamma, and far from it (0.427).
-  EXPECT_EQ(r.gamma_lower_bound_method, "pointwise_parrott");
-  EXPECT_GT(r.gamma_lower_bound, 0.4);
+  // The zero-output certificate: below everything achieved, and tight (measured
+  // 0.9521504 against gamma_min 0.952175; the pointwise bound is 0.427).
+  EXPECT_EQ(r.gamma_lower_bound_method, "finite_horizon_zero_output");
+  ASSERT_TRUE(r.lower_bound.ok) << r.lower_bound.why;
   EXPECT_LE(r.gamma_lower_bound, r.gamma_min_lmi);
+  EXPECT_GT(r.gamma_lower_bound, r.gamma_min_lmi * (1 - 1e-4));
+  EXPECT_LT(r.lower_bound.head_energy, ZeroOutputOptions().head_energy_tol);
+  EXPECT_LE(r.lower_bound.residual, kZeroOutputResidualTol);
   // The filtering LMI (a necessary condition: its optimum is <= gamma_opt) is
   // tight for this output-estimation problem: just below the full LMI's
   // gamma_min (measured 0.952151 vs 0.952178), from a quarter of the variables.
@@ -221,6 +224,10 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
     const double wd = lft::HinfNorm(spec.disturbance_weight.ss).value;
     EXPECT_LE(r.gamma, wd * (1 + 1e-9)) << "order " << order;
     EXPECT_LE(r.gamma_lower_bound, r.gamma * (1 + 1e-9)) << "order " << order;
+    EXPECT_EQ(r.gamma_lower_bound_method, "finite_horizon_zero_output") << "order " << order << ": "
+                                                                       << r.lower_bound.why;
+    std::printf("order %d: lower bound %.7f (horizon %d, head energy %.1e), gamma_min %.7f\n", order,
+                r.gamma_lower_bound, r.lower_bound.horizon, r.lower_bound.head_energy, r.gamma_min_lmi);
     EXPECT_TRUE(r.closed_loop_stable) << "order " << order;
     // at least as good as CSDP on the exported LMI, where CSDP solves it
     std::string which;
@@ -233,6 +240,9 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
     std::printf("order %d: gamma_min %.7f, CSDP %.7f (%s), verified %.7f\n", order, r.gamma_min_lmi, csdp,
                 which.c_str(), r.gamma);
     EXPECT_LE(r.gamma_min_lmi, csdp * (1 + 1e-4)) << "order " << order;
+    if (which == "unbounded LMI") {  // its infimum is gamma_opt, so the bound is below it
+      EXPECT_LE(r.gamma_lower_bound, csdp * (1 + 1e-6)) << "order " << order;
+    }
     EXPECT_LE(r.gamma, csdp * (1 + spec.synthesis.backoff + 1e-4)) << "order " << order;
   }
 }
@@ -307,6 +317,60 @@ TEST(HinfSynthesis, CsdpsObserverPointVerifiesAtItsGamma) {
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_LE(r.gamma_min_lmi, v.gamma * (1 + 1e-4));
+  // The best DOB known (cond P 1e14) does not beat the lower bound, and is
+  // within 1e-6 of it: both ends of gamma_opt, from two independent methods.
+  std::printf("lower bound %.9f, CSDP's DOB %.9f\n", r.gamma_lower_bound, v.gamma);
+  EXPECT_LE(r.gamma_lower_bound, v.gamma * (1 + 1e-9));
+  EXPECT_GT(r.gamma_lower_bound, v.gamma * (1 - 1e-6));
+}
+
+// synthesis.lower_bound_max_horizon: 0 turns the bound off; a short horizon
+// gives a valid, weaker bound (each horizon's certificate is valid).
+TEST(HinfSynthesis, LowerBoundHorizonOption) {
+  json doc = ExampleJson();
+  doc["synthesis"]["lower_bound_max_horizon"] = 0;
+  const SynthesisResult off = Synth(doc);
+  ASSERT_TRUE(off.ok) << off.message;
+  EXPECT_LT(off.gamma_lower_bound, 0.0);
+  EXPECT_FALSE(off.lower_bound.ok);
+  doc["synthesis"]["lower_bound_max_horizon"] = 48;
+  const SynthesisResult short_one = Synth(doc);
+  ASSERT_TRUE(short_one.ok) << short_one.message;
+  ASSERT_TRUE(short_one.lower_bound.ok) << short_one.lower_bound.why;
+  EXPECT_EQ(short_one.lower_bound.horizon, 48);
+  EXPECT_GT(short_one.gamma_lower_bound, 0.5);           // measured 0.76 at k = 50
+  EXPECT_LT(short_one.gamma_lower_bound, 0.952150);      // below the full-horizon bound
+}
+
+// The certificate's claim, checked on a real DOB: driven by the zero-output
+// disturbance, the closed loop with the synthesized DOB follows the open loop
+// on the window (the DOB sees u_e = y_m = 0, so d_hat = 0), hence its norm is at
+// least ||z|| / ||w||; and the same holds for the float32-rounded or any other DOB.
+TEST(HinfSynthesis, ClosedLoopFollowsTheOpenLoopOnTheCertificate) {
+  const io::Spec spec = io::ParseSpec(ExampleJson());
+  const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
+  const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
+  ASSERT_TRUE(r.ok) << r.message;
+  const ZeroOutputBound& b = r.lower_bound;
+  ASSERT_TRUE(b.ok) << b.why;
+  lft::StateSpace noisy_dob = r.dob;  // another DOB: perturbed, not even stable-checked
+  noisy_dob.A *= 1.001;
+  noisy_dob.D(0, 1) += 0.1;
+  for (const lft::StateSpace& dob : {r.dob, noisy_dob}) {
+    const lft::StateSpace cl = lft::LftLower(gp.P, dob);  // inputs [n', d'], output z
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(cl.order());
+    double dz = 0.0, ez = 0.0;
+    for (Eigen::Index k = 0; k < b.disturbance.rows(); ++k) {
+      const Eigen::VectorXd w = b.disturbance.row(k).transpose();
+      const double z = (cl.C * x + cl.D * w)(0);
+      x = cl.A * x + cl.B * w;
+      dz = std::max(dz, std::abs(z - b.response(k, 0)));
+      ez += z * z;
+    }
+    EXPECT_LE(dz, 1e-12 * b.response.col(0).cwiseAbs().maxCoeff());
+    EXPECT_NEAR(std::sqrt(ez) / b.disturbance.norm(), b.gamma, 1e-12);
+  }
+  EXPECT_GE(r.gamma, b.gamma);
 }
 
 TEST(HinfSynthesis, PartsReconstructTheConventionalDob) {

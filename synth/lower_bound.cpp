@@ -1,0 +1,172 @@
+#include "synth/lower_bound.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace hinfdob::synth {
+
+namespace {
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Block lower-triangular Toeplitz matrix of the Markov parameters h[0..k-1]
+// (each p x m): rows i*p + r, columns j*m + c, block (i, j) = h[i - j], j <= i.
+MatrixXd Toeplitz(const std::vector<MatrixXd>& h, int k) {
+  const int p = static_cast<int>(h[0].rows()), m = static_cast<int>(h[0].cols());
+  MatrixXd T = MatrixXd::Zero(static_cast<Eigen::Index>(k) * p, static_cast<Eigen::Index>(k) * m);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j <= i; ++j) T.block(i * p, j * m, p, m) = h[i - j];
+  return T;
+}
+
+// Top eigenvector of the PSD operator x -> M (M^T x), M = Bm or Bm^T, by Lanczos
+// with full reorthogonalization (a full eigendecomposition cost 0.4 s at k = 768,
+// 2/3 of the bound). Any unit vector gives a valid certificate (its Rayleigh
+// quotient is below the top one), so the iteration needs no exactness proof; it
+// stops when the Ritz value has settled to kLanczosTol or after kLanczosSteps.
+// The start vector is a deterministic ramp towards the window's end, where
+// transient worst cases live.
+constexpr int kLanczosSteps = 120;
+constexpr double kLanczosTol = 1e-15;
+
+VectorXd TopEigenvector(const MatrixXd& M) {
+  const Eigen::Index n = M.rows();
+  const int steps = static_cast<int>(std::min<Eigen::Index>(kLanczosSteps, n));
+  MatrixXd V(n, steps);
+  VectorXd alpha(steps), beta(steps);
+  VectorXd v = VectorXd::LinSpaced(n, 1.0, static_cast<double>(n));
+  v.normalize();
+  double ritz = 0.0;
+  VectorXd best = v;
+  for (int j = 0; j < steps; ++j) {
+    V.col(j) = v;
+    VectorXd w = M * (M.transpose() * v);
+    alpha[j] = v.dot(w);
+    for (int pass = 0; pass < 2; ++pass) w -= V.leftCols(j + 1) * (V.leftCols(j + 1).transpose() * w);
+    beta[j] = w.norm();
+    MatrixXd T = MatrixXd::Zero(j + 1, j + 1);
+    for (int i = 0; i <= j; ++i) {
+      T(i, i) = alpha[i];
+      if (i < j) T(i, i + 1) = T(i + 1, i) = beta[i];
+    }
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> es(T);
+    const double top = es.eigenvalues()[j];
+    best = V.leftCols(j + 1) * es.eigenvectors().col(j);
+    const bool settled = j > 0 && std::abs(top - ritz) <= kLanczosTol * top;
+    ritz = top;
+    if (settled || beta[j] <= kLanczosTol * std::max(top, 1e-300)) break;
+    v = w / beta[j];
+  }
+  return best;
+}
+
+}  // namespace
+
+ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
+                                       const std::vector<int>& zeroed, int k) {
+  const auto t0 = std::chrono::steady_clock::now();
+  (void)nu;
+  ZeroOutputBound b;
+  b.horizon = k;
+  const int nc = static_cast<int>(zeroed.size());
+  if (nc < 1 || nc >= nw) {
+    b.why = "the zeroed outputs must be at least one and fewer than the disturbance inputs";
+    return b;
+  }
+  // Markov parameters w -> z and w -> y(zeroed).
+  MatrixXd Cz = P.C.topRows(nz), Cy(nc, P.order()), Dy(nc, nw);
+  for (int r = 0; r < nc; ++r) {
+    Cy.row(r) = P.C.row(nz + zeroed[r]);
+    Dy.row(r) = P.D.row(nz + zeroed[r]).head(nw);
+  }
+  const MatrixXd Bw = P.B.leftCols(nw);
+  std::vector<MatrixXd> hz(k), hy(k);
+  hz[0] = P.D.topLeftCorner(nz, nw);
+  hy[0] = Dy;
+  MatrixXd AkB = Bw;  // A^(j-1) Bw
+  for (int j = 1; j < k; ++j) {
+    hz[j] = Cz * AkB;
+    hy[j] = Cy * AkB;
+    AkB = P.A * AkB;
+  }
+  const MatrixXd Tz = Toeplitz(hz, k), Ty = Toeplitz(hy, k);
+
+  // null(Ty): the last k (nw - nc) columns of Q in Ty^T = Q R.
+  const Eigen::HouseholderQR<MatrixXd> qr(Ty.transpose());
+  const auto rows_c = static_cast<Eigen::Index>(k) * nc;
+  const VectorXd rdiag = qr.matrixQR().diagonal().head(rows_c).cwiseAbs();
+  if (rdiag.minCoeff() <= kZeroOutputRankTol * rdiag.maxCoeff()) {
+    b.why = "the zeroed outputs are dependent on the horizon (R diagonal ratio " +
+            std::to_string(rdiag.minCoeff() / rdiag.maxCoeff()) + ")";
+    return b;
+  }
+  const MatrixXd Y = qr.householderQ().adjoint() * Tz.transpose();  // Q^T Tz^T
+  const MatrixXd Bm = Y.bottomRows(Y.rows() - rows_c).transpose();   // Tz N
+  // Top right singular vector r of Bm through the smaller Gram matrix.
+  const VectorXd r = Bm.rows() <= Bm.cols() ? VectorXd(Bm.transpose() * TopEigenvector(Bm))
+                                             : TopEigenvector(Bm.transpose());
+  if (!(r.norm() > 0.0)) {
+    b.why = "z does not respond to any zero-output disturbance on the horizon";
+    return b;
+  }
+  VectorXd g = VectorXd::Zero(Ty.cols());
+  g.tail(r.size()) = r / r.norm();
+  g = qr.householderQ() * g;  // N r
+
+  // The certificate, checked by stepping P itself (not the Toeplitz matrices).
+  b.disturbance.resize(k, nw);
+  b.response.resize(k, nz + ny);
+  VectorXd x = VectorXd::Zero(P.order());
+  const MatrixXd Dw = P.D.leftCols(nw);
+  double ez = 0.0, ey = 0.0, ew = 0.0, ehead = 0.0;
+  for (int j = 0; j < k; ++j) {
+    const VectorXd wj = g.segment(static_cast<Eigen::Index>(j) * nw, nw);
+    const VectorXd out = P.C * x + Dw * wj;
+    x = P.A * x + Bw * wj;
+    b.disturbance.row(j) = wj.transpose();
+    b.response.row(j) = out.head(nz + ny).transpose();
+    ez += out.head(nz).squaredNorm();
+    ey += out.segment(nz, ny).squaredNorm();
+    ew += wj.squaredNorm();
+    if (4 * j < k) ehead += wj.squaredNorm();
+  }
+  b.gamma = std::sqrt(ez / ew);
+  b.residual = std::sqrt(ey / ew);
+  b.head_energy = ehead / ew;
+  b.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!(b.residual <= kZeroOutputResidualTol)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the certificate's measured outputs are not zero (residual %.3g > %.0e)",
+                  b.residual, kZeroOutputResidualTol);
+    b.why = buf;
+    return b;
+  }
+  b.ok = true;
+  return b;
+}
+
+ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
+                                     const std::vector<int>& zeroed, const ZeroOutputOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ZeroOutputBound best;
+  double previous = 0.0;
+  for (int k = std::max(1, options.initial_horizon);; k = std::min(options.max_horizon, 3 * k / 2)) {
+    ZeroOutputBound b = ZeroOutputLowerBoundAt(P, nw, nu, nz, ny, zeroed, k);
+    if (!b.ok) {
+      if (!best.ok) best = b;
+      break;
+    }
+    b.gamma_shorter = previous;
+    previous = b.gamma;
+    // Every horizon's certificate is valid; keep the largest.
+    if (!best.ok || b.gamma >= best.gamma) best = b;
+    const bool small_gain = b.gamma_shorter > 0.0 && b.gamma - b.gamma_shorter < options.gain_tol * b.gamma;
+    if (b.head_energy < options.head_energy_tol || small_gain || k >= options.max_horizon) break;
+  }
+  best.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return best;
+}
+
+}  // namespace hinfdob::synth

@@ -1,0 +1,88 @@
+// A certified lower bound on the optimal H-infinity norm, valid for every
+// causal controller: the finite-horizon zero-output disturbance.
+//
+// Take P with inputs [w (nw), u (nu)] and outputs [z (nz), y (ny)], and a
+// disturbance w on [0, k) that keeps the measured outputs identically zero on
+// [0, k) while u = 0. A causal controller starting at rest sees y = 0, so it
+// outputs u = 0 there: the closed loop follows the open loop on [0, k), and
+//
+//   ||T_K||_inf >= ||z_[0,k)|| / ||w||      for EVERY causal K (any order, even
+//                                           time-varying; stabilizing or not).
+//
+// The best such w for a horizon k is the top right singular vector of Tz N,
+// N an orthonormal basis of null(Ty) (Tz, Ty the block lower-triangular
+// Toeplitz maps w -> z, w -> y on [0, k)). By the Arveson distance formula
+// (Davis-Kahan-Weinberger for the staircase pattern), the largest such ratio
+// over k is the finite-horizon causal optimum, which increases to gamma_opt
+// as k grows: the bound is tight, not only valid. Measured: the example 0.9521504
+// at k = 400 (CSDP's optimum of the unbounded LMI 0.9521505), orders 14 and 44
+// 0.9831047 and 0.9760178 (CSDP 0.983105, 0.976018).
+//
+// Why not the LMI's dual: on the DOB problem it has no interior (P21 has normal
+// rank 1 since u_e = -C y_m when d_hat = 0), so an approximate dual point cannot
+// be rounded to a feasible one. This bound is the dual of the finite-horizon
+// problem min over causal F of ||Tz - F Ty||, whose dual (Z = 0 is interior)
+// is well posed.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "lft/state_space.h"
+
+namespace hinfdob::synth {
+
+/// Horizon schedule and stopping rule of ZeroOutputLowerBound.
+struct ZeroOutputOptions {
+  int initial_horizon = 96;
+  int max_horizon = 768;  ///< the dense step costs O(k^3): 0.45 s at 486 (order-9 example)
+  /// Stop when the certificate's energy in the first quarter of the window is
+  /// below this fraction of its total: the worst-case disturbance then lives
+  /// well inside the window and a longer one gains about as little. Measured on
+  /// the example: 7e-8 at k = 400 where the bound agrees with k = 800 to 1e-10.
+  double head_energy_tol = 1e-8;
+  /// ... or when a horizon 1.5x longer raised the bound by less than this
+  /// (relative): a worst case that is stationary rather than a transient (the
+  /// norm peaks at a frequency the window must resolve) spreads over the whole
+  /// window and the bound converges slowly, from below (measured on a first-order
+  /// low-pass peaking at DC: 7.6e-5 short of the limit at k = 64, 5.7e-6 at 256,
+  /// about 1/k^2).
+  double gain_tol = 1e-6;
+};
+
+struct ZeroOutputBound {
+  bool ok = false;
+  std::string why;             ///< when !ok
+  double gamma = 0.0;          ///< ||z|| / ||w|| of `disturbance`, from the step-by-step simulation
+  int horizon = 0;             ///< k, samples
+  double residual = 0.0;       ///< ||y|| / ||w|| on [0, k), all ny measured outputs (0 in exact arithmetic)
+  double head_energy = 0.0;    ///< fraction of ||w||^2 in [0, k/4)
+  double gamma_shorter = 0.0;  ///< the bound at the previous horizon of the schedule (0 when none)
+  Eigen::MatrixXd disturbance; ///< k x nw, the certificate w
+  Eigen::MatrixXd response;    ///< k x (nz + ny), [z, y] of the open loop (u = 0) driven by w
+  double time_s = 0.0;
+};
+
+/// Largest measured output residual ||y|| / ||w|| a certificate may have. A DOB
+/// responds to a residual, so it must be rounding-level; measured 1e-16..1e-15
+/// on the example and orders 14-44.
+inline constexpr double kZeroOutputResidualTol = 1e-10;
+/// Relative threshold on the diagonal of R in the QR of Ty^T: the rows kept at
+/// zero must be independent (else they are not a valid parametrization of null(Ty)).
+inline constexpr double kZeroOutputRankTol = 1e-12;
+
+/// The zero-output bound for P (layout above). `zeroed` lists the rows of y
+/// (0-based within y) whose Toeplitz map is nulled; it must have full row rank
+/// on the horizon. Rows left out must vanish with them exactly (for the DOB:
+/// u_e = -C y_m once y_m = 0 and d_hat = 0), which the simulation checks: every
+/// one of the ny outputs enters `residual`.
+ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
+                                     const std::vector<int>& zeroed, const ZeroOutputOptions& options = {});
+
+/// The bound for one horizon k (no schedule). For tests and the schedule.
+ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
+                                       const std::vector<int>& zeroed, int k);
+
+}  // namespace hinfdob::synth

@@ -1,0 +1,115 @@
+#include "synth/lower_bound.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "synth/hinf_synthesis.h"
+
+namespace hinfdob::synth {
+namespace {
+
+using Eigen::MatrixXd;
+
+// Layout of the toy plants: inputs [w1, w2, u], outputs [z, y].
+constexpr int kNw = 2, kNu = 1, kNz = 1, kNy = 1;
+
+// Static: z = w1 - u, y = w1 + s w2. The best estimate of w1 from y is the
+// pointwise one, causal or not: gamma_opt = s / sqrt(1 + s^2), at every horizon.
+TEST(ZeroOutputLowerBound, StaticFilteringClosedForm) {
+  for (double s : {0.1, 1.0, 7.0}) {
+    MatrixXd D(2, 3);
+    D << 1, 0, -1,  //
+        1, s, 0;
+    const lft::StateSpace P(MatrixXd(0, 0), MatrixXd(0, 3), MatrixXd(2, 0), D, 0.01);
+    for (int k : {1, 5, 40}) {
+      const ZeroOutputBound b = ZeroOutputLowerBoundAt(P, kNw, kNu, kNz, kNy, {0}, k);
+      ASSERT_TRUE(b.ok) << b.why;
+      EXPECT_NEAR(b.gamma, s / std::sqrt(1 + s * s), 1e-13) << "s " << s << " k " << k;
+      EXPECT_LE(b.residual, 1e-14);
+    }
+  }
+}
+
+// One-step delay: z_k = w1_k - u_k, y_k = w1_(k-1) + s w2_k. An impulse in w1 is
+// seen one sample after it must be estimated, so every causal estimator has
+// gain >= 1, and u = 0 achieves 1: gamma_opt = 1 for every s. The pointwise bound
+// misses it (it ignores causality): s / sqrt(1 + s^2).
+TEST(ZeroOutputLowerBound, DelayIsCausalityTheLmiDualMisses) {
+  const double s = 0.5;
+  MatrixXd B(1, 3), C(2, 1), D(2, 3);
+  B << 1, 0, 0;
+  C << 0, 1;
+  D << 1, 0, -1,  //
+      0, s, 0;
+  const lft::StateSpace P(MatrixXd::Zero(1, 1), B, C, D, 0.01);
+  const ZeroOutputBound b = ZeroOutputLowerBound(P, kNw, kNu, kNz, kNy, {0});
+  ASSERT_TRUE(b.ok) << b.why;
+  EXPECT_NEAR(b.gamma, 1.0, 1e-12);
+  // the certificate: w1 at the last sample, nothing else
+  const int k = b.horizon;
+  EXPECT_NEAR(std::abs(b.disturbance(k - 1, 0)), 1.0, 1e-12);
+  EXPECT_NEAR(b.disturbance.norm(), 1.0, 1e-12);
+  EXPECT_NEAR(PointwiseLowerBound(P, kNw, kNu, kNz, kNy), s / std::sqrt(1 + s * s), 1e-9);
+}
+
+// First-order low-pass disturbance seen through noise, a worst case that is
+// stationary (the norm peaks at DC): the bound grows with the horizon (each
+// horizon's certificate is valid, a longer one resolves the slow mode better)
+// towards the pointwise bound, which is the causal optimum here too (a constant
+// needs no prediction). The schedule stops on the gain, not the head energy.
+TEST(ZeroOutputLowerBound, StationaryWorstCaseConvergesFromBelow) {
+  // x+ = 0.9 x + w1; z = x - u; y = x + 0.3 w2
+  MatrixXd A(1, 1), B(1, 3), C(2, 1), D(2, 3);
+  A << 0.9;
+  B << 1, 0, 0;
+  C << 1, 1;
+  D << 0, 0, -1,  //
+      0, 0.3, 0;
+  const lft::StateSpace P(A, B, C, D, 0.01);
+  const double pointwise = PointwiseLowerBound(P, kNw, kNu, kNz, kNy);
+  double last = 0.0;
+  for (int k : {2, 4, 8, 16, 32, 64, 128, 256}) {  // k = 1: z_0 = 0, nothing to certify
+    const ZeroOutputBound b = ZeroOutputLowerBoundAt(P, kNw, kNu, kNz, kNy, {0}, k);
+    ASSERT_TRUE(b.ok) << b.why;
+    EXPECT_GE(b.gamma, last * (1 - 1e-12)) << k;
+    EXPECT_LE(b.gamma, pointwise * (1 + 1e-9)) << k;
+    std::printf("k %3d  bound %.9f  short of the pointwise bound by %.2e\n", k, b.gamma, 1 - b.gamma / pointwise);
+    last = b.gamma;
+  }
+  const ZeroOutputBound s = ZeroOutputLowerBound(P, kNw, kNu, kNz, kNy, {0});
+  ASSERT_TRUE(s.ok) << s.why;
+  EXPECT_GT(s.head_energy, ZeroOutputOptions().head_energy_tol);  // spread over the window
+  EXPECT_LT(s.gamma - s.gamma_shorter, ZeroOutputOptions().gain_tol * s.gamma);
+  EXPECT_GE(s.gamma, last * (1 - 1e-12));
+  EXPECT_GT(s.gamma, pointwise * (1 - 1e-5));
+}
+
+TEST(ZeroOutputLowerBound, RefusesWhatItCannotCertify) {
+  MatrixXd D(3, 4);  // inputs [w1, w2, w3, u], outputs [z, y1, y2] with y2 = 2 y1
+  D << 1, 0, 0, -1,  //
+      1, 1, 0, 0,    //
+      2, 2, 0, 0;
+  const lft::StateSpace P(MatrixXd(0, 0), MatrixXd(0, 4), MatrixXd(3, 0), D, 0.01);
+  ZeroOutputBound b = ZeroOutputLowerBoundAt(P, 3, 1, 1, 2, {0, 1}, 4);
+  EXPECT_FALSE(b.ok);
+  EXPECT_NE(b.why.find("dependent"), std::string::npos) << b.why;
+  // nulling y1 alone is fine (y2 vanishes with it, exactly)
+  b = ZeroOutputLowerBoundAt(P, 3, 1, 1, 2, {0}, 4);
+  EXPECT_TRUE(b.ok) << b.why;
+  // y2 = y1 + w3: nulling y1 leaves y2 free, the residual check refuses
+  MatrixXd D2 = D;
+  D2(2, 2) = 1.0;
+  D2(0, 2) = 1.0;  // and z = w1 + w3 - u, so the worst case uses w3
+  const lft::StateSpace P2(MatrixXd(0, 0), MatrixXd(0, 4), MatrixXd(3, 0), D2, 0.01);
+  b = ZeroOutputLowerBoundAt(P2, 3, 1, 1, 2, {0}, 4);
+  EXPECT_FALSE(b.ok);
+  EXPECT_NE(b.why.find("not zero"), std::string::npos) << b.why;
+  // as many zeroed outputs as disturbances: no null space
+  b = ZeroOutputLowerBoundAt(P, 3, 1, 1, 2, {0, 1, 1}, 4);
+  EXPECT_FALSE(b.ok);
+}
+
+}  // namespace
+}  // namespace hinfdob::synth
