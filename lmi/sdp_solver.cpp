@@ -529,10 +529,13 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       const double gap = (pobj - dobj) / (1.0 + std::abs(pobj) + std::abs(dobj));
       if (opt.verbose) {
         const Eigen::MatrixXd& H = oracle.Hessian();
-        Eigen::JacobiSVD<Eigen::MatrixXd> svd(H);
+        // H is symmetric: its eigenvalues, not a Jacobi SVD (which took 90% of a
+        // traced order-44 synthesis: 260 s instead of 25 s).
+        const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H, Eigen::EigenvaluesOnly)
+                                       .eigenvalues().cwiseAbs();
         std::fprintf(stderr, "stage %d its %d obj %.9g mu %.3e delta %.3e gap %.3e res %.3e cond(H) %.3e |x| %.3e lminZ %.3e\n",
                      stage, so.iterations, pobj, mu, ni.delta, gap, (ApplyAdjoint(p, Z) - p.c).norm(),
-                     svd.singularValues()(0) / svd.singularValues().tail(1)(0), x.cwiseAbs().maxCoeff(),
+                     ev.maxCoeff() / ev.minCoeff(), x.cwiseAbs().maxCoeff(),
                      MinEigenvalue(p, Z));
       }
       // Merit of a pair: the worse of |relative gap| and the relative dual
