@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "lft/analysis.h"
@@ -104,7 +105,13 @@ lft::StateSpace ModalForm(const lft::StateSpace& sys, std::vector<int>* near_int
 
 std::vector<std::array<double, 5>> ZpkToSos(const lft::Zpk& h) {
   lft::Roots p = h.poles, z = h.zeros;
-  while (z.size() < p.size()) z.push_back(0.0);  // scipy pads zeros at the origin
+  // A strictly proper part (fewer zeros than poles, e.g. D1 and Q of the
+  // estimator-form DOB) gets zeros at INFINITY: a missing factor (z - z_i) is a
+  // delay in the z^-1 form. scipy pads zeros at the origin instead, which is
+  // right for its z^-1 zpk convention but an advance of one sample per missing
+  // zero for H = k prod(z - z_i) / prod(z - p_i), ours.
+  const Complex kAtInfinity(std::numeric_limits<double>::infinity(), 0.0);
+  while (z.size() < p.size()) z.push_back(kAtInfinity);
   while (p.size() < z.size()) p.push_back(0.0);
   if (p.size() % 2) {
     p.push_back(0.0);
@@ -153,8 +160,17 @@ std::vector<std::array<double, 5>> ZpkToSos(const lft::Zpk& h) {
       const size_t k2 = nearest(z, p2, 1);
       z2 = k2 < z.size() ? take(z, k2) : Complex(0.0);
     }
-    const Complex bs = -(z1 + z2), bp = z1 * z2, as = -(p1 + p2), ap = p1 * p2;
-    sos[si] = {1.0, bs.real(), bp.real(), as.real(), ap.real()};
+    const Complex as = -(p1 + p2), ap = p1 * p2;
+    const bool inf1 = std::isinf(z1.real()), inf2 = std::isinf(z2.real());
+    if (inf1 && inf2) {
+      sos[si] = {0.0, 0.0, 1.0, as.real(), ap.real()};  // 1 / ((z - p1)(z - p2)) = z^-2 / (...)
+    } else if (inf1 || inf2) {
+      const Complex zf = inf1 ? z2 : z1;  // (z - zf) / ((z - p1)(z - p2))
+      sos[si] = {0.0, 1.0, -zf.real(), as.real(), ap.real()};
+    } else {
+      const Complex bs = -(z1 + z2), bp = z1 * z2;
+      sos[si] = {1.0, bs.real(), bp.real(), as.real(), ap.real()};
+    }
   }
   for (int k = 0; k < 3; ++k) sos[0][k] *= h.gain;
   return sos;

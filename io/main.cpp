@@ -172,9 +172,9 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
     std::printf("  lower bound          none certified\n");
   std::printf("  closed loop          %s, spectral radius %.6f (the Wd pole stays)\n",
               r.closed_loop_stable ? "stable" : "UNSTABLE", r.closed_loop_spectral_radius);
-  if (r.formulation == "observer")
-    std::printf("  conditioning         observer LMI: cond(P) %.2g, |L| %.3g, |M| %.3g\n", r.conditioning.cond_P,
-                r.conditioning.norm_L, r.conditioning.norm_M);
+  if (r.formulation == "observer" || r.formulation == "estimator")
+    std::printf("  conditioning         %s LMI: cond(P) %.2g, |L| %.3g, |M| %.3g\n", r.formulation.c_str(),
+                r.conditioning.cond_P, r.conditioning.norm_L, r.conditioning.norm_M);
   else
     std::printf("  conditioning         cond(X) %.2g, cond(Y) %.2g, cond(I-XY) %.2g, kappa %.4g\n",
                 r.conditioning.cond_X, r.conditioning.cond_Y, r.conditioning.cond_I_minus_XY, r.conditioning.kappa);
@@ -378,8 +378,8 @@ int RunExportSdpa(const std::string& spec_path, const std::string& out_file) {
   std::string why;
   const std::string formulation = synth::ChooseFormulation(gp, spec.synthesis, &why);
   if (formulation.empty()) {
-    std::fprintf(stderr, "error: %s: synthesis.formulation \"observer\" does not apply: %s\n", spec_path.c_str(),
-                 why.c_str());
+    std::fprintf(stderr, "error: %s: synthesis.formulation \"%s\" does not apply: %s\n", spec_path.c_str(),
+                 spec.synthesis.formulation.c_str(), why.c_str());
     return kExitUnsolved;
   }
   const lmi::SdpProblem p = synth::GammaSdp(gp, formulation, &gi);
@@ -387,7 +387,9 @@ int RunExportSdpa(const std::string& spec_path, const std::string& out_file) {
       "hinfdob " HINFDOB_VERSION ": gamma-minimizing LMI of spec '" + spec.name + "' (sha256 " + spec.sha256 +
       ", formulation " + formulation + ")\nminimize c'x = gamma = x_" + std::to_string(gi + 1) +
       " (1-based, SDPA numbering); the other variables are " +
-      (formulation == "observer" ? "P, W = P L, M" : "X, Y, A_hat, B_hat, C_hat, D_hat");
+      (formulation == "estimator" ? "P, W = P L, M of the estimation plant (states of G, Wn, Wd)"
+       : formulation == "observer" ? "P, W = P L, M"
+                                   : "X, Y, A_hat, B_hat, C_hat, D_hat");
   const std::string tmp = out_file + ".tmp";
   lmi::WriteSdpaFile(p, tmp, comment);
   std::filesystem::rename(tmp, out_file);

@@ -504,6 +504,14 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   Eigen::VectorXd bestx;
   double best_gap = std::numeric_limits<double>::infinity();
   bool certified = false, stopped_on_objective = false;
+  // No objective (c = 0): a feasibility problem whose answer is the analytic
+  // center. mu does not change the centering problem then, so the first
+  // centered stage is the answer; the stages after it used to re-center the same
+  // function at ever smaller mu (order 44 of the DOB problem: 54 of the
+  // conditioning solve's 58 Newton iterations, 10 s).
+  const bool feasibility = p.c.isZero();
+  bool centered_feasible = false;
+  double centered_delta = 0.0;
   int stalled = 0;
   for (int stage = 0; r.iterations < opt.max_iterations; ++stage) {
     r.stages = stage + 1;
@@ -542,6 +550,26 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       // residual (rounding in Z shows as a residual and a negative gap).
       // Measured on the original problem (without the box block), as reported.
       const double merit = Merit(orig, x, Z);
+      if (feasibility) {
+        best_gap = merit;
+        bestZ = Z;
+        bestx = x;
+        certified = centered_feasible = true;
+        centered_delta = ni.delta;
+        // Center tightly once (the point is what the caller wants; delta < 1/2
+        // can leave it far along flat directions of an ill-conditioned barrier).
+        const StageOutcome po = runner.Center(oracle, p.c, mu, x, kPolishDelta);
+        r.iterations += po.iterations;
+        if (oracle.Evaluate(po.x)) {
+          const NewtonInfo pn = Newton(oracle, p.c, mu);
+          bestx = po.x;
+          if (pn.ok) {
+            centered_delta = pn.delta;
+            if (pn.delta < 1.0) bestZ = CorrectedDual(p, oracle, pn.dx, mu);
+          }
+        }
+        break;
+      }
       if (merit < best_gap) {
         best_gap = merit;
         bestZ = Z;
@@ -613,6 +641,16 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     r.direction = bestx / bestx.norm();
     std::snprintf(buf, sizeof buf, "unbounded: the objective decreases to %.3g at the variable bound |x_i| = %.3g",
                   r.primal_objective, xmax);
+    r.message = buf;
+    return r;
+  }
+  if (centered_feasible) {
+    // The dual pair of a feasibility problem certifies nothing asked for; what
+    // is asked (a strictly feasible, centered x) holds.
+    r.status = SdpStatus::kOptimal;
+    std::snprintf(buf, sizeof buf,
+                  "optimal: analytic center (no objective), Newton decrement %.3g, %d stages, %d Newton iterations",
+                  centered_delta, r.stages, r.iterations);
     r.message = buf;
     return r;
   }

@@ -88,6 +88,22 @@ GeneralizedPlant BuildFromCanonical(const DobModels& m) {
   const StateSpace P = lft::Connect(S, Hy, Hw, Ky, Kw);
   gp.P = lft::Balance(lft::MinimalRealization(P));
   gp.baseline_loop = BaselineLoop(m);
+  {
+    // Estimation problem: Se inputs [n', d', g_in], outputs [n, d, y_G];
+    // external [n', d', d_hat, u_e]; g_in = u_e + d; [z, y_m] = [d - d_hat, y_G + n].
+    const StateSpace Se = lft::Append(lft::Append(m.noise_weight, m.disturbance_weight), m.plant);
+    MatrixXd Hye = MatrixXd::Zero(3, 3), Hwe = MatrixXd::Zero(3, 4);
+    Hwe(0, 0) = 1.0;
+    Hwe(1, 1) = 1.0;
+    Hye(2, 1) = 1.0;
+    Hwe(2, GeneralizedPlant::kUeKnown) = 1.0;
+    MatrixXd Kye = MatrixXd::Zero(2, 3), Kwe = MatrixXd::Zero(2, 4);
+    Kye(0, 1) = 1.0;
+    Kwe(0, 2) = -1.0;
+    Kye(1, 2) = 1.0;
+    Kye(1, 0) = 1.0;
+    gp.estimation = lft::Balance(lft::MinimalRealization(lft::Connect(Se, Hye, Hwe, Kye, Kwe)));
+  }
 
   PlantChecks& c = gp.checks;
   c.baseline_spectral_radius = lft::SpectralRadius(gp.baseline_loop);

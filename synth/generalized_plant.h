@@ -61,6 +61,16 @@ inline constexpr double kFixedModeMargin = 1e-2;
 struct GeneralizedPlant {
   lft::StateSpace P;              ///< minimal, balanced; inputs [n', d', d_hat], outputs [z, u_e, y_m]
   lft::StateSpace baseline_loop;  ///< closed loop of G and C (d -> y_m), for its poles
+  /// The DOB's estimation problem, without the baseline: states of G, Wn, Wd
+  /// (minimal, balanced), inputs [n', d', d_hat, u_e], outputs [z, y_m]. u_e is
+  /// what the DOB measures of the plant input, a KNOWN input here (G is driven by
+  /// u_e + d), and d_hat moves no state (column kDhat of B is 0): the DOB is an
+  /// observer of this plant, and the closed loop with the real P is exactly its
+  /// estimation error (synth's "estimator" formulation). Unlike P's, its
+  /// measurement y_m carries noise in every direction (D21 = [Wn(inf) 0]), so
+  /// its LMI has none of the recession directions P's singular pencil causes.
+  lft::StateSpace estimation;
+  static constexpr int kUeKnown = 3;  ///< column of u_e in estimation.B / D
   int expected_order = 0;         ///< order(G) + order(C) + order(Wn) + order(Wd)
   PlantChecks checks;
 };

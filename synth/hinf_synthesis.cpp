@@ -218,6 +218,18 @@ ScaledPlant ScaleSignals(const GeneralizedPlant& in) {
   s.su = cu > 0 ? 1.0 / cu : 1.0;
   P.B.col(Ch::nw) *= s.su;
   P.D.col(Ch::nw) *= s.su;
+  // The same scaling in the estimation plant ([z, y_m] <- [n', d', d_hat, u_e]):
+  // its DOB takes the scaled u_e, y_m and returns the scaled d_hat.
+  auto& E = s.gp.estimation;
+  if (E.order() > 0) {
+    const int ym = Ch::kYm - Ch::nz, ue = Ch::kUe - Ch::nz;
+    E.C.row(1) *= s.sy[ym];
+    E.D.row(1) *= s.sy[ym];
+    E.B.col(Ch::kDhat) *= s.su;
+    E.D.col(Ch::kDhat) *= s.su;
+    E.B.col(GeneralizedPlant::kUeKnown) /= s.sy[ue];
+    E.D.col(GeneralizedPlant::kUeKnown) /= s.sy[ue];
+  }
   return s;
 }
 
@@ -268,15 +280,46 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz,
   return L;
 }
 
+bool IsEstimationForm(const GeneralizedPlant& gp, std::string* why) {
+  using Ch = PlantChannels;
+  const auto& E = gp.estimation;
+  auto fail = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (E.order() == 0 || E.inputs() != 4 || E.outputs() != 2) return fail("no estimation plant");
+  const double scale = std::max(1.0, std::max(E.B.norm(), E.D.norm()));
+  if (E.B.col(Ch::kDhat).norm() > kRankRelTol * scale) return fail("d_hat moves a state of the estimation plant");
+  if (E.D.col(GeneralizedPlant::kUeKnown).norm() > kRankRelTol * scale)
+    return fail("u_e reaches z or y_m directly (the plant is not strictly proper)");
+  return true;
+}
+
 std::string ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options, std::string* why) {
   using Ch = PlantChannels;
   std::string w;
+  if (options.formulation == "change_of_variables") return "change_of_variables";
+  if (options.formulation == "estimator" || options.formulation == "auto") {
+    if (IsEstimationForm(gp, &w)) return "estimator";
+    if (options.formulation == "estimator") {
+      if (why) *why = w;
+      return "";
+    }
+  }
   const bool oe = IsOutputEstimation(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, &w);
   if (why) *why = w;
-  if (options.formulation == "change_of_variables") return "change_of_variables";
   if (options.formulation == "observer") return oe ? "observer" : "";
   return oe ? "observer" : "change_of_variables";
 }
+
+namespace {
+// The estimation plant without its known input u_e (the LMI's plant, layout
+// nw = 2, nu = 1, nz = 1, ny = 1) and that input's column.
+lft::StateSpace EstimationLmiPlant(const lft::StateSpace& E) {
+  return lft::StateSpace(E.A, E.B.leftCols(3), E.C, E.D.leftCols(3), E.Ts);
+}
+constexpr int kEstNw = 2, kEstNu = 1, kEstNz = 1, kEstNy = 1;
+}  // namespace
 
 lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, const std::string& formulation, int* gamma_index, bool bounded) {
   using Ch = PlantChannels;
@@ -284,8 +327,14 @@ lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, const std::string& formulat
   o.formulation = formulation;
   std::string why;
   const std::string f = ChooseFormulation(gp, o, &why);
-  if (f.empty()) throw std::invalid_argument("formulation \"observer\" does not apply: " + why);
-  const lft::StateSpace P = ScaleSignals(gp).gp.P;
+  if (f.empty()) throw std::invalid_argument("formulation \"" + formulation + "\" does not apply: " + why);
+  const ScaledPlant sc = ScaleSignals(gp);
+  const lft::StateSpace P = sc.gp.P;
+  if (f == "estimator") {
+    ObserverLmi L = BuildObserverLmi(EstimationLmiPlant(sc.gp.estimation), kEstNw, kEstNu, kEstNz, kEstNy, -1.0, bounded);
+    if (gamma_index) *gamma_index = L.gamma.offset;
+    return L.problem.ToSdp();
+  }
   if (f == "observer") {
     ObserverLmi L = BuildObserverLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, -1.0, bounded);
     if (gamma_index) *gamma_index = L.gamma.offset;
@@ -435,7 +484,8 @@ namespace {
 
 // The observer controller (BuildObserverLmi) from the LMI's P, W, M: no loop
 // shift (it is built for the plant with D22), but (D12 - M D22) must be invertible.
-Controller ReconstructObserver(const ObserverLmi& L, const Eigen::VectorXd& x, const PlantParts& s, double ts) {
+Controller ReconstructObserver(const ObserverLmi& L, const Eigen::VectorXd& x, const PlantParts& s, double ts,
+                               const MatrixXd& known_input = MatrixXd()) {
   Controller c;
   const MatrixXd P = L.problem.Value(L.P, x), W = L.problem.Value(L.W, x), M = L.problem.Value(L.M, x);
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -460,9 +510,17 @@ Controller ReconstructObserver(const ObserverLmi& L, const Eigen::VectorXd& x, c
   const MatrixXd Dk = -Ei * M;
   const MatrixXd Bu = s.B2 - Lg * s.D22;
   const MatrixXd Ak = s.A - Lg * s.C2 + Bu * Ck;
-  const MatrixXd Bk = Lg + Bu * Dk;
-  c.K = lft::Balance(lft::StateSpace(Ak, Bk, Ck, Dk, ts));
-  c.ok = Ak.allFinite() && Bk.allFinite() && Ck.allFinite() && Dk.allFinite();
+  MatrixXd Bk = Lg + Bu * Dk;
+  MatrixXd Dkf = Dk;
+  if (known_input.cols() > 0) {
+    // The estimator form: the plant input the DOB measures (u_e) drives the
+    // observer's copy of the plant directly, ahead of the measurement y_m.
+    const int nk = static_cast<int>(known_input.cols());
+    Bk = (MatrixXd(Ak.rows(), nk + Lg.cols()) << known_input, Lg + Bu * Dk).finished();
+    Dkf = (MatrixXd(Dk.rows(), nk + Dk.cols()) << MatrixXd::Zero(Dk.rows(), nk), Dk).finished();
+  }
+  c.K = lft::Balance(lft::StateSpace(Ak, Bk, Ck, Dkf, ts));
+  c.ok = Ak.allFinite() && Bk.allFinite() && Ck.allFinite() && Dkf.allFinite();
   if (!c.ok) c.why = "controller reconstruction produced non-finite matrices";
   return c;
 }
@@ -499,6 +557,32 @@ Formulation ObserverFormulation(const lft::StateSpace& P, const PlantParts& s, c
     return ReconstructObserver(L, solve->x, s, P.Ts);
   };
   f.at_min = [L0, s, ts = P.Ts](const Eigen::VectorXd& x) { return ReconstructObserver(*L0, x, s, ts); };
+  return f;
+}
+
+// The estimator form: the observer LMI of GeneralizedPlant::estimation, the
+// DOB an observer of it with u_e as the known input.
+Formulation EstimatorFormulation(const lft::StateSpace& E, const lmi::IpoptSdpSolver& solver,
+                                 const lmi::SdpSolverOptions& so) {
+  Formulation f;
+  auto Pr = std::make_shared<const lft::StateSpace>(EstimationLmiPlant(E));
+  const PlantParts s = Split(*Pr, kEstNw, kEstNu, kEstNz, kEstNy);
+  const MatrixXd Bk = E.B.col(GeneralizedPlant::kUeKnown);
+  auto L0 = std::make_shared<ObserverLmi>(BuildObserverLmi(*Pr, kEstNw, kEstNu, kEstNz, kEstNy));
+  f.gamma_sdp = L0->problem.ToSdp();
+  f.gamma_offset = L0->gamma.offset;
+  f.condition = [Pr, s, Bk, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
+    const ObserverLmi L = BuildObserverLmi(*Pr, kEstNw, kEstNu, kEstNz, kEstNy, g);
+    const lmi::SdpProblem sdp = L.problem.ToSdp();
+    *solve = solver.Solve(sdp, so, x1);
+    Controller c;
+    if (!PrimalUsable(sdp, *solve)) {
+      c.why = "conditioning solve: " + Describe(*solve);
+      return c;
+    }
+    return ReconstructObserver(L, solve->x, s, Pr->Ts, Bk);
+  };
+  f.at_min = [L0, s, Bk, ts = Pr->Ts](const Eigen::VectorXd& x) { return ReconstructObserver(*L0, x, s, ts, Bk); };
   return f;
 }
 
@@ -552,11 +636,12 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   std::string why;
   res.formulation = ChooseFormulation(gp, options, &why);
   if (res.formulation.empty()) {
-    res.message = "formulation \"observer\" does not apply: " + why;
+    res.message = "formulation \"" + options.formulation + "\" does not apply: " + why;
     return res;
   }
-  const Formulation f = res.formulation == "observer" ? ObserverFormulation(P, s, solver, so)
-                                                      : ChangeOfVariablesFormulation(P, s, solver, so);
+  const Formulation f = res.formulation == "estimator" ? EstimatorFormulation(gp.estimation, solver, so)
+                        : res.formulation == "observer" ? ObserverFormulation(P, s, solver, so)
+                                                        : ChangeOfVariablesFormulation(P, s, solver, so);
 
   // 1. gamma_min.
   res.gamma_solve = solver.Solve(f.gamma_sdp, so);

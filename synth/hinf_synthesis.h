@@ -60,10 +60,14 @@ ObserverLmi BuildObserverLmi(const lft::StateSpace& P, int nw, int nu, int nz, i
 /// Schur stable. `why` says which condition failed.
 bool IsOutputEstimation(const lft::StateSpace& P, int nw, int nu, int nz, int ny, std::string* why = nullptr);
 
-/// The formulation SynthesizeDob solves for this plant: "observer" or
-/// "change_of_variables" (options.formulation "auto" picks observer when
-/// IsOutputEstimation holds). Empty, with `why`, when "observer" was asked
-/// for a plant it does not apply to.
+/// True when GeneralizedPlant::estimation is usable (d_hat moves no state, u_e
+/// reaches no output directly); `why` otherwise.
+bool IsEstimationForm(const GeneralizedPlant& gp, std::string* why = nullptr);
+
+/// The formulation SynthesizeDob solves for this plant: "estimator",
+/// "observer" or "change_of_variables" ("auto" picks the first that applies:
+/// IsEstimationForm, then IsOutputEstimation). Empty, with `why`, when the one
+/// asked for does not apply.
 std::string ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options, std::string* why = nullptr);
 
 /// Condition numbers of the solution the controller came from. NaN where the

@@ -14,9 +14,10 @@ struct SynthesisOptions {
   /// Accepted excess of the verified (frequency-domain) norm over the LMI's gamma,
   /// relative. Beyond it synthesis fails rather than export an unverified DOB.
   double verify_tolerance = 1e-6;
-  /// Which LMI: "observer" (the output-estimation form, BuildObserverLmi),
-  /// "change_of_variables" (the general full-order form), or "auto" (observer
-  /// whenever the plant is an output-estimation problem, as the DOB problem is).
+  /// Which LMI: "estimator" (the observer LMI of GeneralizedPlant::estimation,
+  /// the DOB problem without the baseline's states), "observer" (the observer
+  /// LMI of the full P, an output-estimation problem), "change_of_variables"
+  /// (the general full-order form), or "auto" (the first that applies).
   std::string formulation = "auto";
   /// Longest horizon (samples) of the zero-output lower bound (lower_bound.h);
   /// its dense step costs O(k^3): about 0.2 s at 768. 0: no lower bound.

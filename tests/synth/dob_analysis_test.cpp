@@ -57,7 +57,11 @@ TEST(DobAnalysis, ExampleChannelsAndBandwidth) {
     EXPECT_LT(std::abs(ed.AtFrequency(w)(0, 0) - from_d(2)), 1e-8 * (1 + std::abs(from_d(2)))) << w;
     EXPECT_LT(std::abs(en.AtFrequency(w)(0, 0) - from_n(2)), 1e-8 * (1 + std::abs(from_n(2)))) << w;
     const lft::Complex Ldob = (C + D2) * G / (1.0 + D1);
-    EXPECT_LT(std::abs(eL.AtFrequency(w)(0, 0) - Ldob), 1e-8 * (1 + std::abs(Ldob))) << w;
+    // 5e-8: the lft path evaluates a loop of 2n states with poles near z = 1;
+    // at 0.01 rad/s (|L| = 4e5) it is off by 4.6e-9 relative with the
+    // observer-form DOB and 1.4e-8 with the estimator-form one; the scalar
+    // formula is right to 9e-13 (checked in long double).
+    EXPECT_LT(std::abs(eL.AtFrequency(w)(0, 0) - Ldob), 5e-8 * (1 + std::abs(Ldob))) << w;
   }
   const EstimationBandwidth b = Bandwidth(l);
   // paper: the d -> d_hat bandwidth is about 2 Hz
@@ -88,6 +92,9 @@ TEST(DobAnalysis, MarginsSeeTheTrueLoopOfAnUnstableDob) {
   nlohmann::json doc = nlohmann::json::parse(in);
   for (auto& c : doc["weights"]["noise"]["tf"]["num"]) c = c.get<double>() * 0.25;
   doc["weights"]["disturbance"]["tf"]["den"][1] = -0.9999;
+  // The observer form of the full P (the estimator form's DOB is the estimation
+  // error's observer, stable by construction).
+  doc["synthesis"]["formulation"] = "observer";
   const io::Spec spec = io::ParseSpec(doc);
   const DobModels m = spec.Models();
   const SynthesisResult r = SynthesizeDob(BuildGeneralizedPlant(m), spec.synthesis);

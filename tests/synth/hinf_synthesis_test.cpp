@@ -94,8 +94,10 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
     const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
     const lmi::SdpResult f = lmi::IpoptSdpSolver().Solve(FilteringSdp(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, nullptr));
     ASSERT_TRUE(f.status == lmi::SdpStatus::kOptimal || f.status == lmi::SdpStatus::kInaccurate) << f.message;
-    EXPECT_LE(f.primal_objective, r.gamma_min_lmi * (1 + 1e-6));
-    EXPECT_GT(f.primal_objective, r.gamma_min_lmi * (1 - 1e-4));
+    // both are upper estimates of gamma_opt from different LMIs: above the
+    // certified lower bound, and within 1e-4 of each other
+    EXPECT_GE(f.primal_objective, r.gamma_lower_bound * (1 - 1e-9));
+    EXPECT_NEAR(f.primal_objective, r.gamma_min_lmi, 1e-4 * r.gamma_min_lmi);
   }
   const SynthesisResult r4 = Synth(doc, 1e-4);
   ASSERT_TRUE(r4.ok) << r4.message;
@@ -270,18 +272,26 @@ TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
 // agree, and so do the verified DOBs at the default backoff.
 TEST(HinfSynthesis, ObserverAndChangeOfVariablesAgree) {
   json doc = ExampleJson();
+  const SynthesisResult est = Synth(doc);
+  doc["synthesis"]["formulation"] = "observer";
   const SynthesisResult obs = Synth(doc);
   doc["synthesis"]["formulation"] = "change_of_variables";
   const SynthesisResult cov = Synth(doc);
+  ASSERT_TRUE(est.ok) << est.message;
   ASSERT_TRUE(obs.ok) << obs.message;
   ASSERT_TRUE(cov.ok) << cov.message;
+  EXPECT_EQ(est.formulation, "estimator");  // what "auto" picks for a DOB problem
   EXPECT_EQ(obs.formulation, "observer");
   EXPECT_EQ(cov.formulation, "change_of_variables");
-  std::printf("gamma_min observer %.7f, change of variables %.7f; verified %.7f / %.7f\n", obs.gamma_min_lmi,
-              cov.gamma_min_lmi, obs.gamma, cov.gamma);
+  std::printf("gamma_min estimator %.7f, observer %.7f, change of variables %.7f; verified %.7f / %.7f / %.7f\n",
+              est.gamma_min_lmi, obs.gamma_min_lmi, cov.gamma_min_lmi, est.gamma, obs.gamma, cov.gamma);
   EXPECT_NEAR(obs.gamma_min_lmi, cov.gamma_min_lmi, 1e-4 * cov.gamma_min_lmi);
+  EXPECT_NEAR(est.gamma_min_lmi, cov.gamma_min_lmi, 1e-4 * cov.gamma_min_lmi);
   EXPECT_NEAR(obs.gamma, cov.gamma, 1e-4 * cov.gamma);
+  EXPECT_NEAR(est.gamma, cov.gamma, 1e-4 * cov.gamma);
   EXPECT_LE(cov.gamma, 0.9535);
+  // the estimator's DOB has order(G) + order(Wn) + order(Wd): the baseline's states are not copied
+  EXPECT_EQ(est.dob.order(), obs.dob.order() - 2);
   // "observer" on a plant that is not an output-estimation problem: a clear failure.
   EXPECT_TRUE(IsOutputEstimation(BuildGeneralizedPlant(io::ParseSpec(doc).Models()).P, Ch::nw, Ch::nu, Ch::nz, Ch::ny));
   lft::StateSpace P(Eigen::MatrixXd::Constant(1, 1, 0.5), Eigen::MatrixXd::Ones(1, 3), Eigen::MatrixXd::Ones(3, 1),
@@ -375,18 +385,30 @@ TEST(HinfSynthesis, ClosedLoopFollowsTheOpenLoopOnTheCertificate) {
 
 TEST(HinfSynthesis, PartsReconstructTheConventionalDob) {
   const json doc = ExampleJson();
-  const SynthesisResult r = Synth(doc);
-  ASSERT_TRUE(r.ok);
-  const DobParts p = SplitDob(r.dob);
-  ASSERT_TRUE(p.Gn_inv.proper);
-  // D2 = Q Gn^-1 and Q = -D1 at every frequency
-  const lft::FrequencyEvaluator D(r.dob), Q(p.Q.ss), Gi(p.Gn_inv.ss);
-  for (double th : lft::LogGrid(1e-4, 3.0, 30)) {
-    const lft::Complex z = std::polar(1.0, th);
-    const Eigen::MatrixXcd d = D(z);
-    EXPECT_LE(std::abs(Q(z)(0, 0) + d(0, 0)), 1e-8 * (1 + std::abs(d(0, 0))));
-    EXPECT_LE(std::abs(Q(z)(0, 0) * Gi(z)(0, 0) - d(0, 1)), 1e-6 * (1 + std::abs(d(0, 1))));
-    EXPECT_LE(std::abs(GnInvAt(r.dob, z) - Gi(z)(0, 0)), 1e-6 * (1 + std::abs(Gi(z)(0, 0))));
+  for (const char* form : {"estimator", "observer"}) {
+    json d = doc;
+    d["synthesis"]["formulation"] = form;
+    const SynthesisResult r = Synth(d);
+    ASSERT_TRUE(r.ok) << form << ": " << r.message;
+    const DobParts p = SplitDob(r.dob);
+    // The estimator form's D1 (u_e -> d_hat through the observer's plant copy) is
+    // strictly proper, so Gn^-1 = -D1^-1 D2 is improper: given as a frequency
+    // response. The observer form's D1 has a feedthrough.
+    EXPECT_EQ(p.Gn_inv.proper, std::string(form) == "observer") << form;
+    EXPECT_TRUE(p.D1.stable && p.D2.stable && p.Q.stable) << form;
+    // D2 = Q Gn^-1 and Q = -D1 at every frequency
+    const lft::FrequencyEvaluator D(r.dob), Q(p.Q.ss);
+    for (double th : lft::LogGrid(1e-4, 3.0, 30)) {
+      const lft::Complex z = std::polar(1.0, th);
+      const Eigen::MatrixXcd dz = D(z);
+      EXPECT_LE(std::abs(Q(z)(0, 0) + dz(0, 0)), 1e-8 * (1 + std::abs(dz(0, 0)))) << form;
+      const lft::Complex gi = GnInvAt(r.dob, z);  // -D1^-1 D2 pointwise
+      EXPECT_LE(std::abs(Q(z)(0, 0) * gi - dz(0, 1)), 1e-8 * (1 + std::abs(dz(0, 1)))) << form;
+      if (p.Gn_inv.proper) {
+        const lft::FrequencyEvaluator Gi(p.Gn_inv.ss);
+        EXPECT_LE(std::abs(gi - Gi(z)(0, 0)), 1e-6 * (1 + std::abs(Gi(z)(0, 0)))) << form;
+      }
+    }
   }
 }
 
