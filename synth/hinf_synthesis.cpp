@@ -756,16 +756,22 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   return res;
 }
 
-PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::VectorXd& x) {
+PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::VectorXd& x,
+                                      const std::string& formulation) {
   using Ch = PlantChannels;
   PointVerification v;
   const ScaledPlant sc = ScaleSignals(gp);
-  const ObserverLmi L = BuildObserverLmi(sc.gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, -1.0, false);
+  const bool est = formulation == "estimator";
+  const lft::StateSpace Pl = est ? EstimationLmiPlant(sc.gp.estimation) : sc.gp.P;
+  const int nw = est ? kEstNw : Ch::nw, nu = est ? kEstNu : Ch::nu, nz = est ? kEstNz : Ch::nz,
+            ny = est ? kEstNy : Ch::ny;
+  const ObserverLmi L = BuildObserverLmi(Pl, nw, nu, nz, ny, -1.0, false);
   if (x.size() != L.problem.num_scalars()) {
     v.why = "point has " + std::to_string(x.size()) + " entries, the LMI " + std::to_string(L.problem.num_scalars());
     return v;
   }
-  Controller c = ReconstructObserver(L, x, Split(sc.gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny), gp.P.Ts);
+  Controller c = ReconstructObserver(L, x, Split(Pl, nw, nu, nz, ny), gp.P.Ts,
+                                     est ? MatrixXd(sc.gp.estimation.B.col(GeneralizedPlant::kUeKnown)) : MatrixXd());
   v.gamma_lmi = x[L.gamma.offset];
   v.conditioning = c.cond;
   if (!c.ok) {

@@ -117,7 +117,8 @@ SynthesisResult SynthesizeDob(const GeneralizedPlant& gp, const SynthesisOptions
 lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, const std::string& formulation, int* gamma_index,
                          bool bounded = true);
 
-/// A DOB from a point x of GammaSdp(gp, "observer", ...) (another solver's
+/// A DOB from a point x of GammaSdp(gp, formulation, ..., false) with formulation
+/// "observer" or "estimator" (another solver's
 /// solution, e.g. CSDP's on the exported file), verified as SynthesizeDob
 /// verifies its own: reconstruction, closed loop with gp.P, spectral radius and
 /// H-inf norm. For comparing solvers on the same LMI.
@@ -128,7 +129,8 @@ struct PointVerification {
   double gamma_lmi = 0.0, gamma = 0.0, spectral_radius = 0.0;
   Conditioning conditioning;
 };
-PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::VectorXd& x);
+PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::VectorXd& x,
+                                      const std::string& formulation = "observer");
 
 /// The output-estimation half of the projection conditions for discrete H-inf
 /// synthesis (Gahinet and Apkarian 1994): with N a basis of null([C2 D21]),

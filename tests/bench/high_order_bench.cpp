@@ -29,7 +29,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Run {
   bool ok = false;
-  double seconds = 0.0, gamma = 0.0;
+  double seconds = 0.0, gamma = 0.0, gamma_min = 0.0, lower_bound = 0.0;
   long peak_kib = 0;
   std::string message;
 };
@@ -49,7 +49,8 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
     const auto r = hinfdob::synth::SynthesizeDob(gp, spec.synthesis);
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     char buf[512];
-    const int n = std::snprintf(buf, sizeof buf, "%d %.6f %.9g %s", r.ok ? 1 : 0, s, r.gamma,
+    const int n = std::snprintf(buf, sizeof buf, "%d %.6f %.9g %.9g %.9g %s", r.ok ? 1 : 0, s, r.gamma,
+                                r.gamma_min_lmi, r.gamma_lower_bound,
                                 r.ok ? "verified" : r.message.substr(0, 300).c_str());
     if (write(fd[1], buf, n) < 0) _exit(2);
     _exit(0);
@@ -65,7 +66,7 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
   Run r;
   std::istringstream in(out);
   int ok = 0;
-  in >> ok >> r.seconds >> r.gamma;
+  in >> ok >> r.seconds >> r.gamma >> r.gamma_min >> r.lower_bound;
   std::getline(in, r.message);
   r.ok = ok == 1;
   r.peak_kib = ru.ru_maxrss;
@@ -101,14 +102,15 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kSecond);
   }
   benchmark::RunSpecifiedBenchmarks();
-  // CSDP on (a) the observer LMI without the variable bounds (the problem our
+  // CSDP on (a) the estimator LMI without the variable bounds (the problem our
   // synthesis solves, minus the bounds on which CSDP only reaches partial
   // success), its point turned into a DOB and verified by our code; (b) the
-  // change-of-variables LMI as exported before the observer form (bounded: the
+  // change-of-variables LMI as exported before the observer forms (bounded: the
   // file the CSDP times were measured on).
-  std::printf("\n| order of P | ours s | status | verified gamma | peak MiB | CSDP s, observer LMI | CSDP | objective |"
-              " CSDP's DOB verified | ours / CSDP | CSDP s, change-of-variables LMI | CSDP | ours / CSDP |\n");
-  std::printf("|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---|---:|\n");
+  std::printf("\n| order of P | ours s | status | verified gamma | gamma_min | lower bound | peak MiB | CSDP s, estimator LMI |"
+              " CSDP | objective | CSDP's DOB verified | ours / CSDP | CSDP s, change-of-variables LMI | CSDP |"
+              " ours / CSDP |\n");
+  std::printf("|---:|---:|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---|---:|\n");
   for (size_t k = 0; k < orders.size(); ++k) {
     const int order = orders[k];
     const nlohmann::json doc = hinfdob::testing::FlexibleSpec(order);
@@ -119,24 +121,25 @@ int main(int argc, char** argv) {
       const auto gp = hinfdob::synth::BuildGeneralizedPlant(spec.Models());
       for (int b = 0; b < 2; ++b) {
         const std::string file = (std::filesystem::temp_directory_path() /
-                                  ("hinfdob_flex" + std::to_string(order) + (b == 0 ? "_observer" : "_cov") + ".dat-s"))
+                                  ("hinfdob_flex" + std::to_string(order) + (b == 0 ? "_estimator" : "_cov") + ".dat-s"))
                                      .string();
         hinfdob::lmi::WriteSdpaFile(
-            hinfdob::synth::GammaSdp(gp, b == 0 ? "observer" : "change_of_variables", nullptr, b == 1), file);
+            hinfdob::synth::GammaSdp(gp, b == 0 ? "estimator" : "change_of_variables", nullptr, b == 1), file);
         const hinfdob::testing::CsdpRun run = hinfdob::testing::RunCsdp(file, 120, b == 0);
         cs[b] = run.seconds, cstat[b] = run.status;
         if (b == 0) {
           cobj = run.objective;
-          const auto v = hinfdob::synth::VerifyObserverPoint(gp, run.x);
+          const auto v = hinfdob::synth::VerifyObserverPoint(gp, run.x, "estimator");
           cver = v.ok ? v.gamma : std::nan("");
         }
         std::remove(file.c_str());
       }
     }
     const Run& o = ours[k];
-    std::printf("| %d | %.2f | %s | %.6f | %.1f | %.2f | %s | %.6f | %.6f | %.2f | %.1f | %s | %.2f |\n", order,
-                o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, o.peak_kib / 1024.0, cs[0],
-                cstat[0].c_str(), cobj, cver, o.seconds / cs[0], cs[1], cstat[1].c_str(), o.seconds / cs[1]);
+    std::printf("| %d | %.2f | %s | %.6f | %.7f | %.7f | %.1f | %.2f | %s | %.7f | %.7f | %.2f | %.1f | %s | %.2f |\n",
+                order, o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, o.gamma_min,
+                o.lower_bound, o.peak_kib / 1024.0, cs[0], cstat[0].c_str(), cobj, cver, o.seconds / cs[0], cs[1],
+                cstat[1].c_str(), o.seconds / cs[1]);
     std::fflush(stdout);
   }
   return 0;

@@ -315,23 +315,26 @@ TEST(HinfSynthesis, CsdpsObserverPointVerifiesAtItsGamma) {
   }
   const io::Spec spec = io::ParseSpec(ExampleJson());
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
-  const std::string file = ::testing::TempDir() + "/example_observer_" + std::to_string(::getpid()) + ".dat-s";
-  lmi::WriteSdpaFile(GammaSdp(gp, "observer", nullptr, false), file);
-  const testing::CsdpRun run = testing::RunCsdp(file, 120, true);
-  ASSERT_EQ(run.code, 0) << run.status;
-  const PointVerification v = VerifyObserverPoint(gp, run.x);
-  ASSERT_TRUE(v.ok) << v.why;
-  std::printf("CSDP: gamma %.7f, its DOB verifies at %.7f (cond P %.2g, |L| %.3g)\n", v.gamma_lmi, v.gamma,
-              v.conditioning.cond_P, v.conditioning.norm_L);
-  EXPECT_NEAR(v.gamma, v.gamma_lmi, 1e-4 * v.gamma_lmi);
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
   ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_LE(r.gamma_min_lmi, v.gamma * (1 + 1e-4));
-  // The best DOB known (cond P 1e14) does not beat the lower bound, and is
-  // within 1e-6 of it: both ends of gamma_opt, from two independent methods.
-  std::printf("lower bound %.9f, CSDP's DOB %.9f\n", r.gamma_lower_bound, v.gamma);
-  EXPECT_LE(r.gamma_lower_bound, v.gamma * (1 + 1e-9));
-  EXPECT_GT(r.gamma_lower_bound, v.gamma * (1 - 1e-6));
+  for (const char* form : {"observer", "estimator"}) {
+    const std::string file =
+        ::testing::TempDir() + "/example_" + form + "_" + std::to_string(::getpid()) + ".dat-s";
+    lmi::WriteSdpaFile(GammaSdp(gp, form, nullptr, false), file);
+    const testing::CsdpRun run = testing::RunCsdp(file, 120, true);
+    ASSERT_EQ(run.code, 0) << form << ": " << run.status;
+    const PointVerification v = VerifyObserverPoint(gp, run.x, form);
+    ASSERT_TRUE(v.ok) << form << ": " << v.why;
+    std::printf("CSDP, %s LMI: gamma %.7f, its DOB verifies at %.7f (cond P %.2g, |L| %.3g)\n", form, v.gamma_lmi,
+                v.gamma, v.conditioning.cond_P, v.conditioning.norm_L);
+    EXPECT_NEAR(v.gamma, v.gamma_lmi, 1e-4 * v.gamma_lmi) << form;
+    EXPECT_LE(r.gamma_min_lmi, v.gamma * (1 + 1e-4)) << form;
+    // The best DOBs known (cond P 1e14) do not beat the lower bound, and are
+    // within 1e-6 of it: both ends of gamma_opt, from two independent methods.
+    std::printf("lower bound %.9f, CSDP's DOB %.9f\n", r.gamma_lower_bound, v.gamma);
+    EXPECT_LE(r.gamma_lower_bound, v.gamma * (1 + 1e-9)) << form;
+    EXPECT_GT(r.gamma_lower_bound, v.gamma * (1 - 1e-6)) << form;
+  }
 }
 
 // synthesis.lower_bound_max_horizon: 0 turns the bound off; a short horizon
