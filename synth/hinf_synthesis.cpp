@@ -668,9 +668,10 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   res.gamma_min_lmi = xg[f.gamma_offset];
   // Lower bound, valid for every causal DOB: the finite-horizon zero-output
   // disturbance (lower_bound.h). Only y_m is nulled: u_e = -C y_m then vanishes
-  // with it (d_hat = 0), which the certificate's simulation checks. Neither
-  // LMI's dual has an interior here (P21 has normal rank 1), so the LMI dual
-  // certifies nothing; the pointwise bound is the fallback.
+  // with it (d_hat = 0), which the certificate's simulation checks. The duals
+  // of the LMIs of P have no interior (P21 has normal rank 1) and certify
+  // nothing; the estimator LMI's dual is not used. The pointwise bound is the
+  // fallback.
   ZeroOutputOptions lbo;
   lbo.max_horizon = options.lower_bound_max_horizon;
   lbo.initial_horizon = std::min(lbo.initial_horizon, lbo.max_horizon);
