@@ -152,7 +152,7 @@ ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, int nw, int nu, i
   const auto t0 = std::chrono::steady_clock::now();
   ZeroOutputBound best;
   double previous = 0.0;
-  for (int k = std::max(1, options.initial_horizon);; k = std::min(options.max_horizon, 3 * k / 2)) {
+  for (int k = std::max(1, options.initial_horizon);; k = std::min(options.max_horizon, std::max(k + 1, 3 * k / 2))) {
     ZeroOutputBound b = ZeroOutputLowerBoundAt(P, nw, nu, nz, ny, zeroed, k);
     if (!b.ok) {
       if (!best.ok) best = b;

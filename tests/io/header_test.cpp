@@ -193,6 +193,34 @@ TEST(Header, SosTablesMatchTheirModels) {
   }
 }
 
+// Closed forms: a strictly proper part gets its missing zeros at infinity (a
+// delay in the z^-1 form), not at the origin (which would be an advance).
+TEST(Header, SosOfStrictlyProperPartsClosedForm) {
+  lft::Zpk h;
+  h.poles = {0.5, 0.2};
+  h.gain = 2.0;
+  auto sos = ZpkToSos(h);  // 2 / ((z - 0.5)(z - 0.2)) = 2 z^-2 / (1 - 0.7 z^-1 + 0.1 z^-2)
+  ASSERT_EQ(sos.size(), 1u);
+  const std::array<double, 5> want0 = {0.0, 0.0, 2.0, -0.7, 0.1};
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(sos[0][i], want0[i], 1e-15) << i;
+  h.zeros = {-0.3};
+  sos = ZpkToSos(h);  // 2 (z + 0.3) / (...) = (2 z^-1 + 0.6 z^-2) / (...)
+  ASSERT_EQ(sos.size(), 1u);
+  const std::array<double, 5> want1 = {0.0, 2.0, 0.6, -0.7, 0.1};
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(sos[0][i], want1[i], 1e-15) << i;
+  // three poles, one zero: the section with the zero keeps it, the other has none
+  h.poles = {0.9, 0.5, 0.2};
+  sos = ZpkToSos(h);
+  ASSERT_EQ(sos.size(), 2u);
+  for (double th : {0.01, 0.7, 2.5}) {
+    const lft::Complex z = std::polar(1.0, th), zi = 1.0 / z;
+    const lft::Complex ref = 2.0 * (z + 0.3) / ((z - 0.9) * (z - 0.5) * (z - 0.2));
+    lft::Complex got = 1.0;
+    for (const auto& q : sos) got *= (q[0] + q[1] * zi + q[2] * zi * zi) / (1.0 + q[3] * zi + q[4] * zi * zi);
+    EXPECT_LE(std::abs(got - ref), 1e-12 * std::abs(ref)) << th;
+  }
+}
+
 TEST(Header, ByteIdenticalForTheSameSpec) {
   const auto& g = Example();
   std::ifstream a(g.header_path);

@@ -52,6 +52,16 @@ TEST(ZeroOutputLowerBound, DelayIsCausalityTheLmiDualMisses) {
   EXPECT_NEAR(std::abs(b.disturbance(k - 1, 0)), 1.0, 1e-12);
   EXPECT_NEAR(b.disturbance.norm(), 1.0, 1e-12);
   EXPECT_NEAR(PointwiseLowerBound(P, kNw, kNu, kNz, kNy), s / std::sqrt(1 + s * s), 1e-9);
+  // the schedule from a horizon of 1 (3k/2 = k there) still grows and ends
+  ZeroOutputOptions o;
+  o.initial_horizon = 1;
+  o.max_horizon = 8;
+  o.gain_tol = o.head_energy_tol = -1.0;  // never satisfied: only max_horizon ends it
+  const ZeroOutputBound b8 = ZeroOutputLowerBound(P, kNw, kNu, kNz, kNy, {0}, o);
+  ASSERT_TRUE(b8.ok) << b8.why;
+  EXPECT_NEAR(b8.gamma, 1.0, 1e-12);
+  EXPECT_EQ(b8.horizon, 8);  // 1, 2, 3, 4, 6, 8: every horizon certifies 1, ties keep the later
+  EXPECT_NEAR(b8.gamma_shorter, 1.0, 1e-12);
 }
 
 // First-order low-pass disturbance seen through noise, a worst case that is
