@@ -48,6 +48,7 @@ json PlantReportJson(const Spec& spec, const synth::GeneralizedPlant& gp) {
   j["poles"] = RootsJson(lft::Poles(gp.P));
   j["spectral_radius"] = lft::SpectralRadius(gp.P);
   j["baseline_poles"] = RootsJson(lft::Poles(gp.baseline_loop));
+  j["estimation_order"] = gp.estimation.order();
   j["checks"] = {{"baseline_stable", c.baseline_stable},
                  {"baseline_spectral_radius", c.baseline_spectral_radius},
                  {"stabilizable", c.stabilizable},
@@ -87,6 +88,8 @@ std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp)
   std::snprintf(buf, sizeof buf, "  %s, spectral radius %.6g\n", c.baseline_stable ? "stable" : "UNSTABLE",
                 c.baseline_spectral_radius);
   os << buf;
+  os << "estimation plant (G, Wn, Wd; u_e a known input: what the DOB observes)\n";
+  os << "  order   " << gp.estimation.order() << ", inputs [n', d', d_hat, u_e], outputs [z, y_m]\n";
   os << "checks\n";
   os << "  (A, B2) stabilizable:  " << (c.stabilizable ? "yes" : "NO") << "\n";
   os << "  (C2, A) detectable:    " << (c.detectable ? "yes" : "NO") << "\n";

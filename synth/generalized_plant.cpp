@@ -138,9 +138,11 @@ GeneralizedPlant BuildFromCanonical(const DobModels& m) {
   if (!c.d21_full_row_rank)
     c.notes.push_back("D21 has rank " + std::to_string(c.rank_D21) +
                       " < 2: the problem is singular (noise reaches u_e and y_m through one channel); "
-                      "Riccati synthesis does not apply, the LMI route does");
+                      "Riccati synthesis does not apply to P; synth solves the estimation plant's LMI, "
+                      "whose measurement y_m is noisy in every direction");
   if (c.norm_D22 != 0.0)
-    c.notes.push_back("D22 != 0 (u_e depends on d_hat directly): synthesis uses a loop shift");
+    c.notes.push_back("D22 != 0 (u_e depends on d_hat directly): the change-of-variables LMI uses a loop shift; "
+                      "the observer forms need none");
   for (const auto& f : c.fixed_modes) {
     std::string what = f.uncontrollable && f.unobservable ? "uncontrollable from d_hat and unobservable"
                        : f.uncontrollable                 ? "uncontrollable from d_hat"

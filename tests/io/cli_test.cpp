@@ -39,6 +39,7 @@ TEST(Cli, PlantJsonReport) {
   EXPECT_EQ(j.at("order").get<int>(), 9);
   EXPECT_EQ(j.at("poles").size(), 9u);
   EXPECT_EQ(j.at("baseline_poles").size(), 7u);
+  EXPECT_EQ(j.at("estimation_order").get<int>(), 7);  // G 5 + Wn 1 + Wd 1
   EXPECT_TRUE(j.at("checks").at("baseline_stable").get<bool>());
   EXPECT_EQ(j.at("checks").at("rank_D21").get<int>(), 1);
   EXPECT_NEAR(j.at("spectral_radius").get<double>(), 0.9996, 1e-12);
