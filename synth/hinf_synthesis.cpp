@@ -313,12 +313,26 @@ std::string ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions
 }
 
 namespace {
-// The estimation plant without its known input u_e (the LMI's plant, layout
-// nw = 2, nu = 1, nz = 1, ny = 1) and that input's column.
-lft::StateSpace EstimationLmiPlant(const lft::StateSpace& E) {
-  return lft::StateSpace(E.A, E.B.leftCols(3), E.C, E.D.leftCols(3), E.Ts);
+// The plant an observer-form LMI is built on, its channel layout, and the input
+// the observer takes besides y without estimating it (the estimator form's u_e;
+// none for P).
+struct ObserverPlant {
+  lft::StateSpace P;
+  int nw = 0, nu = 0, nz = 0, ny = 0;
+  MatrixXd known_input;
+};
+
+// "estimator": GeneralizedPlant::estimation without its u_e column (layout
+// nw = 2, nu = 1, nz = 1, ny = 1); otherwise P itself.
+ObserverPlant ObserverPlantOf(const GeneralizedPlant& gp, const std::string& formulation) {
+  using Ch = PlantChannels;
+  if (formulation == "estimator") {
+    const auto& E = gp.estimation;
+    return {lft::StateSpace(E.A, E.B.leftCols(3), E.C, E.D.leftCols(3), E.Ts), 2, 1, 1, 1,
+            E.B.col(GeneralizedPlant::kUeKnown)};
+  }
+  return {gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, MatrixXd()};
 }
-constexpr int kEstNw = 2, kEstNu = 1, kEstNz = 1, kEstNy = 1;
 }  // namespace
 
 lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, const std::string& formulation, int* gamma_index, bool bounded) {
@@ -329,14 +343,10 @@ lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, const std::string& formulat
   const std::string f = ChooseFormulation(gp, o, &why);
   if (f.empty()) throw std::invalid_argument("formulation \"" + formulation + "\" does not apply: " + why);
   const ScaledPlant sc = ScaleSignals(gp);
-  const lft::StateSpace P = sc.gp.P;
-  if (f == "estimator") {
-    ObserverLmi L = BuildObserverLmi(EstimationLmiPlant(sc.gp.estimation), kEstNw, kEstNu, kEstNz, kEstNy, -1.0, bounded);
-    if (gamma_index) *gamma_index = L.gamma.offset;
-    return L.problem.ToSdp();
-  }
-  if (f == "observer") {
-    ObserverLmi L = BuildObserverLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, -1.0, bounded);
+  const lft::StateSpace& P = sc.gp.P;
+  if (f == "estimator" || f == "observer") {
+    const ObserverPlant op = ObserverPlantOf(sc.gp, f);
+    ObserverLmi L = BuildObserverLmi(op.P, op.nw, op.nu, op.nz, op.ny, -1.0, bounded);
     if (gamma_index) *gamma_index = L.gamma.offset;
     return L.problem.ToSdp();
   }
@@ -516,7 +526,7 @@ Controller ReconstructObserver(const ObserverLmi& L, const Eigen::VectorXd& x, c
     // The estimator form: the plant input the DOB measures (u_e) drives the
     // observer's copy of the plant directly, ahead of the measurement y_m.
     const int nk = static_cast<int>(known_input.cols());
-    Bk = (MatrixXd(Ak.rows(), nk + Lg.cols()) << known_input, Lg + Bu * Dk).finished();
+    Bk = (MatrixXd(Ak.rows(), nk + Bk.cols()) << known_input, Bk).finished();
     Dkf = (MatrixXd(Dk.rows(), nk + Dk.cols()) << MatrixXd::Zero(Dk.rows(), nk), Dk).finished();
   }
   c.K = lft::Balance(lft::StateSpace(Ak, Bk, Ck, Dkf, ts));
@@ -536,17 +546,20 @@ struct Formulation {
   std::function<Controller(const Eigen::VectorXd& x_min)> at_min;
 };
 
-Formulation ObserverFormulation(const lft::StateSpace& P, const PlantParts& s, const lmi::IpoptSdpSolver& solver,
+// The observer forms ("estimator", "observer"): the gamma SDP, the conditioning
+// solve and the reconstruction, all on the ObserverPlant.
+Formulation ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
                                 const lmi::SdpSolverOptions& so) {
-  using Ch = PlantChannels;
   Formulation f;
-  auto L0 = std::make_shared<ObserverLmi>(BuildObserverLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny));
+  auto op = std::make_shared<const ObserverPlant>(plant);
+  const PlantParts s = Split(op->P, op->nw, op->nu, op->nz, op->ny);
+  auto L0 = std::make_shared<ObserverLmi>(BuildObserverLmi(op->P, op->nw, op->nu, op->nz, op->ny));
   f.gamma_sdp = L0->problem.ToSdp();
   f.gamma_offset = L0->gamma.offset;
-  f.condition = [&P, s, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
+  f.condition = [op, s, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
     // No objective: the analytic center of {observer LMI at g, P <= R I, [W; M]
     // bounded, the observer gain bounded}.
-    const ObserverLmi L = BuildObserverLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, g);
+    const ObserverLmi L = BuildObserverLmi(op->P, op->nw, op->nu, op->nz, op->ny, g);
     const lmi::SdpProblem sdp = L.problem.ToSdp();
     *solve = solver.Solve(sdp, so, x1);
     Controller c;
@@ -554,35 +567,11 @@ Formulation ObserverFormulation(const lft::StateSpace& P, const PlantParts& s, c
       c.why = "conditioning solve: " + Describe(*solve);
       return c;
     }
-    return ReconstructObserver(L, solve->x, s, P.Ts);
+    return ReconstructObserver(L, solve->x, s, op->P.Ts, op->known_input);
   };
-  f.at_min = [L0, s, ts = P.Ts](const Eigen::VectorXd& x) { return ReconstructObserver(*L0, x, s, ts); };
-  return f;
-}
-
-// The estimator form: the observer LMI of GeneralizedPlant::estimation, the
-// DOB an observer of it with u_e as the known input.
-Formulation EstimatorFormulation(const lft::StateSpace& E, const lmi::IpoptSdpSolver& solver,
-                                 const lmi::SdpSolverOptions& so) {
-  Formulation f;
-  auto Pr = std::make_shared<const lft::StateSpace>(EstimationLmiPlant(E));
-  const PlantParts s = Split(*Pr, kEstNw, kEstNu, kEstNz, kEstNy);
-  const MatrixXd Bk = E.B.col(GeneralizedPlant::kUeKnown);
-  auto L0 = std::make_shared<ObserverLmi>(BuildObserverLmi(*Pr, kEstNw, kEstNu, kEstNz, kEstNy));
-  f.gamma_sdp = L0->problem.ToSdp();
-  f.gamma_offset = L0->gamma.offset;
-  f.condition = [Pr, s, Bk, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
-    const ObserverLmi L = BuildObserverLmi(*Pr, kEstNw, kEstNu, kEstNz, kEstNy, g);
-    const lmi::SdpProblem sdp = L.problem.ToSdp();
-    *solve = solver.Solve(sdp, so, x1);
-    Controller c;
-    if (!PrimalUsable(sdp, *solve)) {
-      c.why = "conditioning solve: " + Describe(*solve);
-      return c;
-    }
-    return ReconstructObserver(L, solve->x, s, Pr->Ts, Bk);
+  f.at_min = [L0, s, op](const Eigen::VectorXd& x) {
+    return ReconstructObserver(*L0, x, s, op->P.Ts, op->known_input);
   };
-  f.at_min = [L0, s, Bk, ts = Pr->Ts](const Eigen::VectorXd& x) { return ReconstructObserver(*L0, x, s, ts, Bk); };
   return f;
 }
 
@@ -639,9 +628,9 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     res.message = "formulation \"" + options.formulation + "\" does not apply: " + why;
     return res;
   }
-  const Formulation f = res.formulation == "estimator" ? EstimatorFormulation(gp.estimation, solver, so)
-                        : res.formulation == "observer" ? ObserverFormulation(P, s, solver, so)
-                                                        : ChangeOfVariablesFormulation(P, s, solver, so);
+  const Formulation f = res.formulation == "change_of_variables"
+                            ? ChangeOfVariablesFormulation(P, s, solver, so)
+                            : ObserverFormulation(ObserverPlantOf(gp, res.formulation), solver, so);
 
   // 1. gamma_min.
   res.gamma_solve = solver.Solve(f.gamma_sdp, so);
@@ -676,18 +665,16 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   lbo.max_horizon = options.lower_bound_max_horizon;
   lbo.initial_horizon = std::min(lbo.initial_horizon, lbo.max_horizon);
   if (lbo.max_horizon == 0) {
-    res.lower_bound.why = "not asked for (synthesis.lower_bound_max_horizon = 0)";
+    res.lower_bound.why = "not asked for (synthesis.lower_bound_max_horizon = 0)";  // gamma_lower_bound stays < 0
   } else {
     res.lower_bound = ZeroOutputLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, lbo);
-  }
-  if (lbo.max_horizon == 0) {
-    res.gamma_lower_bound = -1.0;
-  } else if (res.lower_bound.ok) {
-    res.gamma_lower_bound = res.lower_bound.gamma;
-    res.gamma_lower_bound_method = "finite_horizon_zero_output";
-  } else {
-    res.gamma_lower_bound = PointwiseLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
-    res.gamma_lower_bound_method = "pointwise_parrott";
+    if (res.lower_bound.ok) {
+      res.gamma_lower_bound = res.lower_bound.gamma;
+      res.gamma_lower_bound_method = "finite_horizon_zero_output";
+    } else {
+      res.gamma_lower_bound = PointwiseLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+      res.gamma_lower_bound_method = "pointwise_parrott";
+    }
   }
 
   // 2. Conditioning at gamma = (1 + backoff) gamma_min, then 3. reconstruction and verification.
@@ -759,20 +746,15 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
 
 PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::VectorXd& x,
                                       const std::string& formulation) {
-  using Ch = PlantChannels;
   PointVerification v;
   const ScaledPlant sc = ScaleSignals(gp);
-  const bool est = formulation == "estimator";
-  const lft::StateSpace Pl = est ? EstimationLmiPlant(sc.gp.estimation) : sc.gp.P;
-  const int nw = est ? kEstNw : Ch::nw, nu = est ? kEstNu : Ch::nu, nz = est ? kEstNz : Ch::nz,
-            ny = est ? kEstNy : Ch::ny;
-  const ObserverLmi L = BuildObserverLmi(Pl, nw, nu, nz, ny, -1.0, false);
+  const ObserverPlant op = ObserverPlantOf(sc.gp, formulation);
+  const ObserverLmi L = BuildObserverLmi(op.P, op.nw, op.nu, op.nz, op.ny, -1.0, false);
   if (x.size() != L.problem.num_scalars()) {
     v.why = "point has " + std::to_string(x.size()) + " entries, the LMI " + std::to_string(L.problem.num_scalars());
     return v;
   }
-  Controller c = ReconstructObserver(L, x, Split(Pl, nw, nu, nz, ny), gp.P.Ts,
-                                     est ? MatrixXd(sc.gp.estimation.B.col(GeneralizedPlant::kUeKnown)) : MatrixXd());
+  Controller c = ReconstructObserver(L, x, Split(op.P, op.nw, op.nu, op.nz, op.ny), gp.P.Ts, op.known_input);
   v.gamma_lmi = x[L.gamma.offset];
   v.conditioning = c.cond;
   if (!c.ok) {
