@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lft/analysis.h"
 #include "lft/freq_response.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
@@ -36,7 +37,7 @@ lft::StateSpace DobLoopGain(const lft::StateSpace& G, const lft::StateSpace& C, 
       1, 0, 0;    // y_m = v
   Hw << 1, 0, 0, 0;
   Ky << 0, -1, 1;  // -u_e: negative-feedback loop gain
-  return lft::Connect(S, Hy, Hw, Ky, Kw);
+  return lft::Balance(lft::Connect(S, Hy, Hw, Ky, Kw));
 }
 
 DobLoops BuildDobLoops(const DobModels& m, const lft::StateSpace& dob) {

@@ -61,7 +61,7 @@ TEST(DobAnalysis, ExampleChannelsAndBandwidth) {
     // at 0.01 rad/s (|L| = 4e5) it is off by 4.6e-9 relative with the
     // observer-form DOB and 1.4e-8 with the estimator-form one; the scalar
     // formula is right to 9e-13 (checked in long double).
-    EXPECT_LT(std::abs(eL.AtFrequency(w)(0, 0) - Ldob), 5e-8 * (1 + std::abs(Ldob))) << w;
+    EXPECT_LT(std::abs(eL.AtFrequency(w)(0, 0) - Ldob), 1e-8 * (1 + std::abs(Ldob))) << w;
   }
   const EstimationBandwidth b = Bandwidth(l);
   // paper: the d -> d_hat bandwidth is about 2 Hz
