@@ -57,10 +57,10 @@ TEST(DobAnalysis, ExampleChannelsAndBandwidth) {
     EXPECT_LT(std::abs(ed.AtFrequency(w)(0, 0) - from_d(2)), 1e-8 * (1 + std::abs(from_d(2)))) << w;
     EXPECT_LT(std::abs(en.AtFrequency(w)(0, 0) - from_n(2)), 1e-8 * (1 + std::abs(from_n(2)))) << w;
     const lft::Complex Ldob = (C + D2) * G / (1.0 + D1);
-    // 5e-8: the lft path evaluates a loop of 2n states with poles near z = 1;
-    // at 0.01 rad/s (|L| = 4e5) it is off by 4.6e-9 relative with the
-    // observer-form DOB and 1.4e-8 with the estimator-form one; the scalar
-    // formula is right to 9e-13 (checked in long double).
+    // The lft path evaluates a loop with poles near z = 1 (|L| = 4e5 at 0.01
+    // rad/s): unbalanced it was off by 1.4e-8 relative with the estimator-form
+    // DOB, so DobLoopGain balances it; the scalar formula is right to 9e-13
+    // (checked in long double).
     EXPECT_LT(std::abs(eL.AtFrequency(w)(0, 0) - Ldob), 1e-8 * (1 + std::abs(Ldob))) << w;
   }
   const EstimationBandwidth b = Bandwidth(l);
