@@ -86,29 +86,51 @@ void BarrierOracle::AddStructuredHessian(int b) {
         if (t.offset == offs[iv]) nv = t.NumScalars();
       }
       RowMat K = RowMat::Zero(nu, nv);
-      for (int t = 0; t < nt; ++t) {
-        if (bs.terms[t].offset != offs[iu]) continue;
-        const KronTerm& T = bs.terms[t];
-        const int ert = static_cast<int>(T.L.cols()), ect = static_cast<int>(T.R.rows());
-        for (int s = 0; s < nt; ++s) {
-          if (bs.terms[s].offset != offs[iv]) continue;
-          const KronTerm& S = bs.terms[s];
-          const int ers = static_cast<int>(S.L.cols()), ecs = static_cast<int>(S.R.rows());
-          const Eigen::MatrixXd A = T.R * WL[s];  // ect x ers
-          const Eigen::MatrixXd B = S.R * WL[t];  // ecs x ert
-          for (int a = 0; a < ert; ++a)
-            for (int bb = 0; bb < ect; ++bb) {
-              double* row = K.row(maps[t][static_cast<size_t>(a) * ect + bb]).data();
-              const double* Bcol = B.col(a).data();
-              for (int c = 0; c < ers; ++c) {
-                const double coef = A(bb, c);
-                if (coef == 0.0) continue;
-                const int* mrow = &maps[s][static_cast<size_t>(c) * ecs];
-                for (int d = 0; d < ecs; ++d) row[mrow[d]] += coef * Bcol[d];
+      // Pairs (t, s) of this variable pair, grouped by their entry maps (which
+      // depend on the terms' transposed flags only). For each group and each
+      // a, one GEMM sums the pairs' rank-one products,
+      //   Y(d, bb + c ect) = sum_pairs A_p(bb, c) B_p(d, a),
+      // and Y is scattered into K once (not once per pair: at order 44 the
+      // bounded-real block has 9 pairs of P terms, n^4 = 3e6 entries each).
+      for (int tt = 0; tt < 2; ++tt)
+        for (int st = 0; st < 2; ++st) {
+          std::vector<std::pair<int, int>> pairs;
+          for (int t = 0; t < nt; ++t) {
+            if (bs.terms[t].offset != offs[iu] || bs.terms[t].transposed != (tt == 1)) continue;
+            for (int u = 0; u < nt; ++u)
+              if (bs.terms[u].offset == offs[iv] && bs.terms[u].transposed == (st == 1)) pairs.emplace_back(t, u);
+          }
+          if (pairs.empty()) continue;
+          const KronTerm& T0 = bs.terms[pairs[0].first];
+          const KronTerm& S0 = bs.terms[pairs[0].second];
+          const int ert = static_cast<int>(T0.L.cols()), ect = static_cast<int>(T0.R.rows());
+          const int ers = static_cast<int>(S0.L.cols()), ecs = static_cast<int>(S0.R.rows());
+          const std::vector<int>& mt = maps[pairs[0].first];
+          const std::vector<int>& ms = maps[pairs[0].second];
+          const int np = static_cast<int>(pairs.size());
+          Eigen::MatrixXd At(np, ect * ers);  // row p: vec(A_p), A_p = R_t W L_s (ect x ers)
+          std::vector<Eigen::MatrixXd> Bp(np);  // B_p = R_s W L_t (ecs x ert)
+          for (int q = 0; q < np; ++q) {
+            const KronTerm& T = bs.terms[pairs[q].first];
+            const KronTerm& S = bs.terms[pairs[q].second];
+            const Eigen::MatrixXd A = T.R * WL[pairs[q].second];
+            At.row(q) = Eigen::Map<const Eigen::RowVectorXd>(A.data(), A.size());
+            Bp[q].noalias() = S.R * WL[pairs[q].first];
+          }
+          Eigen::MatrixXd Bt(ecs, np), Y(ecs, ect * ers);
+          for (int a = 0; a < ert; ++a) {
+            for (int q = 0; q < np; ++q) Bt.col(q) = Bp[q].col(a);
+            Y.noalias() = Bt * At;
+            for (int c = 0; c < ers; ++c) {
+              const int* mrow = &ms[static_cast<size_t>(c) * ecs];
+              for (int bb = 0; bb < ect; ++bb) {
+                double* row = K.row(mt[static_cast<size_t>(a) * ect + bb]).data();
+                const double* y = Y.col(bb + c * ect).data();
+                for (int d = 0; d < ecs; ++d) row[mrow[d]] += y[d];
               }
             }
+          }
         }
-      }
       if (iu == iv) {
         for (int i = 0; i < nu; ++i)
           for (int j = i; j < nv; ++j) H_(offs[iu] + i, offs[iv] + j) += K(i, j);

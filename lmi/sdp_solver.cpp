@@ -37,6 +37,8 @@ void SdpSolverOptions::Validate() const {
   if (max_iterations < 1) bad("max_iterations", "must be >= 1");
   if (max_stage_iterations < 1) bad("max_stage_iterations", "must be >= 1");
   if (!(time_limit_s > 0)) bad("time_limit_s", "must be > 0");
+  if (!(initial_mu >= 0 && std::isfinite(initial_mu))) bad("initial_mu", "must be >= 0 and finite");
+  if (max_stages < -1) bad("max_stages", "must be >= -1");
 }
 
 SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options,
@@ -58,6 +60,9 @@ using Clock = std::chrono::steady_clock;
 
 // Newton decrement of the final polishing centering (see DoSolve).
 constexpr double kPolishDelta = 1e-3;
+// See StageTnlp::intermediate_callback: the Newton decrement is tested after
+// steps that lowered the barrier function by less than this (delta ~ 1.4).
+constexpr double kDecrementTestDecrease = 1.0;
 // Stages without a better certified pair after which the path stops: below
 // mu ~ 1e-10 the dual residual of ill-conditioned problems stops improving.
 constexpr int kStallStages = 3;
@@ -213,8 +218,8 @@ class StageTnlp : public Ipopt::TNLP {
       for (Index j = 0; j <= i; ++j) values[k++] = obj_factor * s_[i] * H(i, j) * s_[j];
     return true;
   }
-  bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number, Number, Number,
-                             Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number obj_value, Number, Number, Number, Number, Number,
+                             Number, Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     ++iterations_;
     if (!have_grad_) return true;
     if (last_grad_x_.lpNorm<Eigen::Infinity>() > divergence_) {
@@ -228,6 +233,13 @@ class StageTnlp : public Ipopt::TNLP {
       stopped_ = true;
       return false;
     }
+    // The stopping test costs a factorization of H: only near the center,
+    // where the last step lowered the barrier function by less than
+    // kDecrementTestDecrease (a Newton step from decrement delta lowers it by
+    // about delta^2 / 2 there; a late test costs one more Ipopt iteration).
+    const double decrease = prev_obj_ - obj_value;
+    prev_obj_ = obj_value;
+    if (!(decrease < kDecrementTestDecrease)) return true;
     if (!o_.Evaluate(last_grad_x_)) return true;
     cur_ = last_grad_x_;
     const NewtonInfo ni = Newton(o_, c_, mu_);
@@ -268,6 +280,7 @@ class StageTnlp : public Ipopt::TNLP {
   int stop_var_;
   double stop_below_;
   double divergence_ = 1e12;
+  double prev_obj_ = std::numeric_limits<double>::infinity();
   int iterations_ = 0;
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
 };
@@ -499,7 +512,17 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   }
 
   // ---- Phase II: the central path.
-  double mu = InitialMu(p.c, oracle, ntot);
+  double mu = opt.initial_mu > 0 ? opt.initial_mu : InitialMu(p.c, oracle, ntot);
+  r.next_mu = mu;
+  if (opt.max_stages == 0) {
+    r.time_s = elapsed();
+    r.status = SdpStatus::kNotRun;
+    r.x = x;
+    r.X = EvaluateSlack(orig, x);
+    r.primal_objective = orig.c.dot(x);
+    r.message = "stopped before phase II (max_stages = 0): a strictly feasible point";
+    return r;
+  }
   BlockMatrix bestZ;
   Eigen::VectorXd bestx;
   double best_gap = std::numeric_limits<double>::infinity();
@@ -610,6 +633,8 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       if (certified && ++stalled >= kStallStages) break;
       mu *= std::sqrt(opt.mu_factor);  // not centered: reduce gently
     }
+    r.next_mu = mu;
+    if (opt.max_stages > 0 && r.stages >= opt.max_stages) break;
     if (runner.Remaining() <= 0) break;
     if (objective_stalled && certified) {
       stopped_on_objective = true;

@@ -36,6 +36,14 @@ struct SdpSolverOptions {
   /// relative to 1 + |c^T x| (for callers that need the primal value only to
   /// that accuracy; the result's status still reflects the best certified pair).
   double objective_stall_tol = 0.0;
+  /// > 0: phase II's first barrier parameter (continuing a path from a center
+  /// of an equivalent problem, e.g. after a change of coordinates); 0: the most
+  /// central mu for the start point (InitialMu).
+  double initial_mu = 0.0;
+  /// >= 0: stop after this many phase-II stages (0: return the strictly
+  /// feasible point of phase I, status "not run"); -1: no limit. The result's
+  /// next_mu is where the path would go on.
+  int max_stages = -1;
   int max_iterations = 500;      ///< total Newton iterations over all stages
   int max_stage_iterations = 80; ///< Newton iterations in one centering problem
   double time_limit_s = 300.0;
@@ -58,6 +66,8 @@ struct SdpResult {
   int phase1_iterations = 0;
   int stages = 0;
   double time_s = 0.0;
+  /// The barrier parameter the next stage would center at (see max_stages).
+  double next_mu = 0.0;
   /// Phase II's centered iterates, one per stage (strictly feasible, each the
   /// barrier minimizer for its mu to the stage's Newton decrement), and the
   /// strictly feasible iterate with the smallest objective seen (which can be

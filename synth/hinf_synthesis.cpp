@@ -48,6 +48,18 @@ constexpr double kObserverGainBound2 = 1e6;
 constexpr int kStageIterations = 30;
 // Retries of the verification with 10x the backoff before giving up.
 constexpr int kMaxRetries = 3;
+// The observer forms' gamma solve changes state coordinates to P = I after
+// phase I and at every center while the path's relative gap is above
+// kRecoordinateGap (at most kMaxRecoordinations times), then runs to the end in
+// the last coordinates (ObserverGammaPath). Measured at order 44 against the
+// balanced coordinates throughout: gamma solve 102 instead of 125 Newton
+// iterations, and its late stages center (5-6 iterations each, instead of
+// stopping on decrements that were rounding noise at cond(H) ~1e20); gamma_min
+// 0.9760178 instead of 0.9760233 (the certified lower bound is 0.9760178), a
+// certified relative gap of 1.5e-7 instead of 2.6e-4; the conditioning solve 7
+// instead of 26 iterations.
+constexpr double kRecoordinateGap = 1e-3;
+constexpr int kMaxRecoordinations = 12;
 
 // The gamma I blocks of a bounded-real LMI: gamma a new variable (gamma_fixed < 0) or the constant.
 struct GammaBlocks {
@@ -389,7 +401,7 @@ lmi::SdpProblem FilteringSdp(const lft::StateSpace& P, int nw, int nu, int nz, i
 }
 
 ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, int nw, int nu, int nz, int ny, double gamma_fixed,
-                             bool bounded) {
+                             bool bounded, const Eigen::MatrixXd& T) {
   const PlantParts s = Split(Pl, nw, nu, nz, ny);
   const int n = static_cast<int>(Pl.order());
   ObserverLmi L;
@@ -408,8 +420,16 @@ ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, int nw, int nu, int nz, 
   lmi.AddLmi(brl, "bounded real (observer form)");
   if (bounded) {
     const double R = kVariableNormBound;
-    lmi.AddLmi(ScaledIdentity(R, n) - P, "P <= R I");
-    AddNormBound(lmi, lmi::Block({{W}, {M}}), R, "observer variables bounded");
+    if (T.size() == 0) {
+      lmi.AddLmi(ScaledIdentity(R, n) - P, "P <= R I");
+      AddNormBound(lmi, lmi::Block({{W}, {M}}), R, "observer variables bounded");
+    } else {
+      // The same bounds on the variables of the original coordinates x = T x~:
+      // P = T^-T P~ T^-1 <= R I and W = T^-T W~.
+      lmi.AddLmi(Expr(MatrixXd(R * T.transpose() * T)) - P, "P <= R I");
+      const MatrixXd Tit = T.transpose().inverse();
+      AddNormBound(lmi, lmi::Block({{Tit * W}, {M}}), R, "observer variables bounded");
+    }
     // LimitRS-style gain limit: L^T P L = W^T P^-1 W <= l2 I.
     lmi.AddLmi(lmi::SymBlock({{P, W}, {Expr(), ScaledIdentity(kObserverGainBound2, ny)}}),
                "observer gain bounded");
@@ -494,20 +514,28 @@ namespace {
 
 // The observer controller (BuildObserverLmi) from the LMI's P, W, M: no loop
 // shift (it is built for the plant with D22), but (D12 - M D22) must be invertible.
+// T (optional): the plant is in coordinates x = T x~; cond(P) and |L| are
+// reported in the original ones (P = T^-T P~ T^-1, L = T L~), the DOB is the same.
 Controller ReconstructObserver(const ObserverLmi& L, const Eigen::VectorXd& x, const PlantParts& s, double ts,
-                               const MatrixXd& known_input = MatrixXd()) {
+                               const MatrixXd& known_input = MatrixXd(), const MatrixXd& T = MatrixXd()) {
   Controller c;
   const MatrixXd P = L.problem.Value(L.P, x), W = L.problem.Value(L.W, x), M = L.problem.Value(L.M, x);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   c.cond.cond_X = c.cond.cond_Y = c.cond.cond_I_minus_XY = c.cond.norm_X = c.cond.norm_Y = nan;
-  c.cond.cond_P = Cond(P);
   Eigen::LLT<MatrixXd> llt(P);
   if (llt.info() != Eigen::Success) {
     c.why = "P is not positive definite";
     return c;
   }
   const MatrixXd Lg = llt.solve(W);
-  c.cond.norm_L = Lg.norm();
+  if (T.size()) {
+    const MatrixXd Ti = T.inverse();
+    c.cond.cond_P = Cond(MatrixXd(Ti.transpose() * P * Ti));
+    c.cond.norm_L = (T * Lg).norm();
+  } else {
+    c.cond.cond_P = Cond(P);
+    c.cond.norm_L = Lg.norm();
+  }
   c.cond.norm_M = M.norm();
   const MatrixXd E = s.D12 - M * s.D22;
   c.shift_rcond = 1.0 / Cond(E);
@@ -539,7 +567,8 @@ Controller ReconstructObserver(const ObserverLmi& L, const Eigen::VectorXd& x, c
 // controller from the SDP at a fixed gamma (analytic center: the conditioning
 // step) or from the gamma_min point.
 struct Formulation {
-  lmi::SdpProblem gamma_sdp;
+  // The gamma solve; sets *sdp to the problem its result's points belong to.
+  std::function<lmi::SdpResult(lmi::SdpProblem* sdp)> solve_gamma;
   int gamma_offset = 0;
   // Conditioning solves at gamma_used from x_start; sets *solve; ok controller or why not.
   std::function<Controller(double gamma_used, const Eigen::VectorXd& x_start, lmi::SdpResult* solve)> condition;
@@ -548,18 +577,142 @@ struct Formulation {
 
 // The observer forms ("estimator", "observer"): the gamma SDP, the conditioning
 // solve and the reconstruction, all on the ObserverPlant.
+// An ObserverPlant in state coordinates x = T x~ (A~ = T^-1 A T, B~ = T^-1 B,
+// C~ = C T), and its LMI with the variable bounds kept on the original
+// coordinates' P and W (BuildObserverLmi's T): a congruence of every block, so
+// the same problem, the same central path and the same analytic centers; only
+// the numbers differ.
+struct Coordinates {
+  ObserverPlant plant;
+  MatrixXd T;
+};
+
+Coordinates Recoordinate(const Coordinates& c, const MatrixXd& Tr, const MatrixXd& Tr_inv) {
+  Coordinates d = c;
+  d.plant.P.A = Tr_inv * c.plant.P.A * Tr;
+  d.plant.P.B = Tr_inv * c.plant.P.B;
+  d.plant.P.C = c.plant.P.C * Tr;
+  if (c.plant.known_input.size()) d.plant.known_input = Tr_inv * c.plant.known_input;
+  d.T = c.T * Tr;
+  return d;
+}
+
+ObserverLmi CoordinateLmi(const Coordinates& c, double gamma_fixed = -1.0) {
+  const ObserverPlant& op = c.plant;
+  return BuildObserverLmi(op.P, op.nw, op.nu, op.nz, op.ny, gamma_fixed, true, c.T);
+}
+
+// x of an observer LMI in coordinates T, mapped to coordinates T Tr (same layout):
+// P~ = Tr^T P Tr, W~ = Tr^T W; M and gamma unchanged.
+Eigen::VectorXd MapObserverPoint(const ObserverLmi& L, const Eigen::VectorXd& x, const MatrixXd& Tr) {
+  Eigen::VectorXd y = x;
+  const MatrixXd P = Tr.transpose() * L.problem.Value(L.P, x) * Tr;
+  const MatrixXd W = Tr.transpose() * L.problem.Value(L.W, x);
+  const int n = L.P.rows;
+  for (int p = 0; p < n; ++p)
+    for (int q = p; q < n; ++q) y[L.P.offset + lmi::SymIndex(n, p, q)] = 0.5 * (P(p, q) + P(q, p));
+  for (int p = 0; p < W.rows(); ++p)
+    for (int q = 0; q < W.cols(); ++q) y[L.W.offset + p * W.cols() + q] = W(p, q);
+  return y;
+}
+
+void AddSolveCounts(lmi::SdpResult* total, const lmi::SdpResult& part) {
+  total->iterations += part.iterations;
+  total->phase1_iterations += part.phase1_iterations;
+  total->stages += part.stages;
+  total->time_s += part.time_s;
+}
+
+// The gamma solve of an observer form on a path that changes state coordinates:
+// P has cond ~1e11 at the optimum in the balanced coordinates, the barrier
+// Hessian (W (x) W terms) ~1e20, and Newton steps there are noise. After phase I
+// and after every stage while the gap is large, the coordinates change to those
+// where the center's P is I (Tr = chol(P)^-T) and the path goes on at the same
+// mu (it is the same path). Result points are in the coordinates *final.
+lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
+                                 const lmi::SdpSolverOptions& so, Coordinates* final_coords,
+                                 lmi::SdpProblem* final_sdp) {
+  Coordinates c{plant, MatrixXd::Identity(plant.P.order(), plant.P.order())};
+  ObserverLmi L = CoordinateLmi(c);
+  lmi::SdpProblem sdp = L.problem.ToSdp();
+  lmi::SdpSolverOptions so1 = so;
+  so1.max_stages = 0;  // phase I only
+  lmi::SdpResult total;
+  lmi::SdpResult r = solver.Solve(sdp, so1);
+  AddSolveCounts(&total, r);
+  std::vector<Eigen::VectorXd> centers;  // in the current coordinates
+  bool path_ended = false;  // the last solve ran (not cut short by the iteration or time budget)
+  for (int k = 0; k <= kMaxRecoordinations; ++k) {
+    if (total.iterations >= so.max_iterations || total.time_s >= so.time_limit_s) break;
+    const bool strictly_feasible = r.x.size() == sdp.num_vars() && lmi::MinEigenvalue(sdp, lmi::EvaluateSlack(sdp, r.x)) > 0;
+    if (!strictly_feasible) break;
+    Eigen::LLT<MatrixXd> llt(L.problem.Value(L.P, r.x));
+    if (llt.info() != Eigen::Success) break;
+    const MatrixXd Lc = llt.matrixL();
+    const MatrixXd Tr = Lc.transpose().triangularView<Eigen::Upper>().solve(MatrixXd::Identity(Lc.rows(), Lc.cols()));
+    const Eigen::VectorXd x = MapObserverPoint(L, r.x, Tr);
+    for (auto& xc : centers) xc = MapObserverPoint(L, xc, Tr);
+    c = Recoordinate(c, Tr, Lc.transpose());
+    L = CoordinateLmi(c);
+    sdp = L.problem.ToSdp();
+    if (k == 0) {
+      // The first center: at mu with N mu = the start's gamma (>= the gap to
+      // gamma_opt >= 0, N the barrier's dimension with the solver's box), not
+      // the "most central" mu of the start (order 44: 688, whose center has
+      // gamma 47058 and takes two stages, 53 Newton iterations, to leave).
+      so1.initial_mu = x[L.gamma.offset] / (sdp.TotalDim() + 2.0 * sdp.num_vars());
+    } else if (r.dimacs.size() == 6) {
+      so1.initial_mu = r.next_mu;  // centered: on along the path
+    }  // else not centered yet: the same mu in the new coordinates
+    const bool last = k == kMaxRecoordinations ||
+                      (r.dimacs.size() == 6 && std::abs(r.dimacs[4]) < kRecoordinateGap);
+    so1.max_stages = last ? so.max_stages : 1;
+    so1.max_iterations = so.max_iterations - total.iterations;
+    so1.time_limit_s = so.time_limit_s - total.time_s;
+    r = solver.Solve(sdp, so1, x);
+    AddSolveCounts(&total, r);
+    if (!last && r.stage_x.size()) centers.push_back(r.stage_x.back());
+    path_ended = last;
+    if (last || r.status == lmi::SdpStatus::kInfeasible) break;
+  }
+  // The last solve's result with the whole path's counts and centers.
+  lmi::SdpResult out = r;
+  if (!path_ended && r.status != lmi::SdpStatus::kInfeasible) {
+    // Budget spent before the path's end: its points are feasible but not a
+    // gamma_min (SynthesizeScaled refuses a result without DIMACS errors).
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "failed: the iteration or time limit ended the path after %d Newton iterations, %.3g s",
+                  total.iterations, total.time_s);
+    out.status = lmi::SdpStatus::kFailed;
+    out.message = buf;
+    out.dimacs.clear();
+  }
+  out.iterations = total.iterations;
+  out.phase1_iterations = total.phase1_iterations;
+  out.stages = total.stages;
+  out.time_s = total.time_s;
+  centers.insert(centers.end(), r.stage_x.begin(), r.stage_x.end());
+  out.stage_x = centers;
+  *final_coords = c;
+  *final_sdp = sdp;
+  return out;
+}
+
 Formulation ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
                                 const lmi::SdpSolverOptions& so) {
   Formulation f;
-  auto op = std::make_shared<const ObserverPlant>(plant);
-  const PlantParts s = Split(op->P, op->nw, op->nu, op->nz, op->ny);
-  auto L0 = std::make_shared<ObserverLmi>(BuildObserverLmi(op->P, op->nw, op->nu, op->nz, op->ny));
-  f.gamma_sdp = L0->problem.ToSdp();
-  f.gamma_offset = L0->gamma.offset;
-  f.condition = [op, s, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
+  // The coordinates the gamma solve ended in: the conditioning solve and the
+  // reconstruction work there too.
+  auto coords = std::make_shared<Coordinates>(Coordinates{plant, MatrixXd::Identity(plant.P.order(), plant.P.order())});
+  f.gamma_offset = CoordinateLmi(*coords).gamma.offset;
+  f.solve_gamma = [coords, plant, &solver, so](lmi::SdpProblem* sdp) {
+    return ObserverGammaPath(plant, solver, so, coords.get(), sdp);
+  };
+  f.condition = [coords, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
     // No objective: the analytic center of {observer LMI at g, P <= R I, [W; M]
     // bounded, the observer gain bounded}.
-    const ObserverLmi L = BuildObserverLmi(op->P, op->nw, op->nu, op->nz, op->ny, g);
+    const ObserverPlant& op = coords->plant;
+    const ObserverLmi L = CoordinateLmi(*coords, g);
     const lmi::SdpProblem sdp = L.problem.ToSdp();
     *solve = solver.Solve(sdp, so, x1);
     Controller c;
@@ -567,10 +720,13 @@ Formulation ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpS
       c.why = "conditioning solve: " + Describe(*solve);
       return c;
     }
-    return ReconstructObserver(L, solve->x, s, op->P.Ts, op->known_input);
+    return ReconstructObserver(L, solve->x, Split(op.P, op.nw, op.nu, op.nz, op.ny), op.P.Ts, op.known_input,
+                               coords->T);
   };
-  f.at_min = [L0, s, op](const Eigen::VectorXd& x) {
-    return ReconstructObserver(*L0, x, s, op->P.Ts, op->known_input);
+  f.at_min = [coords](const Eigen::VectorXd& x) {
+    const ObserverPlant& op = coords->plant;
+    const ObserverLmi L = CoordinateLmi(*coords);
+    return ReconstructObserver(L, x, Split(op.P, op.nw, op.nu, op.nz, op.ny), op.P.Ts, op.known_input, coords->T);
   };
   return f;
 }
@@ -580,8 +736,11 @@ Formulation ChangeOfVariablesFormulation(const lft::StateSpace& P, const PlantPa
   using Ch = PlantChannels;
   Formulation f;
   auto L0 = std::make_shared<SynthesisLmi>(BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny));
-  f.gamma_sdp = L0->problem.ToSdp();
   f.gamma_offset = L0->gamma.offset;
+  f.solve_gamma = [L0, &solver, so](lmi::SdpProblem* sdp) {
+    *sdp = L0->problem.ToSdp();
+    return solver.Solve(*sdp, so);
+  };
   f.condition = [&P, s, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
     Controller ctl;
     for (double kappa : kKappas) {
@@ -633,14 +792,15 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
                             : ObserverFormulation(ObserverPlantOf(gp, res.formulation), solver, so);
 
   // 1. gamma_min.
-  res.gamma_solve = solver.Solve(f.gamma_sdp, so);
+  lmi::SdpProblem gamma_sdp;
+  res.gamma_solve = f.solve_gamma(&gamma_sdp);
   // gamma_min must come from the end of the barrier path (a centered primal-dual
   // pair, dimacs filled in); a solve that never centered (iteration or time
   // limit) gives a feasible but far-from-optimal gamma and is refused. Whether
   // the pair met the solver's accuracy is reported as gamma_min_certified.
   const auto st0 = res.gamma_solve.status;
   res.gamma_min_certified = st0 == lmi::SdpStatus::kOptimal || st0 == lmi::SdpStatus::kInaccurate;
-  if (res.gamma_solve.dimacs.size() != 6 || !PrimalUsable(f.gamma_sdp, res.gamma_solve)) {
+  if (res.gamma_solve.dimacs.size() != 6 || !PrimalUsable(gamma_sdp, res.gamma_solve)) {
     res.message = "gamma minimization failed: " + Describe(res.gamma_solve);
     return res;
   }
@@ -652,7 +812,7 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   if (xl.size() == xg.size() && xl[f.gamma_offset] < xg[f.gamma_offset]) {
     lmi::SdpResult probe;
     probe.x = xl;
-    if (PrimalUsable(f.gamma_sdp, probe)) xg = xl;
+    if (PrimalUsable(gamma_sdp, probe)) xg = xl;
   }
   res.gamma_min_lmi = xg[f.gamma_offset];
   // Lower bound, valid for every causal DOB: the finite-horizon zero-output

@@ -47,13 +47,18 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz,
 /// X-half is satisfied as X -> inf). Size 2n + nw + nz, n(n+1)/2 + n ny + nz ny
 /// (+1) variables instead of ~2n^2, and no I - XY to invert: the LMI's gamma is
 /// the closed loop's norm. gamma_fixed < 0: gamma is the variable to minimize.
+/// bounded: adds P <= R I, ||[W; M]|| <= R and W^T P^-1 W <= l2 I. T (optional):
+/// P is the plant in state coordinates x = T x~, and the first two bounds stay on
+/// the original coordinates' P = T^-T P~ T^-1 and W = T^-T W~, which makes the
+/// LMI a congruence of the one in the original coordinates (same feasible set,
+/// same barrier up to a constant).
 struct ObserverLmi {
   lmi::LmiProblem problem;
   lmi::Variable P, W, M, gamma;
   bool gamma_is_variable = true;
 };
 ObserverLmi BuildObserverLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed = -1.0,
-                             bool bounded = true);
+                             bool bounded = true, const Eigen::MatrixXd& T = Eigen::MatrixXd());
 
 /// Whether the plant is an output-estimation problem the observer LMI solves:
 /// nz == nu, D12 invertible (rcond > lft::kWellPosedRcond) and A - B2 D12^-1 C1

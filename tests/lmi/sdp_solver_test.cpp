@@ -148,6 +148,41 @@ TEST(SdpSolver, Sdplib) {
   }
 }
 
+// A path cut into pieces (phase I alone, two stages, the rest from the last
+// center at its next mu) ends where the whole path does: how synth goes on
+// after changing coordinates.
+TEST(SdpSolver, PathContinuesAcrossCalls) {
+  const std::string file = std::string(HINFDOB_SHARED_DIR) + "/data/sdplib/control1.dat-s";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "no " << file;
+  const SdpProblem p = ReadSdpaFile(file);
+  const SdpResult whole = kSolver.Solve(p);
+  ASSERT_EQ(whole.status, SdpStatus::kOptimal) << whole.message;
+  SdpSolverOptions o;
+  o.max_stages = 0;
+  const SdpResult r0 = kSolver.Solve(p, o);
+  EXPECT_EQ(r0.status, SdpStatus::kNotRun) << r0.message;
+  EXPECT_EQ(r0.stages, 0);
+  ASSERT_EQ(r0.x.size(), p.num_vars());
+  EXPECT_GT(MinEigenvalue(p, EvaluateSlack(p, r0.x)), 0.0);
+  o.max_stages = 2;
+  const SdpResult r1 = kSolver.Solve(p, o, r0.x);
+  EXPECT_EQ(r1.stages, 2);
+  EXPECT_EQ(r1.phase1_iterations, 0);  // started strictly feasible
+  EXPECT_GT(r1.next_mu, 0.0);
+  o.max_stages = -1;
+  o.initial_mu = r1.next_mu;
+  const SdpResult r2 = kSolver.Solve(p, o, r1.x);
+  EXPECT_EQ(r2.status, SdpStatus::kOptimal) << r2.message;
+  EXPECT_NEAR(r2.primal_objective, whole.primal_objective, kKnownOptimumRelTol * std::abs(whole.primal_objective));
+  // its first stage is at the mu it was given, not at a fresh start's
+  EXPECT_LT(r2.primal_objective, r1.primal_objective);
+  o.initial_mu = -1.0;
+  EXPECT_THROW(kSolver.Solve(p, o), std::invalid_argument);
+  o.initial_mu = 0.0;
+  o.max_stages = -2;
+  EXPECT_THROW(kSolver.Solve(p, o), std::invalid_argument);
+}
+
 TEST(SdpSolver, AgreesWithCsdpWhenInstalled) {
   const std::string dir = std::string(HINFDOB_SHARED_DIR) + "/data/sdplib";
   if (!std::filesystem::exists(dir) || !testing::HaveCsdp()) GTEST_SKIP() << "csdp or data not available";

@@ -1,6 +1,5 @@
-// Issue 8: synthesis at order 24 (a generated plant with flexible modes). Slow
-// (two syntheses of ~1-2 min each at today's solver speed); the speed itself is
-// measured in make bench, not here.
+// Issue 8: synthesis at order 24 (a generated plant with flexible modes): two
+// syntheses of ~0.6 s each; the speed itself is measured in make bench, not here.
 #include <gtest/gtest.h>
 
 #include "flexible_spec.h"
@@ -29,6 +28,11 @@ TEST(HighOrder, Order24IsStableVerifiedAndRealizationIndependent) {
   const double again = lft::HinfNorm(lft::LftLower(gp.P, r.dob)).value;
   EXPECT_NEAR(again, r.gamma, 1e-6 * r.gamma);
   EXPECT_LE(r.gamma, lft::HinfNorm(spec.disturbance_weight.ss).value);
+  // The path's end: gamma_min within 1e-6 of the certified lower bound (the
+  // balanced coordinates throughout ended 2.1e-6 above it: 0.9806260 vs 0.9806239).
+  ASSERT_GT(r.gamma_lower_bound, 0.0) << r.lower_bound.why;
+  EXPECT_LE(r.gamma_lower_bound, r.gamma_min_lmi);
+  EXPECT_LE(r.gamma_min_lmi, r.gamma_lower_bound * (1 + 1e-6));
   // the same plant as ss in a permuted basis with states scaled 1e-3 .. 1e3
   const lft::StateSpace g = spec.plant.ss;
   const int n = static_cast<int>(g.order());

@@ -270,6 +270,56 @@ TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
 // The observer LMI and the general change-of-variables LMI are two routes to the
 // same gamma_opt (the DOB problem is an output-estimation one): their gamma_min
 // agree, and so do the verified DOBs at the default backoff.
+// The observer LMI of the plant in state coordinates x = T x~, with its
+// variable bounds on the original P and W (BuildObserverLmi's T), is the
+// original LMI under a congruence of every block at P~ = T^T P T, W~ = T^T W:
+// the same problem, the same central path (what the gamma solve relies on when
+// it changes coordinates along the path).
+TEST(HinfSynthesis, ObserverLmiInNewCoordinatesIsACongruence) {
+  const GeneralizedPlant gp = BuildGeneralizedPlant(io::ParseSpec(ExampleJson()).Models());
+  const lft::StateSpace& E = gp.estimation;
+  const lft::StateSpace pl(E.A, E.B.leftCols(3), E.C, E.D.leftCols(3), E.Ts);
+  const int n = static_cast<int>(pl.order());
+  std::mt19937 rng(7);
+  std::normal_distribution<double> nd;
+  auto rnd = [&](int r, int c) {
+    Eigen::MatrixXd m(r, c);
+    for (int i = 0; i < r; ++i)
+      for (int j = 0; j < c; ++j) m(i, j) = nd(rng);
+    return m;
+  };
+  const Eigen::MatrixXd T = Eigen::MatrixXd::Identity(n, n) + 0.4 * rnd(n, n);
+  const Eigen::MatrixXd Ti = T.inverse();
+  const lft::StateSpace pt(Ti * pl.A * T, Ti * pl.B, pl.C * T, pl.D, pl.Ts);
+  const ObserverLmi L0 = BuildObserverLmi(pl, 2, 1, 1, 1);
+  const ObserverLmi L1 = BuildObserverLmi(pt, 2, 1, 1, 1, -1.0, true, T);
+  const Eigen::MatrixXd S = rnd(n, n), P = S * S.transpose(), W = rnd(n, 1), M = rnd(1, 1);
+  auto pack = [&](const ObserverLmi& L, const Eigen::MatrixXd& Pv, const Eigen::MatrixXd& Wv) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(L.problem.num_scalars());
+    for (int p = 0; p < n; ++p)
+      for (int q = p; q < n; ++q) x[L.P.offset + lmi::SymIndex(n, p, q)] = Pv(p, q);
+    for (int p = 0; p < n; ++p) x[L.W.offset + p] = Wv(p, 0);
+    x[L.M.offset] = M(0, 0);
+    x[L.gamma.offset] = 1.7;
+    return x;
+  };
+  const lmi::SdpProblem s0 = L0.problem.ToSdp(), s1 = L1.problem.ToSdp();
+  const lmi::BlockMatrix X0 = lmi::EvaluateSlack(s0, pack(L0, P, W));
+  const lmi::BlockMatrix X1 = lmi::EvaluateSlack(s1, pack(L1, T.transpose() * P * T, T.transpose() * W));
+  ASSERT_EQ(X0.size(), 4u);
+  ASSERT_EQ(X1.size(), 4u);
+  auto blkdiag = [&](int extra, int copies) {
+    Eigen::MatrixXd C = Eigen::MatrixXd::Identity(copies * n + extra, copies * n + extra);
+    for (int k = 0; k < copies; ++k) C.block(k * n, k * n, n, n) = T;
+    return C;
+  };
+  const std::vector<Eigen::MatrixXd> C = {blkdiag(3, 2), T, Eigen::MatrixXd::Identity(n + 2, n + 2), blkdiag(1, 1)};
+  for (int b = 0; b < 4; ++b) {
+    const Eigen::MatrixXd expect = C[b].transpose() * X0[b] * C[b];
+    EXPECT_LE((X1[b] - expect).norm(), 1e-10 * expect.norm()) << "block " << b;
+  }
+}
+
 TEST(HinfSynthesis, ObserverAndChangeOfVariablesAgree) {
   json doc = ExampleJson();
   const SynthesisResult est = Synth(doc);
