@@ -307,6 +307,7 @@ class PathRunner {
     // Ipopt sees scaled variables; divergence is judged on x in the callback.
     ops.SetNumericValue("diverging_iterates_tol", 1e20);
     ops.SetStringValue("linear_solver", "mumps");
+    if (!o.mumps_scaling) ops.SetIntegerValue("mumps_scaling", 0);
     app_->Initialize();
   }
 

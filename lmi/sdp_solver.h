@@ -44,6 +44,12 @@ struct SdpSolverOptions {
   /// feasible point of phase I, status "not run"); -1: no limit. The result's
   /// next_mu is where the path would go on.
   int max_stages = -1;
+  /// MUMPS's own scaling of the Newton matrix (ICNTL(8), recomputed at every
+  /// factorization), on top of the Jacobi scaling of the variables. Off saves
+  /// ~7% per iteration where the problem is well scaled (synth's LMIs in path
+  /// coordinates); on SDPLIB's control2 it costs accuracy (DIMACS 3.6e-7
+  /// instead of 1.2e-8).
+  bool mumps_scaling = true;
   int max_iterations = 500;      ///< total Newton iterations over all stages
   int max_stage_iterations = 80; ///< Newton iterations in one centering problem
   double time_limit_s = 300.0;

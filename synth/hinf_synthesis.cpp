@@ -699,8 +699,13 @@ lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdp
 }
 
 Formulation ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
-                                const lmi::SdpSolverOptions& so) {
+                                const lmi::SdpSolverOptions& so_in) {
   Formulation f;
+  // Both solves work in coordinates where P = I at a center (ObserverGammaPath):
+  // well scaled, MUMPS's scaling is not needed. Measured at order 44: gamma
+  // solve 8.0-8.5 s instead of 8.8-9.0 s, 103 vs 102 iterations, same gamma_min.
+  lmi::SdpSolverOptions so = so_in;
+  so.mumps_scaling = false;
   // The coordinates the gamma solve ended in: the conditioning solve and the
   // reconstruction work there too.
   auto coords = std::make_shared<Coordinates>(Coordinates{plant, MatrixXd::Identity(plant.P.order(), plant.P.order())});
