@@ -88,18 +88,25 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   const bool csdp = hinfdob::testing::HaveCsdp();
   const std::vector<int> orders = Orders();
-  std::vector<Run> ours(orders.size());  // sized up front: the benchmarks hold pointers into it
+  // sized up front: the benchmarks hold pointers into them
+  std::vector<Run> ours(orders.size()), tight(orders.size());
   for (size_t k = 0; k < orders.size(); ++k) {
-    const nlohmann::json doc = hinfdob::testing::FlexibleSpec(orders[k]);
-    Run* out = &ours[k];
-    benchmark::RegisterBenchmark(("synth/flexible_order_" + std::to_string(orders[k])).c_str(),
-                                 [doc, out](benchmark::State& st) {
-                                   for (auto _ : st) *out = SynthInChild(doc, 3600.0);
-                                   st.counters["gamma"] = out->gamma;
-                                   st.counters["peak_MiB"] = out->peak_kib / 1024.0;
-                                 })
-        ->Iterations(1)
-        ->Unit(benchmark::kSecond);
+    // the default synthesis, and the same with backoff 0 (the DOB from the
+    // gamma_min point: no conditioning margin)
+    for (int b = 0; b < 2; ++b) {
+      nlohmann::json doc = hinfdob::testing::FlexibleSpec(orders[k]);
+      if (b == 1) doc["synthesis"]["backoff"] = 0.0;
+      Run* out = b == 0 ? &ours[k] : &tight[k];
+      benchmark::RegisterBenchmark(
+          ("synth/flexible_order_" + std::to_string(orders[k]) + (b == 1 ? "/backoff_0" : "")).c_str(),
+          [doc, out](benchmark::State& st) {
+            for (auto _ : st) *out = SynthInChild(doc, 3600.0);
+            st.counters["gamma"] = out->gamma;
+            st.counters["peak_MiB"] = out->peak_kib / 1024.0;
+          })
+          ->Iterations(1)
+          ->Unit(benchmark::kSecond);
+    }
   }
   benchmark::RunSpecifiedBenchmarks();
   // CSDP on (a) the estimator LMI without the variable bounds (the problem our
@@ -107,10 +114,10 @@ int main(int argc, char** argv) {
   // success), its point turned into a DOB and verified by our code; (b) the
   // change-of-variables LMI as exported before the observer forms (bounded: the
   // file the CSDP times were measured on).
-  std::printf("\n| order of P | ours s | status | verified gamma | gamma_min | lower bound | peak MiB | CSDP s, estimator LMI |"
-              " CSDP | objective | CSDP's DOB verified | ours / CSDP | CSDP s, change-of-variables LMI | CSDP |"
-              " ours / CSDP |\n");
-  std::printf("|---:|---:|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---|---:|\n");
+  std::printf("\n| order of P | ours s | status | verified gamma | backoff 0: s | verified gamma | gamma_min |"
+              " lower bound | peak MiB | CSDP s, estimator LMI | CSDP | objective | CSDP's DOB verified | ours / CSDP |"
+              " CSDP s, change-of-variables LMI | CSDP | ours / CSDP |\n");
+  std::printf("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---|---:|\n");
   for (size_t k = 0; k < orders.size(); ++k) {
     const int order = orders[k];
     const nlohmann::json doc = hinfdob::testing::FlexibleSpec(order);
@@ -136,8 +143,13 @@ int main(int argc, char** argv) {
       }
     }
     const Run& o = ours[k];
-    std::printf("| %d | %.2f | %s | %.6f | %.7f | %.7f | %.1f | %.2f | %s | %.7f | %.7f | %.2f | %.1f | %s | %.2f |\n",
-                order, o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, o.gamma_min,
+    const Run& t = tight[k];
+    char tg[32];
+    std::snprintf(tg, sizeof tg, "%.7f", t.gamma);
+    std::printf("| %d | %.2f | %s | %.6f | %.2f | %s | %.7f | %.7f | %.1f | %.2f | %s | %.7f | %.7f | %.2f | %.1f | %s |"
+                " %.2f |\n",
+                order, o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, t.seconds,
+                t.ok ? tg : ("failed: " + t.message).c_str(), o.gamma_min,
                 o.lower_bound, o.peak_kib / 1024.0, cs[0], cstat[0].c_str(), cobj, cver, o.seconds / cs[0], cs[1],
                 cstat[1].c_str(), o.seconds / cs[1]);
     std::fflush(stdout);
