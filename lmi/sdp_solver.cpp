@@ -512,18 +512,22 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     }
   }
 
-  // ---- Phase II: the central path.
-  double mu = opt.initial_mu > 0 ? opt.initial_mu : InitialMu(p.c, oracle, ntot);
-  r.next_mu = mu;
-  if (opt.max_stages == 0) {
+  // A result with a primal point and no certified pair.
+  auto primal_only = [&](SdpStatus status, const char* message) {
     r.time_s = elapsed();
-    r.status = SdpStatus::kNotRun;
+    r.status = status;
     r.x = x;
     r.X = EvaluateSlack(orig, x);
     r.primal_objective = orig.c.dot(x);
-    r.message = "stopped before phase II (max_stages = 0): a strictly feasible point";
+    r.message = message;
     return r;
-  }
+  };
+
+  // ---- Phase II: the central path.
+  double mu = opt.initial_mu > 0 ? opt.initial_mu : InitialMu(p.c, oracle, ntot);
+  r.next_mu = mu;
+  if (opt.max_stages == 0)
+    return primal_only(SdpStatus::kNotRun, "stopped before phase II (max_stages = 0): a strictly feasible point");
   BlockMatrix bestZ;
   Eigen::VectorXd bestx;
   double best_gap = std::numeric_limits<double>::infinity();
@@ -642,15 +646,8 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       break;
     }
   }
+  if (!certified) return primal_only(SdpStatus::kFailed, "no centered point reached (Newton decrement never below 1)");
   r.time_s = elapsed();
-  if (!certified) {
-    r.status = SdpStatus::kFailed;
-    r.x = x;
-    r.X = EvaluateSlack(orig, x);
-    r.primal_objective = orig.c.dot(x);
-    r.message = "no centered point reached (Newton decrement never below 1)";
-    return r;
-  }
   // Back to the original problem: drop the box block.
   r.x = bestx;
   r.X = EvaluateSlack(orig, bestx);
