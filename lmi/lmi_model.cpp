@@ -425,6 +425,23 @@ SdpProblem LmiProblem::ToSdp() const {
 
 MatrixXd LmiProblem::Value(const Variable& v, const Eigen::VectorXd& x) const { return VariableValue(v, x); }
 
+void LmiProblem::SetValue(const Variable& v, const MatrixXd& value, Eigen::VectorXd* x) const {
+  if (value.rows() != v.rows || value.cols() != v.cols)
+    throw std::invalid_argument("LmiProblem::SetValue: value is " + std::to_string(value.rows()) + " x " +
+                                std::to_string(value.cols()) + ", the variable " + std::to_string(v.rows) + " x " +
+                                std::to_string(v.cols));
+  if (x->size() != num_scalars_)
+    throw std::invalid_argument("LmiProblem::SetValue: x has " + std::to_string(x->size()) + " entries, the problem " +
+                                std::to_string(num_scalars_));
+  if (v.symmetric) {
+    for (int p = 0; p < v.rows; ++p)
+      for (int q = p; q < v.rows; ++q) (*x)[v.offset + SymIndex(v.rows, p, q)] = 0.5 * (value(p, q) + value(q, p));
+  } else {
+    for (int p = 0; p < v.rows; ++p)
+      for (int q = 0; q < v.cols; ++q) (*x)[v.offset + p * v.cols + q] = value(p, q);
+  }
+}
+
 double LmiProblem::ObjectiveValue(const Eigen::VectorXd& x) const {
   return objective_.empty() ? 0.0 : objective_.Evaluate(x)(0, 0);
 }

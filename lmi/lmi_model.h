@@ -117,6 +117,10 @@ class LmiProblem {
   SdpProblem ToSdp() const;
 
   Eigen::MatrixXd Value(const Variable& v, const Eigen::VectorXd& x) const;
+  /// The inverse of Value: writes value's scalars into x (a symmetric variable
+  /// takes the symmetric part of value). Throws std::invalid_argument on a shape
+  /// or size mismatch.
+  void SetValue(const Variable& v, const Eigen::MatrixXd& value, Eigen::VectorXd* x) const;
   double ObjectiveValue(const Eigen::VectorXd& x) const;
   /// The dual matrix of LMI k from a result (r.Z in the layout of ToSdp()).
   Eigen::MatrixXd Dual(int k, const SdpResult& r) const;

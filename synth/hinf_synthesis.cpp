@@ -575,8 +575,6 @@ struct Formulation {
   std::function<Controller(const Eigen::VectorXd& x_min)> at_min;
 };
 
-// The observer forms ("estimator", "observer"): the gamma SDP, the conditioning
-// solve and the reconstruction, all on the ObserverPlant.
 // An ObserverPlant in state coordinates x = T x~ (A~ = T^-1 A T, B~ = T^-1 B,
 // C~ = C T), and its LMI with the variable bounds kept on the original
 // coordinates' P and W (BuildObserverLmi's T): a congruence of every block, so
@@ -606,13 +604,8 @@ ObserverLmi CoordinateLmi(const Coordinates& c, double gamma_fixed = -1.0) {
 // P~ = Tr^T P Tr, W~ = Tr^T W; M and gamma unchanged.
 Eigen::VectorXd MapObserverPoint(const ObserverLmi& L, const Eigen::VectorXd& x, const MatrixXd& Tr) {
   Eigen::VectorXd y = x;
-  const MatrixXd P = Tr.transpose() * L.problem.Value(L.P, x) * Tr;
-  const MatrixXd W = Tr.transpose() * L.problem.Value(L.W, x);
-  const int n = L.P.rows;
-  for (int p = 0; p < n; ++p)
-    for (int q = p; q < n; ++q) y[L.P.offset + lmi::SymIndex(n, p, q)] = 0.5 * (P(p, q) + P(q, p));
-  for (int p = 0; p < W.rows(); ++p)
-    for (int q = 0; q < W.cols(); ++q) y[L.W.offset + p * W.cols() + q] = W(p, q);
+  L.problem.SetValue(L.P, Tr.transpose() * L.problem.Value(L.P, x) * Tr, &y);
+  L.problem.SetValue(L.W, Tr.transpose() * L.problem.Value(L.W, x), &y);
   return y;
 }
 
@@ -698,6 +691,8 @@ lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdp
   return out;
 }
 
+// The observer forms ("estimator", "observer"): the gamma solve, the
+// conditioning solve and the reconstruction, all on the ObserverPlant.
 Formulation ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
                                 const lmi::SdpSolverOptions& so_in) {
   Formulation f;

@@ -36,6 +36,29 @@ TEST(LmiModel, ExpressionsEvaluateAsMatrixAlgebra) {
   EXPECT_NEAR(Trace(Expr(X)).Evaluate(x)(0, 0), Xv.trace(), 1e-14);
 }
 
+TEST(LmiModel, SetValueIsTheInverseOfValue) {
+  std::mt19937 rng(5);
+  LmiProblem lmi;
+  const Variable X = lmi.Symmetric(3, "X");
+  const Variable K = lmi.Full(2, 3, "K");
+  const Variable g = lmi.Scalar("g");
+  const MatrixXd S = Rand(3, 3, rng), Kv = Rand(2, 3, rng);
+  const MatrixXd Xv = S + S.transpose();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(lmi.num_scalars());
+  lmi.SetValue(X, Xv, &x);
+  lmi.SetValue(K, Kv, &x);
+  lmi.SetValue(g, MatrixXd::Constant(1, 1, 2.5), &x);
+  EXPECT_EQ(lmi.Value(X, x), Xv);
+  EXPECT_EQ(lmi.Value(K, x), Kv);
+  EXPECT_EQ(x[g.offset], 2.5);
+  // a symmetric variable takes the symmetric part
+  lmi.SetValue(X, S, &x);
+  EXPECT_LE((lmi.Value(X, x) - 0.5 * (S + S.transpose())).norm(), 1e-15);
+  EXPECT_THROW(lmi.SetValue(K, Xv, &x), std::invalid_argument);
+  Eigen::VectorXd shorter(lmi.num_scalars() - 1);
+  EXPECT_THROW(lmi.SetValue(X, Xv, &shorter), std::invalid_argument);
+}
+
 TEST(LmiModel, CompiledSdpReproducesTheLmis) {
   std::mt19937 rng(2);
   LmiProblem lmi;

@@ -296,10 +296,9 @@ TEST(HinfSynthesis, ObserverLmiInNewCoordinatesIsACongruence) {
   const Eigen::MatrixXd S = rnd(n, n), P = S * S.transpose(), W = rnd(n, 1), M = rnd(1, 1);
   auto pack = [&](const ObserverLmi& L, const Eigen::MatrixXd& Pv, const Eigen::MatrixXd& Wv) {
     Eigen::VectorXd x = Eigen::VectorXd::Zero(L.problem.num_scalars());
-    for (int p = 0; p < n; ++p)
-      for (int q = p; q < n; ++q) x[L.P.offset + lmi::SymIndex(n, p, q)] = Pv(p, q);
-    for (int p = 0; p < n; ++p) x[L.W.offset + p] = Wv(p, 0);
-    x[L.M.offset] = M(0, 0);
+    L.problem.SetValue(L.P, Pv, &x);
+    L.problem.SetValue(L.W, Wv, &x);
+    L.problem.SetValue(L.M, M, &x);
     x[L.gamma.offset] = 1.7;
     return x;
   };
