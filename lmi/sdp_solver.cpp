@@ -541,6 +541,22 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   bool centered_feasible = false;
   double centered_delta = 0.0;
   int stalled = 0;
+  // The current center, centered once more to kPolishDelta at the current mu,
+  // and its Newton quantities (ok: the polished point is strictly feasible).
+  struct Polished {
+    bool ok = false;
+    Eigen::VectorXd x;
+    NewtonInfo newton;
+  };
+  auto polish = [&]() {
+    Polished out;
+    const StageOutcome po = runner.Center(oracle, p.c, mu, x, kPolishDelta);
+    r.iterations += po.iterations;
+    out.x = po.x;
+    out.ok = oracle.Evaluate(po.x);
+    if (out.ok) out.newton = Newton(oracle, p.c, mu);
+    return out;
+  };
   for (int stage = 0; r.iterations < opt.max_iterations; ++stage) {
     r.stages = stage + 1;
     const StageOutcome so = runner.Center(oracle, p.c, mu, x, opt.centering_delta);
@@ -586,14 +602,12 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
         centered_delta = ni.delta;
         // Center tightly once (the point is what the caller wants; delta < 1/2
         // can leave it far along flat directions of an ill-conditioned barrier).
-        const StageOutcome po = runner.Center(oracle, p.c, mu, x, kPolishDelta);
-        r.iterations += po.iterations;
-        if (oracle.Evaluate(po.x)) {
-          const NewtonInfo pn = Newton(oracle, p.c, mu);
+        const Polished po = polish();
+        if (po.ok) {
           bestx = po.x;
-          if (pn.ok) {
-            centered_delta = pn.delta;
-            if (pn.delta < 1.0) bestZ = CorrectedDual(p, oracle, pn.dx, mu);
+          if (po.newton.ok) {
+            centered_delta = po.newton.delta;
+            if (po.newton.delta < 1.0) bestZ = CorrectedDual(p, oracle, po.newton.dx, mu);
           }
         }
         break;
@@ -610,18 +624,14 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       if (merit <= opt.gap_tol) {
         // Polish: center tightly at this mu; a smaller Newton step leaves less
         // rounding in Z (its dual residual is what limits DIMACS err1 here).
-        const StageOutcome po = runner.Center(oracle, p.c, mu, x, kPolishDelta);
-        r.iterations += po.iterations;
-        if (oracle.Evaluate(po.x)) {
-          const NewtonInfo pn = Newton(oracle, p.c, mu);
-          if (pn.ok && pn.delta < 1.0) {
-            BlockMatrix Zp = CorrectedDual(p, oracle, pn.dx, mu);
-            const double pm = Merit(orig, po.x, Zp);
-            if (pm < best_gap) {
-              bestZ = Zp;
-              bestx = po.x;
-              best_gap = pm;
-            }
+        const Polished po = polish();
+        if (po.ok && po.newton.ok && po.newton.delta < 1.0) {
+          BlockMatrix Zp = CorrectedDual(p, oracle, po.newton.dx, mu);
+          const double pm = Merit(orig, po.x, Zp);
+          if (pm < best_gap) {
+            bestZ = Zp;
+            bestx = po.x;
+            best_gap = pm;
           }
         }
         break;
