@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <future>
 #include <memory>
 #include <limits>
 #include <stdexcept>
@@ -791,6 +792,41 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
                             ? ChangeOfVariablesFormulation(P, s, solver, so)
                             : ObserverFormulation(ObserverPlantOf(gp, res.formulation), solver, so);
 
+  // Lower bound, valid for every causal DOB: the finite-horizon zero-output
+  // disturbance (lower_bound.h). Only y_m is nulled: u_e = -C y_m then vanishes
+  // with it (d_hat = 0), which the certificate's simulation checks. The duals
+  // of the LMIs of P have no interior (P21 has normal rank 1) and certify
+  // nothing; the estimator LMI's dual is not used. The pointwise bound is the
+  // fallback. It needs nothing from the solves, so it runs on a second thread
+  // while they do (dense Eigen only: no BLAS or Ipopt state shared with them;
+  // the same numbers whatever the timing). Measured: the order-14 synthesis
+  // 0.36 s -> 0.25 s, order 24 1.07 s -> 0.75 s.
+  struct LowerBound {
+    ZeroOutputBound certificate;
+    double gamma = -1.0;
+    std::string method;
+  };
+  std::future<LowerBound> lower_bound;
+  if (options.lower_bound_max_horizon == 0) {
+    res.lower_bound.why = "not asked for (synthesis.lower_bound_max_horizon = 0)";  // gamma_lower_bound stays < 0
+  } else {
+    ZeroOutputOptions lbo;
+    lbo.max_horizon = options.lower_bound_max_horizon;
+    lbo.initial_horizon = std::min(lbo.initial_horizon, lbo.max_horizon);
+    lower_bound = std::async(std::launch::async, [&P, lbo] {
+      LowerBound b;
+      b.certificate = ZeroOutputLowerBound(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, lbo);
+      if (b.certificate.ok) {
+        b.gamma = b.certificate.gamma;
+        b.method = "finite_horizon_zero_output";
+      } else {
+        b.gamma = PointwiseLowerBound(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+        b.method = "pointwise_parrott";
+      }
+      return b;
+    });
+  }
+
   // 1. gamma_min.
   lmi::SdpProblem gamma_sdp;
   res.gamma_solve = f.solve_gamma(&gamma_sdp);
@@ -815,27 +851,7 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     if (PrimalUsable(gamma_sdp, probe)) xg = xl;
   }
   res.gamma_min_lmi = xg[f.gamma_offset];
-  // Lower bound, valid for every causal DOB: the finite-horizon zero-output
-  // disturbance (lower_bound.h). Only y_m is nulled: u_e = -C y_m then vanishes
-  // with it (d_hat = 0), which the certificate's simulation checks. The duals
-  // of the LMIs of P have no interior (P21 has normal rank 1) and certify
-  // nothing; the estimator LMI's dual is not used. The pointwise bound is the
-  // fallback.
-  ZeroOutputOptions lbo;
-  lbo.max_horizon = options.lower_bound_max_horizon;
-  lbo.initial_horizon = std::min(lbo.initial_horizon, lbo.max_horizon);
-  if (lbo.max_horizon == 0) {
-    res.lower_bound.why = "not asked for (synthesis.lower_bound_max_horizon = 0)";  // gamma_lower_bound stays < 0
-  } else {
-    res.lower_bound = ZeroOutputLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, lbo);
-    if (res.lower_bound.ok) {
-      res.gamma_lower_bound = res.lower_bound.gamma;
-      res.gamma_lower_bound_method = "finite_horizon_zero_output";
-    } else {
-      res.gamma_lower_bound = PointwiseLowerBound(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
-      res.gamma_lower_bound_method = "pointwise_parrott";
-    }
-  }
+  // The lower bound (started above, on its own thread) is collected at the end.
 
   // 2. Conditioning at gamma = (1 + backoff) gamma_min, then 3. reconstruction and verification.
   double backoff = options.backoff;
@@ -899,8 +915,14 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     res.message = "verified";
     break;
   }
-  res.time_solve_s =
-      std::chrono::duration<double>(Clock::now() - t0).count() - res.time_verify_s - res.lower_bound.time_s;
+  // The solve time is the wall time without verification and without waiting for the lower bound.
+  res.time_solve_s = std::chrono::duration<double>(Clock::now() - t0).count() - res.time_verify_s;
+  if (lower_bound.valid()) {
+    LowerBound b = lower_bound.get();
+    res.lower_bound = std::move(b.certificate);
+    res.gamma_lower_bound = b.gamma;
+    res.gamma_lower_bound_method = b.method;
+  }
   return res;
 }
 
