@@ -59,6 +59,7 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
     j["lower_bound"] = {{"method", r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound_method) : json(nullptr)},
                         {"certificate", b.ok ? json("lower_bound.csv") : json(nullptr)},
                         {"horizon", b.ok ? json(b.horizon) : json(nullptr)},
+                        {"route", b.ok ? json(b.route) : json(nullptr)},
                         {"residual", b.ok ? json(b.residual) : json(nullptr)},
                         {"head_energy", b.ok ? json(b.head_energy) : json(nullptr)},
                         {"gamma_shorter_horizon", b.ok && b.gamma_shorter > 0 ? json(b.gamma_shorter) : json(nullptr)},

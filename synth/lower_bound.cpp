@@ -64,23 +64,16 @@ VectorXd TopEigenvector(const MatrixXd& M) {
 
 }  // namespace
 
-ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
-                                       const std::vector<int>& zeroed, int k) {
-  const auto t0 = std::chrono::steady_clock::now();
-  (void)nu;
-  ZeroOutputBound b;
-  b.horizon = k;
-  const int nc = static_cast<int>(zeroed.size());
-  if (nc < 1 || nc >= nw) {
-    b.why = "the zeroed outputs must be at least one and fewer than the disturbance inputs";
-    return b;
-  }
-  // Markov parameters w -> z and w -> y(zeroed).
-  MatrixXd Cz = P.C.topRows(nz), Cy(nc, P.order()), Dy(nc, nw);
-  for (int r = 0; r < nc; ++r) {
-    Cy.row(r) = P.C.row(nz + zeroed[r]);
-    Dy.row(r) = P.D.row(nz + zeroed[r]).head(nw);
-  }
+namespace {
+
+// The disturbance direction (k nw entries, sample-major) of the best
+// zero-output certificate on horizon k, through an orthonormal basis of
+// null(Ty): Householder QR of Ty^T, then Q^T Tz^T. O(k^3 nw^2) with a large
+// constant (the example at k = 486: ~1e9 flops). Empty with *why on failure.
+Eigen::VectorXd HouseholderDirection(const lft::StateSpace& P, int nw, int nz, const MatrixXd& Cy, const MatrixXd& Dy,
+                                     int k, std::string* why) {
+  const int nc = static_cast<int>(Cy.rows());
+  MatrixXd Cz = P.C.topRows(nz);
   const MatrixXd Bw = P.B.leftCols(nw);
   std::vector<MatrixXd> hz(k), hy(k);
   hz[0] = P.D.topLeftCorner(nz, nw);
@@ -98,9 +91,9 @@ ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu,
   const auto rows_c = static_cast<Eigen::Index>(k) * nc;
   const VectorXd rdiag = qr.matrixQR().diagonal().head(rows_c).cwiseAbs();
   if (rdiag.minCoeff() <= kZeroOutputRankTol * rdiag.maxCoeff()) {
-    b.why = "the zeroed outputs are dependent on the horizon (R diagonal ratio " +
-            std::to_string(rdiag.minCoeff() / rdiag.maxCoeff()) + ")";
-    return b;
+    *why = "the zeroed outputs are dependent on the horizon (R diagonal ratio " +
+           std::to_string(rdiag.minCoeff() / rdiag.maxCoeff()) + ")";
+    return {};
   }
   const MatrixXd Y = qr.householderQ().adjoint() * Tz.transpose();  // Q^T Tz^T
   const MatrixXd Bm = Y.bottomRows(Y.rows() - rows_c).transpose();   // Tz N
@@ -108,12 +101,115 @@ ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu,
   const VectorXd r = Bm.rows() <= Bm.cols() ? VectorXd(Bm.transpose() * TopEigenvector(Bm))
                                              : TopEigenvector(Bm.transpose());
   if (!(r.norm() > 0.0)) {
-    b.why = "z does not respond to any zero-output disturbance on the horizon";
-    return b;
+    *why = "z does not respond to any zero-output disturbance on the horizon";
+    return {};
   }
   VectorXd g = VectorXd::Zero(Ty.cols());
   g.tail(r.size()) = r / r.norm();
-  g = qr.householderQ() * g;  // N r
+  return qr.householderQ() * g;  // N r
+}
+
+// The same direction for one zeroed output (nc = 1) through the output-zeroing
+// (zero-dynamics) system: with the pivot channel j (largest |Dy_j|) and the
+// free channels v, y = 0 holds iff w_j = -(Cy x + Dy_v v) / Dy_j, so
+//   x+ = (A - B_j Cy / Dy_j) x + (B_v - B_j Dy_v / Dy_j) v,
+// and w_j = Tg v, z = Th v with lower-triangular Toeplitz Tg, Th of that
+// system's Markov parameters. The best certificate maximizes ||Th v|| / ||N v||,
+// ||N v||^2 = v^T (I + Tg^T Tg) v = ||L^T v||^2: the top right singular vector
+// u of Th L^-T, v = L^-T u. About a third of the Householder route's flops.
+// Empty (no *why) when it does not apply: no usable pivot, or zero dynamics
+// whose response grows past kZeroDynamicsGrowth on the horizon (then the
+// Householder route decides).
+constexpr double kZeroDynamicsPivotTol = 1e-8;
+constexpr double kZeroDynamicsGrowth = 1e6;
+Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, const MatrixXd& Cy,
+                                      const MatrixXd& Dy, int k, std::string* why) {
+  if (Cy.rows() != 1) return {};
+  Eigen::Index j = 0;
+  const double dj = Dy.row(0).cwiseAbs().maxCoeff(&j);
+  const double scale = std::max(Cy.norm(), Dy.norm());
+  if (!(dj > kZeroDynamicsPivotTol * scale)) return {};
+  const double d = Dy(0, j);
+  const int p = nw - 1;
+  std::vector<int> free;
+  for (int c = 0; c < nw; ++c)
+    if (c != j) free.push_back(c);
+  const MatrixXd Bw = P.B.leftCols(nw), Dz = P.D.topLeftCorner(nz, nw), Cz = P.C.topRows(nz);
+  MatrixXd Bv(P.order(), p), Dyv(1, p), Dzv(nz, p);
+  for (int c = 0; c < p; ++c) {
+    Bv.col(c) = Bw.col(free[c]);
+    Dyv(0, c) = Dy(0, free[c]);
+    Dzv.col(c) = Dz.col(free[c]);
+  }
+  const MatrixXd Az = P.A - Bw.col(j) * Cy / d, Bz = Bv - Bw.col(j) * Dyv / d;
+  const MatrixXd Cg = -Cy / d, Dg = -Dyv / d, Cq = Cz - Dz.col(j) * Cy / d, Dq = Dzv - Dz.col(j) * Dyv / d;
+  std::vector<MatrixXd> hg(k), hq(k);
+  hg[0] = Dg;
+  hq[0] = Dq;
+  MatrixXd AkB = Bz;
+  const double g0 = 1.0 + Cg.norm() * Bz.norm() + Dg.norm();
+  for (int i = 1; i < k; ++i) {
+    hg[i] = Cg * AkB;
+    hq[i] = Cq * AkB;
+    if (!(hg[i].norm() <= kZeroDynamicsGrowth * g0)) return {};
+    AkB = Az * AkB;
+  }
+  const MatrixXd Tg = Toeplitz(hg, k), Th = Toeplitz(hq, k);
+  MatrixXd G = MatrixXd::Identity(Tg.cols(), Tg.cols());
+  G.selfadjointView<Eigen::Lower>().rankUpdate(Tg.transpose());
+  const Eigen::LLT<MatrixXd> llt(G);
+  if (llt.info() != Eigen::Success) return {};
+  const MatrixXd BtT = llt.matrixL().solve(Th.transpose());  // (Th L^-T)^T
+  const VectorXd u = BtT.cols() <= BtT.rows() ? VectorXd(BtT * TopEigenvector(BtT.transpose()))
+                                              : TopEigenvector(BtT);
+  if (!(u.norm() > 0.0)) {
+    *why = "z does not respond to any zero-output disturbance on the horizon";
+    return {};
+  }
+  const VectorXd v = llt.matrixU().solve(u);  // L^-T u
+  const VectorXd wj = Tg * v;
+  VectorXd g(static_cast<Eigen::Index>(k) * nw);
+  for (int i = 0; i < k; ++i) {
+    g[static_cast<Eigen::Index>(i) * nw + j] = wj[i];
+    for (int c = 0; c < p; ++c) g[static_cast<Eigen::Index>(i) * nw + free[c]] = v[static_cast<Eigen::Index>(i) * p + c];
+  }
+  return g / g.norm();
+}
+
+}  // namespace
+
+ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
+                                       const std::vector<int>& zeroed, int k, ZeroOutputRoute route) {
+  const auto t0 = std::chrono::steady_clock::now();
+  (void)nu;
+  ZeroOutputBound b;
+  b.horizon = k;
+  const int nc = static_cast<int>(zeroed.size());
+  if (nc < 1 || nc >= nw) {
+    b.why = "the zeroed outputs must be at least one and fewer than the disturbance inputs";
+    return b;
+  }
+  MatrixXd Cy(nc, P.order()), Dy(nc, nw);
+  for (int r = 0; r < nc; ++r) {
+    Cy.row(r) = P.C.row(nz + zeroed[r]);
+    Dy.row(r) = P.D.row(nz + zeroed[r]).head(nw);
+  }
+  if (route == ZeroOutputRoute::kAuto) {
+    // The zero-dynamics route where it applies and its certificate checks out
+    // (a residual above kZeroOutputResidualTol means cancellation in w_j), the
+    // Householder route otherwise.
+    ZeroOutputBound z = ZeroOutputLowerBoundAt(P, nw, nu, nz, ny, zeroed, k, ZeroOutputRoute::kZeroDynamics);
+    if (z.ok) return z;
+    return ZeroOutputLowerBoundAt(P, nw, nu, nz, ny, zeroed, k, ZeroOutputRoute::kHouseholder);
+  }
+  b.route = route == ZeroOutputRoute::kZeroDynamics ? "zero_dynamics" : "householder";
+  const VectorXd g = route == ZeroOutputRoute::kZeroDynamics ? ZeroDynamicsDirection(P, nw, nz, Cy, Dy, k, &b.why)
+                                                             : HouseholderDirection(P, nw, nz, Cy, Dy, k, &b.why);
+  if (g.size() == 0) {
+    if (b.why.empty()) b.why = "the zero-dynamics route does not apply (one zeroed output, a pivot, bounded zero dynamics)";
+    return b;
+  }
+  const MatrixXd Bw = P.B.leftCols(nw);
 
   // The certificate, checked by stepping P itself (not the Toeplitz matrices).
   b.disturbance.resize(k, nw);

@@ -37,7 +37,7 @@ namespace hinfdob::synth {
 /// Horizon schedule and stopping rule of ZeroOutputLowerBound.
 struct ZeroOutputOptions {
   int initial_horizon = 96;
-  int max_horizon = 768;  ///< the dense step costs O(k^3): 0.45 s at 486 (order-9 example)
+  int max_horizon = 768;  ///< the dense step costs O(k^3): 0.04-0.05 s at 486 by the zero-dynamics route (0.12-0.16 s by Householder)
   /// Stop when the certificate's energy in the first quarter of the window is
   /// below this fraction of its total: the worst-case disturbance then lives
   /// well inside the window and a longer one gains about as little. Measured on
@@ -52,8 +52,16 @@ struct ZeroOutputOptions {
   double gain_tol = 1e-6;
 };
 
+/// How the best certificate of a horizon is found (ZeroOutputLowerBoundAt):
+/// kHouseholder: an orthonormal basis of null(Ty) by QR (any number of zeroed
+/// outputs); kZeroDynamics: one zeroed output, through its output-zeroing
+/// system (a third of the flops; the example at k = 486: 0.05 s instead of
+/// 0.15 s); kAuto: kZeroDynamics where it applies and certifies, else kHouseholder.
+enum class ZeroOutputRoute { kAuto, kHouseholder, kZeroDynamics };
+
 struct ZeroOutputBound {
   bool ok = false;
+  std::string route;           ///< "zero_dynamics" or "householder": the route that produced it
   std::string why;             ///< when !ok
   double gamma = 0.0;          ///< ||z|| / ||w|| of `disturbance`, from the step-by-step simulation
   int horizon = 0;             ///< k, samples
@@ -83,6 +91,7 @@ ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, int nw, int nu, i
 
 /// The bound for one horizon k (no schedule). For tests and the schedule.
 ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
-                                       const std::vector<int>& zeroed, int k);
+                                       const std::vector<int>& zeroed, int k,
+                                       ZeroOutputRoute route = ZeroOutputRoute::kAuto);
 
 }  // namespace hinfdob::synth

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "flexible_spec.h"
+#include "io/spec.h"
 #include "synth/hinf_synthesis.h"
 
 namespace hinfdob::synth {
@@ -119,6 +121,58 @@ TEST(ZeroOutputLowerBound, RefusesWhatItCannotCertify) {
   // as many zeroed outputs as disturbances: no null space
   b = ZeroOutputLowerBoundAt(P, 3, 1, 1, 2, {0, 1, 1}, 4);
   EXPECT_FALSE(b.ok);
+}
+
+// The two routes to a horizon's best certificate (an orthonormal null-space
+// basis by Householder QR; the output-zeroing system) maximize the same ratio,
+// so they must agree, on the DOB problem of the example's plant with flexible
+// modes (order 14) and on a toy with two free disturbances.
+TEST(ZeroOutputLowerBound, ZeroDynamicsRouteAgreesWithHouseholder) {
+  using Ch = PlantChannels;
+  const io::Spec spec = io::ParseSpec(testing::FlexibleSpec(14));
+  const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
+  for (int k : {50, 200}) {
+    const ZeroOutputBound h =
+        ZeroOutputLowerBoundAt(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, k, ZeroOutputRoute::kHouseholder);
+    const ZeroOutputBound z =
+        ZeroOutputLowerBoundAt(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, k, ZeroOutputRoute::kZeroDynamics);
+    ASSERT_TRUE(h.ok) << h.why;
+    ASSERT_TRUE(z.ok) << z.why;
+    EXPECT_EQ(h.route, "householder");
+    EXPECT_EQ(z.route, "zero_dynamics");
+    EXPECT_NEAR(z.gamma, h.gamma, 1e-12 * h.gamma) << "k " << k;
+    EXPECT_LE(z.residual, 1e-13);
+    // the worst-case disturbances are the same up to sign
+    const double c = (z.disturbance.array() * h.disturbance.array()).sum() / (z.disturbance.norm() * h.disturbance.norm());
+    EXPECT_NEAR(std::abs(c), 1.0, 1e-8) << "k " << k;
+    // kAuto takes the zero-dynamics route here
+    EXPECT_EQ(ZeroOutputLowerBoundAt(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, k).route, "zero_dynamics");
+  }
+  // inputs [w1, w2, w3, u], outputs [z, y]: x+ = 0.5 x + w1 - w3, z = x + w2 - u,
+  // y = x + 0.2 w1 + w3 (pivot w3, two free channels)
+  Eigen::MatrixXd A(1, 1), B(1, 4), C(2, 1), D(2, 4);
+  A << 0.5;
+  B << 1, 0, -1, 0;
+  C << 1, 1;
+  D << 0, 1, 0, -1,  //
+      0.2, 0, 1, 0;
+  const lft::StateSpace P(A, B, C, D, 0.01);
+  const ZeroOutputBound h = ZeroOutputLowerBoundAt(P, 3, 1, 1, 1, {0}, 30, ZeroOutputRoute::kHouseholder);
+  const ZeroOutputBound z = ZeroOutputLowerBoundAt(P, 3, 1, 1, 1, {0}, 30, ZeroOutputRoute::kZeroDynamics);
+  ASSERT_TRUE(h.ok && z.ok) << h.why << z.why;
+  EXPECT_NEAR(z.gamma, h.gamma, 1e-12 * h.gamma);
+  // two zeroed outputs: only the Householder route applies, and kAuto uses it
+  MatrixXd D3(3, 4);
+  D3 << 1, 0, 0, -1,  //
+      1, 1, 0, 0,     //
+      0, 0, 1, 0;
+  const lft::StateSpace P3(MatrixXd(0, 0), MatrixXd(0, 4), MatrixXd(3, 0), D3, 0.01);
+  const ZeroOutputBound z3 = ZeroOutputLowerBoundAt(P3, 3, 1, 1, 2, {0, 1}, 4, ZeroOutputRoute::kZeroDynamics);
+  EXPECT_FALSE(z3.ok);
+  EXPECT_NE(z3.why.find("does not apply"), std::string::npos) << z3.why;
+  const ZeroOutputBound a3 = ZeroOutputLowerBoundAt(P3, 3, 1, 1, 2, {0, 1}, 4);
+  ASSERT_TRUE(a3.ok) << a3.why;
+  EXPECT_EQ(a3.route, "householder");
 }
 
 }  // namespace
