@@ -55,7 +55,7 @@ add_library(hinfdob_synth STATIC
   synth/dob_parts.cpp
   synth/dob_analysis.cpp
   synth/simulation.cpp)
-target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi)
+target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi Threads::Threads)
 target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})
 
 # io/: the boundary (JSON spec, reports).

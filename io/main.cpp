@@ -1,6 +1,7 @@
 // hinfdob: H-infinity disturbance-observer design for flight controllers.
 #include <cstdio>
 #include <fstream>
+#include <future>
 #include <thread>
 #include <algorithm>
 #include <filesystem>
@@ -28,6 +29,7 @@
 #include "synth/dob_parts.h"
 #include "synth/hinf_synthesis.h"
 #include <chrono>
+#include <future>
 #include "lmi/sdp_solver.h"
 #include "lmi/sdpa_io.h"
 
@@ -122,7 +124,14 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
           .value;
   std::vector<int> integrators;
   const lft::StateSpace modal = io::ModalForm(r.dob, &integrators);
-  const io::Float32Check f32 = io::CheckFloat32(gp, modal, r.gamma);
+  // The float32 check (a closed-loop H-inf norm) runs beside the analysis below.
+  const auto ta = std::chrono::steady_clock::now();
+  std::future<io::Float32Check> f32_check =
+      std::async(std::launch::async, [&gp, &modal, &r] { return io::CheckFloat32(gp, modal, r.gamma); });
+  const synth::DobModels models = spec.Models();
+  const synth::DobLoops loops = synth::BuildDobLoops(models, r.dob);
+  const synth::DobAnalysis an = synth::Analyze(loops);
+  const io::Float32Check f32 = f32_check.get();
   // float32 acceptance: stable and gamma within 1% of the double-precision DOB's.
   constexpr double kFloat32GammaTol = 0.01;
   if (!f32.stable || f32.gamma_rel_change > kFloat32GammaTol) {
@@ -130,15 +139,13 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
                  f32.stable ? "loses more than 1% of gamma" : "destabilizes the loop", f32.gamma, r.gamma);
     return kExitUnsolved;
   }
+  timing.analysis_s = Since(ta);
   timing.total_s = Since(t0);
   nlohmann::json j = io::ResultJson(spec, gp, r, parts, timing);
   j["gamma_baseline"] = gamma_baseline;
   j["float32"] = {{"stable", f32.stable}, {"spectral_radius", f32.spectral_radius}, {"gamma", f32.gamma},
                   {"gamma_rel_change", f32.gamma_rel_change}, {"max_pole_shift", f32.max_pole_shift}};
   j["header"] = {{"file", spec.name + "_dob.h"}, {"realization", "modal"}, {"integrator_states", integrators}};
-  const synth::DobModels models = spec.Models();
-  const synth::DobLoops loops = synth::BuildDobLoops(models, r.dob);
-  const synth::DobAnalysis an = synth::Analyze(loops);
   const nlohmann::json aj = io::AnalysisJson(an);
   j["margins"] = {{"baseline", aj["baseline"]}, {"dob", aj["dob"]}};
   j["bandwidth"] = aj["bandwidth"];
@@ -181,8 +188,10 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   std::printf("  parts                D1 %s, D2 %s, Q %s, Gn^-1 %s\n", parts.D1.stable ? "stable" : "unstable",
               parts.D2.stable ? "stable" : "unstable", parts.Q.stable ? "stable" : "unstable",
               !parts.Gn_inv.proper ? "improper" : parts.Gn_inv.stable ? "stable" : "unstable");
-  std::printf("  time                 %.2f s (parse %.3f, plant %.3f, solve %.2f, verify %.3f, lower bound %.2f)\n",
-              timing.total_s, timing.parse_s, timing.plant_s, timing.solve_s, timing.verify_s, timing.lower_bound_s);
+  std::printf("  time                 %.2f s (parse %.3f, plant %.3f, solve %.2f, verify %.3f, lower bound %.2f beside the\n"
+              "                       solve, float32 check and analysis %.2f)\n",
+              timing.total_s, timing.parse_s, timing.plant_s, timing.solve_s, timing.verify_s, timing.lower_bound_s,
+              timing.analysis_s);
   std::printf("  float32              %s, gamma %.6f (%.2g relative change)\n", f32.stable ? "stable" : "UNSTABLE",
               f32.gamma, f32.gamma_rel_change);
   PrintAnalysis(an);

@@ -109,7 +109,7 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
                             {"time_limit_s", spec.synthesis.time_limit_s}};
   j["timing"] = {{"parse_s", t.parse_s}, {"plant_s", t.plant_s}, {"solve_s", t.solve_s},
                  {"lower_bound_s", t.lower_bound_s},
-                 {"verify_s", t.verify_s}, {"total_s", t.total_s}};
+                 {"verify_s", t.verify_s}, {"analysis_s", t.analysis_s}, {"total_s", t.total_s}};
   j["provenance"] = {{"generator_version", HINFDOB_VERSION}, {"spec_sha256", spec.sha256}};
   return j;
 }

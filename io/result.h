@@ -10,7 +10,10 @@
 namespace hinfdob::io {
 
 struct Timing {
-  double parse_s = 0, plant_s = 0, solve_s = 0, verify_s = 0, lower_bound_s = 0, total_s = 0;
+  /// lower_bound_s overlaps solve_s (a second thread); analysis_s is the
+  /// float32 check, margins and bandwidth after the synthesis; total_s is the
+  /// wall time from parsing to the end of the analysis.
+  double parse_s = 0, plant_s = 0, solve_s = 0, verify_s = 0, lower_bound_s = 0, analysis_s = 0, total_s = 0;
 };
 
 nlohmann::json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth::SynthesisResult& r,

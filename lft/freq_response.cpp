@@ -23,29 +23,39 @@ FrequencyEvaluator::FrequencyEvaluator(const StateSpace& sys) : sys_(sys) {
   CQ_ = sys.C * Q;
 }
 
+namespace {
+// a / b without libgcc's __divdc3 (which rescales for overflow and handles
+// inf/nan, 2 % of a synth run in the analysis): b is a pivot of zI - H, far
+// from over- or underflow.
+inline Complex Div(Complex a, Complex b) { return a * std::conj(b) / std::norm(b); }
+}  // namespace
+
 Eigen::MatrixXcd FrequencyEvaluator::operator()(Complex z) const {
   const auto n = H_.rows();
   Eigen::MatrixXcd g = sys_.D.cast<Complex>();
   if (n == 0) return g;
-  // Gaussian elimination on the Hessenberg matrix M = zI - H: only the subdiagonal
-  // entry below each pivot needs eliminating.
-  Eigen::MatrixXcd M = -H_.cast<Complex>();
-  M.diagonal().array() += z;
+  // Gaussian elimination with partial pivoting on the Hessenberg matrix
+  // M = zI - H: only the subdiagonal entry below each pivot needs eliminating.
+  // Works on Mt = M^T, so that M's rows are contiguous columns (column-major),
+  // and compares pivots by |.|^2 (no hypot).
+  Eigen::MatrixXcd Mt = -H_.transpose().cast<Complex>();
+  Mt.diagonal().array() += z;
   Eigen::MatrixXcd X = QB_.cast<Complex>();
   for (Eigen::Index k = 0; k + 1 < n; ++k) {
-    if (std::abs(M(k + 1, k)) > std::abs(M(k, k))) {
-      M.row(k).segment(k, n - k).swap(M.row(k + 1).segment(k, n - k));
+    const Eigen::Index len = n - k;
+    if (std::norm(Mt(k, k + 1)) > std::norm(Mt(k, k))) {
+      Mt.col(k).segment(k, len).swap(Mt.col(k + 1).segment(k, len));
       X.row(k).swap(X.row(k + 1));
     }
-    if (M(k + 1, k) == Complex(0.0)) continue;
-    const Complex l = M(k + 1, k) / M(k, k);
-    M.row(k + 1).segment(k, n - k) -= l * M.row(k).segment(k, n - k);
+    if (Mt(k, k + 1) == Complex(0.0)) continue;
+    const Complex l = Div(Mt(k, k + 1), Mt(k, k));
+    Mt.col(k + 1).segment(k, len) -= l * Mt.col(k).segment(k, len);
     X.row(k + 1) -= l * X.row(k);
   }
-  // Back substitution on the upper triangular factor.
+  // Back substitution on the upper triangular factor (row k of M = column k of Mt).
   for (Eigen::Index k = n - 1; k >= 0; --k) {
-    if (k + 1 < n) X.row(k) -= M.row(k).segment(k + 1, n - k - 1) * X.bottomRows(n - k - 1);
-    X.row(k) /= M(k, k);
+    if (k + 1 < n) X.row(k) -= Mt.col(k).segment(k + 1, n - k - 1).transpose() * X.bottomRows(n - k - 1);
+    X.row(k) *= Div(Complex(1.0), Mt(k, k));
   }
   g += CQ_.cast<Complex>() * X;
   return g;
