@@ -30,6 +30,8 @@ using Clock = std::chrono::steady_clock;
 struct Run {
   bool ok = false;
   double seconds = 0.0, gamma = 0.0, gamma_min = 0.0, lower_bound = 0.0;
+  double gamma_solve_s = 0.0;  // the gamma solve alone (what CSDP's time is: one LMI solve)
+  int iterations = 0;          // its Newton iterations
   long peak_kib = 0;
   std::string message;
 };
@@ -49,8 +51,8 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
     const auto r = hinfdob::synth::SynthesizeDob(gp, spec.synthesis);
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     char buf[512];
-    const int n = std::snprintf(buf, sizeof buf, "%d %.6f %.9g %.9g %.9g %s", r.ok ? 1 : 0, s, r.gamma,
-                                r.gamma_min_lmi, r.gamma_lower_bound,
+    const int n = std::snprintf(buf, sizeof buf, "%d %.6f %.9g %.9g %.9g %.6f %d %s", r.ok ? 1 : 0, s, r.gamma,
+                                r.gamma_min_lmi, r.gamma_lower_bound, r.gamma_solve.time_s, r.gamma_solve.iterations,
                                 r.ok ? "verified" : r.message.substr(0, 300).c_str());
     if (write(fd[1], buf, n) < 0) _exit(2);
     _exit(0);
@@ -66,7 +68,7 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
   Run r;
   std::istringstream in(out);
   int ok = 0;
-  in >> ok >> r.seconds >> r.gamma >> r.gamma_min >> r.lower_bound;
+  in >> ok >> r.seconds >> r.gamma >> r.gamma_min >> r.lower_bound >> r.gamma_solve_s >> r.iterations;
   std::getline(in, r.message);
   r.ok = ok == 1;
   r.peak_kib = ru.ru_maxrss;
@@ -115,9 +117,10 @@ int main(int argc, char** argv) {
   // change-of-variables LMI as exported before the observer forms (bounded: the
   // file the CSDP times were measured on).
   std::printf("\n| order of P | ours s | status | verified gamma | backoff 0: s | verified gamma | gamma_min |"
-              " lower bound | peak MiB | CSDP s, estimator LMI | CSDP | objective | CSDP's DOB verified | ours / CSDP |"
-              " CSDP s, change-of-variables LMI | CSDP | ours / CSDP |\n");
-  std::printf("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---|---:|\n");
+              " lower bound | peak MiB | gamma solve s (Newton its) | CSDP s, estimator LMI | CSDP | objective |"
+              " CSDP's DOB verified | ours / CSDP | gamma solve / CSDP | CSDP s, change-of-variables LMI | CSDP |"
+              " ours / CSDP |\n");
+  std::printf("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---|---:|\n");
   for (size_t k = 0; k < orders.size(); ++k) {
     const int order = orders[k];
     const nlohmann::json doc = hinfdob::testing::FlexibleSpec(order);
@@ -146,12 +149,12 @@ int main(int argc, char** argv) {
     const Run& t = tight[k];
     char tg[32];
     std::snprintf(tg, sizeof tg, "%.7f", t.gamma);
-    std::printf("| %d | %.2f | %s | %.6f | %.2f | %s | %.7f | %.7f | %.1f | %.2f | %s | %.7f | %.7f | %.2f | %.1f | %s |"
-                " %.2f |\n",
+    std::printf("| %d | %.2f | %s | %.6f | %.2f | %s | %.7f | %.7f | %.1f | %.2f (%d) | %.2f | %s | %.7f | %.7f | %.2f |"
+                " %.2f | %.1f | %s | %.2f |\n",
                 order, o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, t.seconds,
-                t.ok ? tg : ("failed: " + t.message).c_str(), o.gamma_min,
-                o.lower_bound, o.peak_kib / 1024.0, cs[0], cstat[0].c_str(), cobj, cver, o.seconds / cs[0], cs[1],
-                cstat[1].c_str(), o.seconds / cs[1]);
+                t.ok ? tg : ("failed: " + t.message).c_str(), o.gamma_min, o.lower_bound, o.peak_kib / 1024.0,
+                o.gamma_solve_s, o.iterations, cs[0], cstat[0].c_str(), cobj, cver, o.seconds / cs[0],
+                o.gamma_solve_s / cs[0], cs[1], cstat[1].c_str(), o.seconds / cs[1]);
     std::fflush(stdout);
   }
   return 0;
