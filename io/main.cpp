@@ -188,8 +188,8 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   std::printf("  parts                D1 %s, D2 %s, Q %s, Gn^-1 %s\n", parts.D1.stable ? "stable" : "unstable",
               parts.D2.stable ? "stable" : "unstable", parts.Q.stable ? "stable" : "unstable",
               !parts.Gn_inv.proper ? "improper" : parts.Gn_inv.stable ? "stable" : "unstable");
-  std::printf("  time                 %.2f s (parse %.3f, plant %.3f, solve %.2f, verify %.3f, lower bound %.2f beside the\n"
-              "                       solve, float32 check and analysis %.2f)\n",
+  std::printf("  time                 %.2f s (parse %.3f, plant %.3f, solve %.2f, verify %.3f, lower bound %.2f on a\n"
+              "                       second thread, float32 check + analysis %.2f)\n",
               timing.total_s, timing.parse_s, timing.plant_s, timing.solve_s, timing.verify_s, timing.lower_bound_s,
               timing.analysis_s);
   std::printf("  float32              %s, gamma %.6f (%.2g relative change)\n", f32.stable ? "stable" : "UNSTABLE",
