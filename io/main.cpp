@@ -29,7 +29,6 @@
 #include "synth/dob_parts.h"
 #include "synth/hinf_synthesis.h"
 #include <chrono>
-#include <future>
 #include "lmi/sdp_solver.h"
 #include "lmi/sdpa_io.h"
 

@@ -62,9 +62,18 @@ VectorXd TopEigenvector(const MatrixXd& M) {
   return best;
 }
 
-}  // namespace
-
-namespace {
+// Markov parameters of (A, B, C, D) on k >= 1 samples: h[0] = D, h[j] = C A^(j-1) B.
+std::vector<MatrixXd> MarkovParameters(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D,
+                                       int k) {
+  std::vector<MatrixXd> h(k);
+  h[0] = D;
+  MatrixXd AkB = B;  // A^(j-1) B
+  for (int j = 1; j < k; ++j) {
+    h[j] = C * AkB;
+    AkB = A * AkB;
+  }
+  return h;
+}
 
 // The disturbance direction (k nw entries, sample-major) of the best
 // zero-output certificate on horizon k, through an orthonormal basis of
@@ -73,18 +82,9 @@ namespace {
 Eigen::VectorXd HouseholderDirection(const lft::StateSpace& P, int nw, int nz, const MatrixXd& Cy, const MatrixXd& Dy,
                                      int k, std::string* why) {
   const int nc = static_cast<int>(Cy.rows());
-  MatrixXd Cz = P.C.topRows(nz);
   const MatrixXd Bw = P.B.leftCols(nw);
-  std::vector<MatrixXd> hz(k), hy(k);
-  hz[0] = P.D.topLeftCorner(nz, nw);
-  hy[0] = Dy;
-  MatrixXd AkB = Bw;  // A^(j-1) Bw
-  for (int j = 1; j < k; ++j) {
-    hz[j] = Cz * AkB;
-    hy[j] = Cy * AkB;
-    AkB = P.A * AkB;
-  }
-  const MatrixXd Tz = Toeplitz(hz, k), Ty = Toeplitz(hy, k);
+  const MatrixXd Tz = Toeplitz(MarkovParameters(P.A, Bw, P.C.topRows(nz), P.D.topLeftCorner(nz, nw), k), k);
+  const MatrixXd Ty = Toeplitz(MarkovParameters(P.A, Bw, Cy, Dy, k), k);
 
   // null(Ty): the last k (nw - nc) columns of Q in Ty^T = Q R.
   const Eigen::HouseholderQR<MatrixXd> qr(Ty.transpose());
@@ -143,18 +143,11 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
   }
   const MatrixXd Az = P.A - Bw.col(j) * Cy / d, Bz = Bv - Bw.col(j) * Dyv / d;
   const MatrixXd Cg = -Cy / d, Dg = -Dyv / d, Cq = Cz - Dz.col(j) * Cy / d, Dq = Dzv - Dz.col(j) * Dyv / d;
-  std::vector<MatrixXd> hg(k), hq(k);
-  hg[0] = Dg;
-  hq[0] = Dq;
-  MatrixXd AkB = Bz;
+  const std::vector<MatrixXd> hg = MarkovParameters(Az, Bz, Cg, Dg, k);
   const double g0 = 1.0 + Cg.norm() * Bz.norm() + Dg.norm();
-  for (int i = 1; i < k; ++i) {
-    hg[i] = Cg * AkB;
-    hq[i] = Cq * AkB;
-    if (!(hg[i].norm() <= kZeroDynamicsGrowth * g0)) return {};
-    AkB = Az * AkB;
-  }
-  const MatrixXd Tg = Toeplitz(hg, k), Th = Toeplitz(hq, k);
+  for (const MatrixXd& h : hg)
+    if (!(h.norm() <= kZeroDynamicsGrowth * g0)) return {};
+  const MatrixXd Tg = Toeplitz(hg, k), Th = Toeplitz(MarkovParameters(Az, Bz, Cq, Dq, k), k);
   MatrixXd G = MatrixXd::Identity(Tg.cols(), Tg.cols());
   G.selfadjointView<Eigen::Lower>().rankUpdate(Tg.transpose());
   const Eigen::LLT<MatrixXd> llt(G);
