@@ -30,6 +30,7 @@ add_library(hinfdob_lft STATIC
   lft/analysis.cpp
   lft/hinf_norm.cpp
   lft/margins.cpp
+  lft/sos.cpp
   lft/pid.cpp)
 target_include_directories(hinfdob_lft PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hinfdob_lft PUBLIC Eigen3::Eigen)

@@ -15,15 +15,56 @@ namespace hinfdob::io {
 
 namespace {
 using Eigen::MatrixXd;
+using Eigen::VectorXd;
 using lft::Complex;
 
-// Above this condition number of the eigenvector basis the modal form would
-// amplify rounding more than the balanced realization does: keep the latter.
-constexpr double kModalBasisMaxCond = 1e8;
+/// (I - A)^-1 is used for the steady-state reset only when the LU's reciprocal
+/// condition number is above this: closer to a pole at z = 1 the steady state
+/// of float32 inputs is not a number the recursion would hold.
+constexpr double kSteadyMinRcond = 1e-12;
 
 std::string Upper(std::string s) {
   for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   return s;
+}
+
+std::string G17(double v) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+std::string G6(double v) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+MatrixXd RoundToFloat(MatrixXd a) {
+  for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = static_cast<double>(static_cast<float>(a.data()[i]));
+  return a;
+}
+
+// sum_k |A^k B| elementwise for one diagonal block of A (size 1 or 2, or all
+// of A when it is not modal); +inf when A is not stable or the sum does not
+// converge within the iteration budget. For the modal 2x2 blocks (a scaled
+// rotation, ||A^k|| = r^k) the tail bound |X_k| r / (1 - r) added at the end is
+// exact; for a dense A it is the asymptotic one.
+MatrixXd L1Sums(const MatrixXd& A, const MatrixXd& B) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const lft::StateSpace blk(A, B, MatrixXd::Zero(0, A.rows()), MatrixXd::Zero(0, B.cols()), 1.0);
+  const double r = lft::SpectralRadius(blk);
+  if (!(r < 1.0)) return MatrixXd::Constant(B.rows(), B.cols(), inf);
+  MatrixXd X = B, S = B.cwiseAbs();
+  const double first = B.norm();
+  if (first == 0.0) return S;
+  const long budget = 1000000000L / static_cast<long>(A.rows() * A.rows() * B.cols());
+  for (long k = 0; k < budget; ++k) {
+    X = (A * X).eval();
+    S += X.cwiseAbs();
+    const double tail = X.norm() * r / (1.0 - r);
+    if (tail <= kL1TailTol * first) return (S.array() + tail).matrix();
+  }
+  return MatrixXd::Constant(B.rows(), B.cols(), inf);
 }
 
 }  // namespace
@@ -36,58 +77,65 @@ std::string F(double v) {
   if (s.find_first_of(".eE") == std::string::npos) s += ".0";
   return s + "f";
 }
-namespace {
-std::string G17(double v) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-std::string G6(double v) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-}  // namespace
 
-lft::StateSpace ModalForm(const lft::StateSpace& sys, std::vector<int>* near_integrator) {
+ModalDob ModalForm(const lft::StateSpace& sys) {
+  ModalDob out;
   const int n = static_cast<int>(sys.order());
-  if (near_integrator) near_integrator->clear();
-  if (n == 0) return sys;
+  if (n == 0) {
+    out.ss = sys;
+    out.modal = true;
+    return out;
+  }
   Eigen::EigenSolver<MatrixXd> es(sys.A);
-  std::vector<int> idx(n);
-  for (int i = 0; i < n; ++i) idx[i] = i;
+  if (es.info() != Eigen::Success) {
+    out.ss = lft::Balance(sys);
+    return out;
+  }
   const auto& ev = es.eigenvalues();
-  // Deterministic order: by real part, then |imag|; the +imag member represents a pair.
-  std::sort(idx.begin(), idx.end(), [&](int a, int b) {
+  // Deterministic order: real poles first, then complex pairs (the +imag member
+  // stands for the pair), each group by real part, then |imag|.
+  std::vector<int> real_idx, pair_idx;
+  for (int i = 0; i < n; ++i) {
+    if (ev[i].imag() == 0.0) real_idx.push_back(i);
+    else if (ev[i].imag() > 0.0) pair_idx.push_back(i);
+  }
+  auto by_value = [&](int a, int b) {
     if (ev[a].real() != ev[b].real()) return ev[a].real() < ev[b].real();
     return ev[a].imag() > ev[b].imag();
-  });
+  };
+  std::sort(real_idx.begin(), real_idx.end(), by_value);
+  std::sort(pair_idx.begin(), pair_idx.end(), by_value);
+  const int n_real = static_cast<int>(real_idx.size()), n_pairs = static_cast<int>(pair_idx.size());
+  if (n_real + 2 * n_pairs != n) {
+    out.ss = lft::Balance(sys);
+    return out;
+  }
   MatrixXd T(n, n), Am = MatrixXd::Zero(n, n);
-  int col = 0;
   std::vector<std::pair<int, int>> blocks;  // (start, size)
-  for (int k : idx) {
-    const Complex l = ev[k];
-    if (l.imag() < 0) continue;
+  int col = 0;
+  for (int k : real_idx) {
+    T.col(col) = es.eigenvectors().col(k).real().normalized();
+    Am(col, col) = ev[k].real();
+    blocks.push_back({col, 1});
+    col += 1;
+  }
+  for (int k : pair_idx) {
     const Eigen::VectorXcd v = es.eigenvectors().col(k);
-    if (l.imag() == 0) {
-      T.col(col) = v.real().normalized();
-      Am(col, col) = l.real();
-      blocks.push_back({col, 1});
-      col += 1;
-    } else {
-      const double nv = v.norm();
-      T.col(col) = v.real() / nv;
-      T.col(col + 1) = v.imag() / nv;
-      Am(col, col) = Am(col + 1, col + 1) = l.real();
-      Am(col, col + 1) = l.imag();
-      Am(col + 1, col) = -l.imag();
-      blocks.push_back({col, 2});
-      col += 2;
-    }
+    const double nv = v.norm();
+    T.col(col) = v.real() / nv;
+    T.col(col + 1) = v.imag() / nv;
+    Am(col, col) = Am(col + 1, col + 1) = ev[k].real();
+    Am(col, col + 1) = ev[k].imag();
+    Am(col + 1, col) = -ev[k].imag();
+    blocks.push_back({col, 2});
+    col += 2;
   }
   Eigen::JacobiSVD<MatrixXd> svd(T);
   const double cond = svd.singularValues()(0) / svd.singularValues()(n - 1);
-  if (col != n || !(cond < kModalBasisMaxCond)) return lft::Balance(sys);
+  if (!(cond < kModalBasisMaxCond)) {
+    out.ss = lft::Balance(sys);
+    return out;
+  }
   Eigen::PartialPivLU<MatrixXd> lu(T);
   MatrixXd B = lu.solve(sys.B), C = sys.C * T;
   for (const auto& [s0, sz] : blocks) {
@@ -97,92 +145,17 @@ lft::StateSpace ModalForm(const lft::StateSpace& sys, std::vector<int>* near_int
       B.middleRows(s0, sz) /= f;
       C.middleCols(s0, sz) *= f;
     }
-    if (near_integrator && std::abs(Complex(Am(s0, s0), sz == 2 ? Am(s0, s0 + 1) : 0.0) - 1.0) < kNearIntegratorDistance)
-      for (int j = 0; j < sz; ++j) near_integrator->push_back(s0 + j);
   }
-  return lft::StateSpace(Am, B, C, sys.D, sys.Ts);
-}
-
-std::vector<std::array<double, 5>> ZpkToSos(const lft::Zpk& h) {
-  lft::Roots p = h.poles, z = h.zeros;
-  // A strictly proper part (fewer zeros than poles, e.g. D1 and Q of the
-  // estimator-form DOB) gets zeros at INFINITY: a missing factor (z - z_i) is a
-  // delay in the z^-1 form. scipy pads zeros at the origin instead, which is
-  // right for its z^-1 zpk convention but an advance of one sample per missing
-  // zero for H = k prod(z - z_i) / prod(z - p_i), ours.
-  const Complex kAtInfinity(std::numeric_limits<double>::infinity(), 0.0);
-  while (z.size() < p.size()) z.push_back(kAtInfinity);
-  while (p.size() < z.size()) p.push_back(0.0);
-  if (p.size() % 2) {
-    p.push_back(0.0);
-    z.push_back(0.0);
-  }
-  const size_t ns = p.size() / 2;
-  std::vector<std::array<double, 5>> sos(ns);
-  auto take = [](lft::Roots& r, size_t i) {
-    const Complex v = r[i];
-    r.erase(r.begin() + static_cast<long>(i));
-    return v;
-  };
-  auto nearest = [](const lft::Roots& r, Complex to, int kind) {  // kind: 0 any, 1 real only
-    size_t best = r.size();
-    for (size_t i = 0; i < r.size(); ++i) {
-      if (kind == 1 && r[i].imag() != 0.0) continue;
-      if (best == r.size() || std::abs(r[i] - to) < std::abs(r[best] - to)) best = i;
-    }
-    return best;
-  };
-  auto conj_of = [](const lft::Roots& r, Complex v) {
-    size_t best = 0;
-    for (size_t i = 0; i < r.size(); ++i)
-      if (std::abs(r[i] - std::conj(v)) < std::abs(r[best] - std::conj(v))) best = i;
-    return best;
-  };
-  for (size_t si = ns; si-- > 0;) {
-    // pole closest to the unit circle goes last
-    size_t i1 = 0;
-    for (size_t i = 1; i < p.size(); ++i)
-      if (std::abs(1.0 - std::abs(p[i])) < std::abs(1.0 - std::abs(p[i1]))) i1 = i;
-    const Complex p1 = take(p, i1);
-    Complex p2 = 0.0;
-    if (p1.imag() != 0.0) {
-      p2 = take(p, conj_of(p, p1));
-    } else {
-      const size_t j = nearest(p, p1, 1);
-      p2 = j < p.size() ? take(p, j) : Complex(0.0);
-    }
-    const size_t k1 = nearest(z, p1, 0);
-    const Complex z1 = take(z, k1);
-    Complex z2 = 0.0;
-    if (z1.imag() != 0.0) {
-      z2 = take(z, conj_of(z, z1));
-    } else {
-      const size_t k2 = nearest(z, p2, 1);
-      z2 = k2 < z.size() ? take(z, k2) : Complex(0.0);
-    }
-    const Complex as = -(p1 + p2), ap = p1 * p2;
-    const bool inf1 = std::isinf(z1.real()), inf2 = std::isinf(z2.real());
-    if (inf1 && inf2) {
-      sos[si] = {0.0, 0.0, 1.0, as.real(), ap.real()};  // 1 / ((z - p1)(z - p2)) = z^-2 / (...)
-    } else if (inf1 || inf2) {
-      const Complex zf = inf1 ? z2 : z1;  // (z - zf) / ((z - p1)(z - p2))
-      sos[si] = {0.0, 1.0, -zf.real(), as.real(), ap.real()};
-    } else {
-      const Complex bs = -(z1 + z2), bp = z1 * z2;
-      sos[si] = {1.0, bs.real(), bp.real(), as.real(), ap.real()};
-    }
-  }
-  for (int k = 0; k < 3; ++k) sos[0][k] *= h.gain;
-  return sos;
+  out.ss = lft::StateSpace(Am, B, C, sys.D, sys.Ts);
+  out.modal = true;
+  out.n_real = n_real;
+  out.n_pairs = n_pairs;
+  return out;
 }
 
 Float32Check CheckFloat32(const synth::GeneralizedPlant& gp, const lft::StateSpace& m, double gamma) {
   Float32Check f;
-  auto round = [](MatrixXd a) {
-    for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = static_cast<double>(static_cast<float>(a.data()[i]));
-    return a;
-  };
-  const lft::StateSpace kf(round(m.A), round(m.B), round(m.C), round(m.D), m.Ts);
+  const lft::StateSpace kf(RoundToFloat(m.A), RoundToFloat(m.B), RoundToFloat(m.C), RoundToFloat(m.D), m.Ts);
   const lft::StateSpace cl = lft::LftLower(gp.P, kf);
   f.spectral_radius = lft::SpectralRadius(cl);
   f.stable = f.spectral_radius < 1.0;
@@ -198,126 +171,404 @@ void SelfTestInput(int k, double* u, double* y_m) {
   *y_m = -0.1 + 0.2 * std::cos(0.17 * k);
 }
 
-std::string GenerateHeader(const Spec& spec, const lft::StateSpace& m, const std::vector<int>& integrators,
-                           const synth::DobParts& parts, double gamma, const Float32Check& f32, bool f64) {
+HeaderPlan PlanHeader(const Spec& spec, const lft::StateSpace& dob, const synth::DobParts& parts) {
+  HeaderPlan p;
+  p.modal = ModalForm(dob);
+  const lft::StateSpace& m = p.modal.ss;
+  const int n = static_cast<int>(m.order());
+  const double inf = std::numeric_limits<double>::infinity();
+  p.input_limit_u = spec.export_options.input_limit_u;
+  p.input_limit_y = spec.export_options.input_limit_y;
+  // Coefficient tables, each checked against its own state space.
+  const bool gn_filter = parts.Gn_inv.proper && parts.Gn_inv.stable;
+  const struct {
+    const char* tag;
+    const char* what;
+    const synth::SisoPart* part;
+    bool filter;
+  } defs[] = {{"D1", "D1 (u_e -> d_hat)", &parts.D1, true},
+              {"D2", "D2 (y_m -> d_hat) = Q Gn^-1", &parts.D2, true},
+              {"Q", "Q = -D1", &parts.Q, true},
+              {"GN_INV", "Gn^-1 = -D1^-1 D2", &parts.Gn_inv, gn_filter}};
+  for (const auto& d : defs) {
+    ExportedPart e;
+    e.tag = d.tag;
+    e.what = d.what;
+    e.part = d.part;
+    e.filter = d.filter;
+    if (d.filter) {
+      e.sos = lft::ZpkToSos(d.part->zpk);
+      e.check = lft::CheckTables(d.part->ss, d.part->zpk, e.sos);
+    } else if (!d.part->proper) {
+      // Only its zpk goes out (result.json): checked against -D2/D1 of the DOB.
+      double peak = 0.0, err = 0.0;
+      const double l0 = std::log(lft::kTableCheckThetaMin), l1 = std::log(3.14159265358979323846);
+      for (int i = 0; i < lft::kTableCheckPoints; ++i) {
+        const Complex z = std::polar(1.0, std::exp(l0 + (l1 - l0) * i / (lft::kTableCheckPoints - 1)));
+        const Complex ref = synth::GnInvAt(dob, z);
+        peak = std::max(peak, std::abs(ref));
+        const double dz = std::abs(lft::Evaluate(d.part->zpk, z) - ref);
+        err = std::max(err, std::isfinite(dz) ? dz : inf);
+      }
+      e.check.peak = peak;
+      e.check.zpk_error = peak > 0 ? err / peak : err;
+      e.check.ok = e.check.zpk_error <= lft::kTableTolDouble;
+      if (!e.check.ok) {
+        char b[160];
+        std::snprintf(b, sizeof b, "zpk differs from -D1^-1 D2 by %.3g of the peak gain (limit %.0e)",
+                      e.check.zpk_error, lft::kTableTolDouble);
+        e.check.why = b;
+      }
+    } else {
+      e.check = lft::CheckTables(d.part->ss, d.part->zpk, lft::ZpkToSos(d.part->zpk));
+      e.check.sos_error = e.check.sos_f32_error = e.check.run_f32_error = 0.0;  // not exported as sections
+      e.check.ok = e.check.zpk_error <= lft::kTableTolDouble;
+      if (!e.check.ok) e.check.why = "zpk differs from the state space by " + G6(e.check.zpk_error) + " of the peak gain";
+    }
+    if (!e.check.ok && p.why.empty()) p.why = e.tag + ": " + e.check.why;
+    p.parts.push_back(std::move(e));
+  }
+  // Fault guard: exact peak-to-peak bounds of each state for inputs within the limits.
+  p.x_bound = VectorXd::Zero(n);
+  std::vector<std::pair<int, int>> blocks;
+  if (p.modal.modal) {
+    for (int i = 0; i < p.modal.n_real; ++i) blocks.push_back({i, 1});
+    for (int k = 0; k < p.modal.n_pairs; ++k) blocks.push_back({p.modal.n_real + 2 * k, 2});
+  } else if (n > 0) {
+    blocks.push_back({0, n});
+  }
+  for (const auto& [s0, sz] : blocks) {
+    const MatrixXd S = L1Sums(m.A.block(s0, s0, sz, sz), m.B.middleRows(s0, sz));
+    for (int i = 0; i < sz; ++i)
+      p.x_bound(s0 + i) = kStateBoundMargin * (S(i, 0) * p.input_limit_u + S(i, 1) * p.input_limit_y);
+  }
+  const double lf = 1.0 / (1.0 + m.D(0, 0));
+  p.d_hat_bound = std::max(1.0, std::abs(lf)) *
+                  ((n > 0 ? m.C.cwiseAbs().row(0).dot(p.x_bound) : 0.0) + std::abs(m.D(0, 0)) * p.input_limit_u +
+                   std::abs(m.D(0, 1)) * p.input_limit_y);
+  if (n > 0) {
+    const Eigen::FullPivLU<MatrixXd> lu(MatrixXd::Identity(n, n) - m.A);
+    p.steady_available = lu.rcond() > kSteadyMinRcond;
+    if (p.steady_available) {
+      p.xss_u = lu.solve(m.B.col(0));
+      p.xss_y = lu.solve(m.B.col(1));
+    }
+    const lft::StateSpace rec(m.A - lf * m.B.col(0) * m.C, m.B, m.C, m.D, m.Ts);
+    p.recursion_radius = lft::SpectralRadius(rec);
+  } else {
+    p.steady_available = true;
+  }
+  // Multiply-adds: output C x + D [u; y] (n + 2), update per 1x1 block 3, per
+  // 2x2 block 8 (4 for the block, 4 for B); dense: n^2 + 2n.
+  p.macs_per_step = n + 2 + (p.modal.modal ? 3 * p.modal.n_real + 8 * p.modal.n_pairs : n * n + 2 * n);
+  p.ok = p.why.empty();
+  return p;
+}
+
+std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamma, const Float32Check& f32, bool f64) {
   // stem: every identifier starts with it; the double variant can be included beside the float one.
   const std::string nm = spec.name + (f64 ? "_dob_f64" : "_dob"), NM = Upper(nm);
   const std::string T = f64 ? "double" : "float";
-  auto F = [f64](double v) {
+  const double big = f64 ? std::numeric_limits<double>::max() : static_cast<double>(std::numeric_limits<float>::max());
+  auto F = [f64, big](double v) {
+    v = std::clamp(v, -big, big);  // bounds of +inf become the type's largest value
     if (!f64) return io::F(v);
     std::string s = G17(v);
     if (s.find_first_of(".eE") == std::string::npos) s += ".0";
     return s;
   };
-  const int n = static_cast<int>(m.order());
+  const ModalDob& md = plan.modal;
+  const lft::StateSpace& m = md.ss;
+  const int n = static_cast<int>(m.order()), n1 = std::max(1, n);
   const double d1 = m.D(0, 0), d2 = m.D(0, 1);
+  // The steady state the float recursion holds: from the coefficients as rounded.
+  VectorXd xss_u = plan.xss_u, xss_y = plan.xss_y;
+  if (!f64 && plan.steady_available && n > 0) {
+    const Eigen::FullPivLU<MatrixXd> lu(MatrixXd::Identity(n, n) - RoundToFloat(m.A));
+    const MatrixXd Bf = RoundToFloat(m.B);
+    xss_u = lu.solve(Bf.col(0));
+    xss_y = lu.solve(Bf.col(1));
+  }
+  const double rec_tau = plan.recursion_radius > 0 && plan.recursion_radius < 1
+                             ? -spec.sample_time / std::log(plan.recursion_radius)
+                             : std::numeric_limits<double>::infinity();
   std::ostringstream o;
   o << "/* " << nm << ".h: GENERATED by hinfdob " << HINFDOB_VERSION << ", DO NOT EDIT.\n"
     << " *\n"
     << " * spec sha256   " << spec.sha256 << "\n"
     << " * sample time   " << G17(spec.sample_time) << " s\n"
-    << " * gamma         " << G17(gamma) << " (verified closed-loop H-inf norm, double precision)\n"
-    << " * realization   real modal form (1x1 / 2x2 [s w; -w s] blocks), states scaled so |B_i| = |C_i|\n"
+    << " * gamma         " << G17(gamma) << " (verified closed-loop H-inf norm, double precision)\n";
+  if (md.modal)
+    o << " * realization   real modal form: " << md.n_real << " 1x1 blocks, then " << md.n_pairs
+      << " 2x2 [s w; -w s] blocks, states scaled so |B_i| = |C_i|\n";
+  else
+    o << " * realization   balanced dense A (the modal basis was too ill-conditioned)\n";
+  o << " * cost          " << plan.macs_per_step << " multiply-adds per step\n"
     << " * signals       inputs u (baseline controller output this sample) and y_m (measurement);\n"
-    << " *               output d_hat; send u_e = u - d_hat to the plant. The DOB itself is\n"
-    << " *               d_hat = D1 u_e + D2 y_m; the algebraic loop through D1(inf) is solved inside.\n"
+    << " *               output d_hat; the plant gets u_e = u - d_hat. The DOB itself is\n"
+    << " *               d_hat = D1 u_e + D2 y_m.\n"
     << " * float32 check DOB rounded to float32, closed with the plant in double:\n"
     << " *               " << (f32.stable ? "stable" : "UNSTABLE") << ", spectral radius " << G6(f32.spectral_radius)
     << ", gamma " << G6(f32.gamma) << " (relative change " << G6(f32.gamma_rel_change) << "),\n"
     << " *               largest DOB pole shift " << G6(f32.max_pole_shift) << "\n"
-    << " * precision     " << T << (f64 ? " (double-precision variant; the float32 check above is for the float header)" : "") << "\n"
+    << " * tables        D1, D2, Q" << (plan.parts.size() > 3 && plan.parts[3].filter ? ", Gn^-1" : "")
+    << " checked against their state spaces on " << lft::kTableCheckPoints << " frequencies:\n";
+  for (const ExportedPart& e : plan.parts) {
+    if (!e.filter) continue;
+    o << " *               " << e.tag << ": double " << G6(std::max(e.check.zpk_error, e.check.sos_error))
+      << ", float32 coefficients " << G6(e.check.sos_f32_error) << ", float32 DF1 run " << G6(e.check.run_f32_error)
+      << " (of peak)\n";
+  }
+  o << " * precision     " << T << (f64 ? " (double-precision variant; the float32 check above is for the float header)" : "") << "\n"
+    << " *\n"
+    << " * Use: in EXACTLY ONE C file, #define " << NM << "_IMPLEMENTATION before including this header;\n"
+    << " * every other file includes it plainly (declarations only).\n"
+    << " *\n"
+    << " * Unsaturated actuator: d_hat = " << nm << "_step(&s, u, y_m); send u - d_hat.\n"
+    << " * Saturating actuator (two phases; the state must see what the mixer applied):\n"
+    << " *   d_hat = " << nm << "_output(&s, u, y_m);  u_e = saturate(u - d_hat);\n"
+    << " *   " << nm << "_update(&s, u_e, y_m);\n"
+    << " * Engaging in flight: d0 = " << nm << "_reset_steady(&s, u_e_now, y_m_now) starts at the DOB's\n"
+    << " *   steady state (d_hat = d0); add d0 to the baseline's integrator in the same sample,\n"
+    << " *   so that u - d_hat, the command, does not jump.\n"
+    << " * Faults: a non-finite input or |u|, |u_e| > " << G6(plan.input_limit_u) << ", |y_m| > " << G6(plan.input_limit_y)
+    << " rejects the sample\n"
+    << " *   (state held, the last d_hat returned, faults + 1); a state that leaves its bound\n"
+    << " *   (" << G6(kStateBoundMargin) << " x its exact peak for inputs within the limits) or is non-finite resets it\n"
+    << " *   (d_hat = 0, faults + 1). Do not build with -ffinite-math-only / -ffast-math: the\n"
+    << " *   guards rely on NaN comparing false.\n"
+    << " * Windup: the recursion _step runs (A - B_u C / (1 + D1(inf))) has spectral radius "
+    << G6(plan.recursion_radius) << "\n"
+    << " *   (time constant " << G6(rec_tau) << " s): under saturation use the two-phase form.\n"
     << " * C99, no allocation, no libc beyond <stdint.h>/<string.h>.\n"
     << " */\n";
   o << "#ifndef " << NM << "_H\n#define " << NM << "_H\n\n#include <stdint.h>\n#include <string.h>\n\n";
   o << "#define " << NM << "_N " << n << "\n";
+  if (md.modal) {
+    o << "#define " << NM << "_N_REAL " << md.n_real << "   /* states [0, N_REAL): 1x1 blocks */\n";
+    o << "#define " << NM << "_N_PAIRS " << md.n_pairs << "  /* then 2x2 blocks [s w; -w s] */\n";
+  }
   o << "#define " << NM << "_TS " << F(spec.sample_time) << "\n";
   o << "/* 1/(1 + D1(inf)): d_hat = (C x + D1(inf) u + D2(inf) y_m) * LOOP_FACTOR */\n";
   o << "#define " << NM << "_LOOP_FACTOR " << F(1.0 / (1.0 + d1)) << "\n";
-  o << "/* states of modes within " << G6(kNearIntegratorDistance) << " of z = 1 (reset or clamp these) */\n";
-  o << "#define " << NM << "_NUM_INTEGRATOR_STATES " << integrators.size() << "\n";
-  o << "static const int " << nm << "_integrator_states[" << std::max<size_t>(1, integrators.size()) << "] = {";
-  if (integrators.empty()) o << "-1";
-  for (size_t i = 0; i < integrators.size(); ++i) o << (i ? ", " : "") << integrators[i];
-  o << "};\n\n";
-  auto arr = [&](const std::string& name, const MatrixXd& a) {
-    o << "static const " << T << " " << nm << "_" << name << "[" << std::max<Eigen::Index>(1, a.size()) << "] = {";
-    if (a.size() == 0) o << "0.0f";
-    for (Eigen::Index i = 0; i < a.rows(); ++i)
-      for (Eigen::Index j = 0; j < a.cols(); ++j) o << ((i || j) ? ", " : "") << F(a(i, j));
-    o << "};\n";
-  };
-  o << "/* row-major state space: x+ = A x + B [u_e; y_m], d_hat = C x + D [u_e; y_m] */\n";
-  arr("A", m.A);
-  arr("B", m.B);
-  arr("C", m.C);
-  arr("D", m.D);
-  o << "\ntypedef struct { " << T << " x[" << std::max(1, n) << "]; } " << nm << "_state;\n\n";
-  o << "static inline void " << nm << "_reset(" << nm << "_state *s) { memset(s, 0, sizeof *s); }\n\n";
-  o << "/* u: baseline output this sample, y_m: measurement this sample. Returns d_hat. */\n";
-  o << "static inline " << T << " " << nm << "_step(" << nm << "_state *s, " << T << " u, " << T << " y_m) {\n";
-  o << "  " << T << " xn[" << std::max(1, n) << "];\n  " << T << " d_hat = " << nm << "_D[0] * u + " << nm << "_D[1] * y_m;\n";
-  o << "  " << T << " u_e;\n  int i, j;\n";
-  o << "  for (i = 0; i < " << n << "; ++i) d_hat += " << nm << "_C[i] * s->x[i];\n";
-  o << "  d_hat *= " << NM << "_LOOP_FACTOR;\n  u_e = u - d_hat;\n";
-  o << "  for (i = 0; i < " << n << "; ++i) {\n    " << T << " acc = " << nm << "_B[2 * i] * u_e + " << nm
-    << "_B[2 * i + 1] * y_m;\n";
-  o << "    for (j = 0; j < " << n << "; ++j) acc += " << nm << "_A[i * " << n << " + j] * s->x[j];\n";
-  o << "    xn[i] = acc;\n  }\n";
-  if (n > 0) o << "  memcpy(s->x, xn, sizeof s->x);\n";
-  else o << "  (void)xn;\n";
-  o << "  return d_hat;\n}\n\n";
-  (void)d2;
-  // SOS tables
+  o << "#define " << NM << "_INPUT_LIMIT_U " << F(plan.input_limit_u) << "\n";
+  o << "#define " << NM << "_INPUT_LIMIT_Y_M " << F(plan.input_limit_y) << "\n";
+  o << "#define " << NM << "_D_HAT_BOUND " << F(plan.d_hat_bound) << "\n";
+  o << "#define " << NM << "_MACS_PER_STEP " << plan.macs_per_step << "\n";
+  o << "#define " << NM << "_HAS_RESET_STEADY " << (plan.steady_available ? 1 : 0) << "\n";
+  for (const ExportedPart& e : plan.parts) {
+    if (e.tag == "GN_INV") {
+      const bool gn_ok = e.filter;
+      o << "/* Gn^-1 = -D1^-1 D2 is " << (e.part->proper ? "proper" : "IMPROPER") << " and "
+        << (e.part->stable ? "stable" : "UNSTABLE") << (gn_ok ? "" : ": not exported as a filter; use Q Gn^-1 = D2")
+        << " */\n";
+      o << "#define " << NM << "_GN_INV_PROPER " << (e.part->proper ? 1 : 0) << "\n";
+      o << "#define " << NM << "_GN_INV_USABLE " << (gn_ok ? 1 : 0) << "\n";
+    }
+    if (!e.filter) continue;
+    o << "#define " << NM << "_" << e.tag << "_STABLE " << (e.part->stable ? 1 : 0) << "\n";
+    o << "#define " << NM << "_" << e.tag << "_SECTIONS " << e.sos.size() << "\n";
+  }
+  const int ns = spec.export_options.self_test_samples;
+  o << "#define " << NM << "_SELF_TEST_N " << ns << "\n\n";
+  o << "typedef struct {\n  " << T << " x[" << n1 << "];\n  " << T
+    << " d_hat;       /* the last estimate, returned again for a rejected sample */\n"
+    << "  uint32_t faults; /* rejected samples and state resets since the last reset */\n} " << nm << "_state;\n\n";
+  o << "#ifdef __cplusplus\nextern \"C\" {\n#endif\n";
+  o << "/* Zero state, zero faults. */\n";
+  o << "void " << nm << "_reset(" << nm << "_state *s);\n";
+  if (plan.steady_available) {
+    o << "/* The steady state for constant inputs u_e0 (applied command) and y_m0; returns its d_hat. */\n";
+    o << T << " " << nm << "_reset_steady(" << nm << "_state *s, " << T << " u_e0, " << T << " y_m0);\n";
+  }
+  o << "/* d_hat for this sample from u (baseline output) and y_m, before the command is final. */\n";
+  o << T << " " << nm << "_output(const " << nm << "_state *s, " << T << " u, " << T << " y_m);\n";
+  o << "/* Advances the state with the command the actuator really got and this sample's y_m. */\n";
+  o << "void " << nm << "_update(" << nm << "_state *s, " << T << " u_e_applied, " << T << " y_m);\n";
+  o << "/* _output then _update with u_e = u - d_hat: for an actuator that does not saturate. */\n";
+  o << T << " " << nm << "_step(" << nm << "_state *s, " << T << " u, " << T << " y_m);\n\n";
   o << "/* Second-order sections, CMSIS-DSP biquad order {b0, b1, b2, a1, a2} with a1, a2 NEGATED\n"
     << " * (y = b0 x + b1 x1 + b2 x2 + a1 y1 + a2 y2); pairing and order as scipy's zpk2sos. */\n";
-  auto sos = [&](const std::string& tag, const synth::SisoPart& part, const std::string& what) {
-    const auto s = ZpkToSos(part.zpk);
-    o << "/* " << what << (part.stable ? "" : " -- UNSTABLE: poles outside the unit circle") << " */\n";
-    o << "#define " << NM << "_" << tag << "_STABLE " << (part.stable ? 1 : 0) << "\n";
-    o << "#define " << NM << "_" << tag << "_SECTIONS " << s.size() << "\n";
-    o << "static const " << T << " " << nm << "_" << Upper(tag) << "_sos[" << std::max<size_t>(1, s.size()) << "][5] = {";
-    for (size_t k = 0; k < s.size(); ++k)
-      o << (k ? ",\n    " : "\n    ") << "{" << F(s[k][0]) << ", " << F(s[k][1]) << ", " << F(s[k][2]) << ", "
-        << F(-s[k][3]) << ", " << F(-s[k][4]) << "}";
-    if (s.empty()) o << "{0.0f, 0.0f, 0.0f, 0.0f, 0.0f}";
+  for (const ExportedPart& e : plan.parts) {
+    if (!e.filter) continue;
+    o << "/* " << e.what << (e.part->stable ? "" : " -- UNSTABLE: poles outside the unit circle") << " */\n";
+    o << "extern const " << T << " " << nm << "_" << e.tag << "_sos[" << std::max<size_t>(1, e.sos.size()) << "][5];\n";
+  }
+  o << "/* Self test: from _reset, _step(u[k], y_m[k]) gives d_hat[k] (computed in double;\n"
+    << " * compare with a tolerance of ~1e-5 relative to max |d_hat|). */\n";
+  for (const char* v : {"u", "y_m", "d_hat"})
+    o << "extern const " << T << " " << nm << "_self_test_" << v << "[" << ns << "];\n";
+  o << "#ifdef __cplusplus\n}\n#endif\n\n#endif /* " << NM << "_H */\n\n";
+
+  // ---------------------------------------------------------------- implementation
+  o << "#if defined(" << NM << "_IMPLEMENTATION) && !defined(" << NM << "_IMPLEMENTED)\n#define " << NM
+    << "_IMPLEMENTED\n\n";
+  auto arr = [&](const std::string& name, const VectorXd& a) {
+    o << "static const " << T << " " << nm << "_" << name << "[" << std::max<Eigen::Index>(1, a.size()) << "] = {";
+    if (a.size() == 0) o << F(0.0);
+    for (Eigen::Index i = 0; i < a.size(); ++i) o << (i ? ", " : "") << F(a(i));
     o << "};\n";
   };
-  sos("D1", parts.D1, "D1 (u_e -> d_hat)");
-  sos("D2", parts.D2, "D2 (y_m -> d_hat) = Q Gn^-1");
-  sos("Q", parts.Q, "Q = -D1");
-  const bool gn_ok = parts.Gn_inv.proper && parts.Gn_inv.stable;
-  o << "/* Gn^-1 = -D1^-1 D2 is " << (parts.Gn_inv.proper ? "proper" : "IMPROPER") << " and "
-    << (parts.Gn_inv.stable ? "stable" : "UNSTABLE") << (gn_ok ? "" : ": not exported as a filter; use Q Gn^-1 = D2 above")
-    << " */\n";
-  o << "#define " << NM << "_GN_INV_PROPER " << (parts.Gn_inv.proper ? 1 : 0) << "\n";
-  o << "#define " << NM << "_GN_INV_USABLE " << (gn_ok ? 1 : 0) << "\n";
-  if (gn_ok) sos("GN_INV", parts.Gn_inv, "Gn^-1 = -D1^-1 D2");
-  // self-test vectors
-  const int ns = spec.export_options.self_test_samples;
-  o << "\n/* Self test: from the reset state, feeding u[k], y_m[k] below must give d_hat[k]\n"
-    << " * (computed in double; compare with a tolerance of ~1e-5 relative to max |d_hat|). */\n";
-  o << "#define " << NM << "_SELF_TEST_N " << ns << "\n";
+  if (md.modal) {
+    VectorXd ar(md.n_real), ps(md.n_pairs), pw(md.n_pairs);
+    for (int i = 0; i < md.n_real; ++i) ar(i) = m.A(i, i);
+    for (int k = 0; k < md.n_pairs; ++k) {
+      const int j = md.n_real + 2 * k;
+      ps(k) = m.A(j, j);
+      pw(k) = m.A(j, j + 1);
+    }
+    o << "/* x+ = A x + B_u u_e + B_y y_m, A = diag(a_real, [s w; -w s] per pair); d_hat = C x + D [u_e; y_m] */\n";
+    arr("a_real", ar);
+    arr("pair_s", ps);
+    arr("pair_w", pw);
+  } else {
+    o << "/* x+ = A x + B_u u_e + B_y y_m (A row-major); d_hat = C x + D [u_e; y_m] */\n";
+    o << "static const " << T << " " << nm << "_A[" << std::max<Eigen::Index>(1, m.A.size()) << "] = {";
+    if (n == 0) o << F(0.0);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) o << ((i || j) ? ", " : "") << F(m.A(i, j));
+    o << "};\n";
+  }
+  arr("B_u", n > 0 ? VectorXd(m.B.col(0)) : VectorXd());
+  arr("B_y", n > 0 ? VectorXd(m.B.col(1)) : VectorXd());
+  arr("C", n > 0 ? VectorXd(m.C.row(0).transpose()) : VectorXd());
+  arr("D", (VectorXd(2) << d1, d2).finished());
+  o << "/* fault guard: |x_i| <= x_bound[i] for every input sequence within the limits (x " << G6(kStateBoundMargin)
+    << ") */\n";
+  arr("x_bound", plan.x_bound);
+  if (plan.steady_available) {
+    o << "/* steady state for constant inputs: x = xss_u u_e + xss_y y_m, (I - A)^-1 B */\n";
+    arr("xss_u", n > 0 ? xss_u : VectorXd());
+    arr("xss_y", n > 0 ? xss_y : VectorXd());
+  }
+  o << "\n";
+  for (const ExportedPart& e : plan.parts) {
+    if (!e.filter) continue;
+    o << "const " << T << " " << nm << "_" << e.tag << "_sos[" << std::max<size_t>(1, e.sos.size()) << "][5] = {";
+    for (size_t k = 0; k < e.sos.size(); ++k)
+      o << (k ? ",\n    " : "\n    ") << "{" << F(e.sos[k][0]) << ", " << F(e.sos[k][1]) << ", " << F(e.sos[k][2])
+        << ", " << F(-e.sos[k][3]) << ", " << F(-e.sos[k][4]) << "}";
+    if (e.sos.empty()) o << "{" << F(0.0) << ", " << F(0.0) << ", " << F(0.0) << ", " << F(0.0) << ", " << F(0.0) << "}";
+    o << "};\n";
+  }
+  // self-test vectors: the double modal DOB from rest, algebraic loop solved
   std::vector<double> us(ns), ys(ns), ds(ns);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  VectorXd x = VectorXd::Zero(n);
   for (int k = 0; k < ns; ++k) {
     SelfTestInput(k, &us[k], &ys[k]);
     const double dh = ((m.C * x)(0) + d1 * us[k] + d2 * ys[k]) / (1.0 + d1);
     ds[k] = dh;
     const Eigen::Vector2d in(us[k] - dh, ys[k]);
-    Eigen::VectorXd xn = m.A * x;
+    VectorXd xn = m.A * x;
     xn.noalias() += m.B * in;
     x.swap(xn);
   }
   auto vec = [&](const std::string& name, const std::vector<double>& v) {
-    o << "static const " << T << " " << nm << "_self_test_" << name << "[" << ns << "] = {";
+    o << "const " << T << " " << nm << "_self_test_" << name << "[" << ns << "] = {";
     for (int k = 0; k < ns; ++k) o << (k ? ", " : "") << F(v[k]);
     o << "};\n";
   };
   vec("u", us);
   vec("y_m", ys);
   vec("d_hat", ds);
-  o << "\n#endif /* " << NM << "_H */\n";
+  const std::string S = nm + "_state *s";
+  const std::string in_range = nm + "_in_range";
+  o << "\n/* |v| <= lim, false for NaN (every comparison with NaN is false): no <math.h> needed. */\n"
+    << "static int " << in_range << "(" << T << " v, " << T << " lim) { return v >= -lim && v <= lim; }\n\n";
+  o << "void " << nm << "_reset(" << S << ") { memset(s, 0, sizeof *s); }\n\n";
+  // C x + D [a; b]
+  auto dot_c = [&](const std::string& a, const std::string& b) {
+    std::string r = "  " + T + " d = " + nm + "_D[0] * " + a + " + " + nm + "_D[1] * " + b + ";\n";
+    if (n > 0) r += "  int i;\n  for (i = 0; i < " + std::to_string(n) + "; ++i) d += " + nm + "_C[i] * s->x[i];\n";
+    return r;
+  };
+  if (plan.steady_available) {
+    o << T << " " << nm << "_reset_steady(" << S << ", " << T << " u_e0, " << T << " y_m0) {\n";
+    o << "  " << nm << "_reset(s);\n";
+    o << "  if (!" << in_range << "(u_e0, " << NM << "_INPUT_LIMIT_U) || !" << in_range << "(y_m0, " << NM
+      << "_INPUT_LIMIT_Y_M)) {\n    s->faults = 1u;\n    return s->d_hat;\n  }\n";
+    o << "  {\n";
+    if (n > 0)
+      o << "    int k;\n    for (k = 0; k < " << n << "; ++k) s->x[k] = " << nm << "_xss_u[k] * u_e0 + " << nm
+        << "_xss_y[k] * y_m0;\n";
+    o << "  }\n  {\n" << dot_c("u_e0", "y_m0") << "  s->d_hat = d;\n  }\n  return s->d_hat;\n}\n\n";
+  }
+  o << T << " " << nm << "_output(const " << S << ", " << T << " u, " << T << " y_m) {\n"
+    << dot_c("u", "y_m") << "  d *= " << NM << "_LOOP_FACTOR;\n"
+    << "  if (!" << in_range << "(u, " << NM << "_INPUT_LIMIT_U) || !" << in_range << "(y_m, " << NM
+    << "_INPUT_LIMIT_Y_M)) d = s->d_hat;\n"
+    << "  return " << in_range << "(d, " << NM << "_D_HAT_BOUND) ? d : " << F(0.0) << ";\n}\n\n";
+  o << "/* 1: advanced; 0: the sample was rejected (state held) or the state was reset. */\n"
+    << "static int " << nm << "_advance(" << S << ", " << T << " u_e, " << T << " y_m) {\n"
+    << "  " << T << " xn[" << n1 << "];\n  int k;\n"
+    << "  if (!" << in_range << "(u_e, " << NM << "_INPUT_LIMIT_U) || !" << in_range << "(y_m, " << NM
+    << "_INPUT_LIMIT_Y_M)) {\n    s->faults++;\n    return 0;\n  }\n  {\n"
+    << dot_c("u_e", "y_m");
+  if (md.modal) {
+    if (md.n_real > 0)
+      o << "  for (k = 0; k < " << md.n_real << "; ++k)\n    xn[k] = " << nm << "_a_real[k] * s->x[k] + " << nm
+        << "_B_u[k] * u_e + " << nm << "_B_y[k] * y_m;\n";
+    if (md.n_pairs > 0)
+      o << "  for (k = 0; k < " << md.n_pairs << "; ++k) {\n    const int j = " << md.n_real << " + 2 * k;\n"
+        << "    const " << T << " x0 = s->x[j], x1 = s->x[j + 1], ps = " << nm << "_pair_s[k], pw = " << nm
+        << "_pair_w[k];\n"
+        << "    xn[j] = ps * x0 + pw * x1 + " << nm << "_B_u[j] * u_e + " << nm << "_B_y[j] * y_m;\n"
+        << "    xn[j + 1] = ps * x1 - pw * x0 + " << nm << "_B_u[j + 1] * u_e + " << nm << "_B_y[j + 1] * y_m;\n  }\n";
+  } else if (n > 0) {
+    o << "  for (k = 0; k < " << n << "; ++k) {\n    " << T << " acc = " << nm << "_B_u[k] * u_e + " << nm
+      << "_B_y[k] * y_m;\n    int j;\n    for (j = 0; j < " << n << "; ++j) acc += " << nm << "_A[k * " << n
+      << " + j] * s->x[j];\n    xn[k] = acc;\n  }\n";
+  }
+  if (n > 0) {
+    o << "  for (k = 0; k < " << n << "; ++k)\n    if (!" << in_range << "(xn[k], " << nm << "_x_bound[k])) {\n"
+      << "      const uint32_t f = s->faults + 1u;\n      " << nm << "_reset(s);\n      s->faults = f;\n      return 0;\n"
+      << "    }\n  memcpy(s->x, xn, sizeof s->x);\n";
+  } else {
+    o << "  (void)xn;\n  (void)k;\n";
+  }
+  o << "  s->d_hat = " << in_range << "(d, " << NM << "_D_HAT_BOUND) ? d : " << F(0.0) << ";\n  }\n  return 1;\n}\n\n";
+  o << "void " << nm << "_update(" << S << ", " << T << " u_e_applied, " << T << " y_m) {\n  (void)" << nm
+    << "_advance(s, u_e_applied, y_m);\n}\n\n";
+  o << T << " " << nm << "_step(" << S << ", " << T << " u, " << T << " y_m) {\n"
+    << "  " << T << " d, u_e;\n"
+    << "  if (!" << in_range << "(u, " << NM << "_INPUT_LIMIT_U) || !" << in_range << "(y_m, " << NM
+    << "_INPUT_LIMIT_Y_M)) {\n    s->faults++;\n    return s->d_hat;\n  }\n"
+    << "  d = " << nm << "_output(s, u, y_m);\n  u_e = u - d;\n"
+    << "  return " << nm << "_advance(s, u_e, y_m) ? d : s->d_hat;\n}\n\n";
+  o << "#endif /* " << NM << "_IMPLEMENTATION */\n";
   return o.str();
+}
+
+nlohmann::json HeaderJson(const Spec& spec, const HeaderPlan& plan) {
+  nlohmann::json t = nlohmann::json::object();
+  for (const ExportedPart& e : plan.parts) {
+    nlohmann::json c = {{"exported_as_sections", e.filter}, {"peak_gain", e.check.peak}, {"zpk_error", e.check.zpk_error}};
+    if (e.filter) {
+      c["sections"] = e.sos.size();
+      c["sos_error"] = e.check.sos_error;
+      c["sos_float32_error"] = e.check.sos_f32_error;
+      c["float32_run_error"] = e.check.run_f32_error;
+    }
+    t[e.tag] = c;
+  }
+  nlohmann::json j = {{"file", spec.name + "_dob.h"},
+                      {"realization", plan.modal.modal ? "modal" : "dense"},
+                      {"real_blocks", plan.modal.n_real},
+                      {"complex_blocks", plan.modal.n_pairs},
+                      {"macs_per_step", plan.macs_per_step},
+                      {"input_limit", {{"u", plan.input_limit_u}, {"y_m", plan.input_limit_y}}},
+                      {"recursion_spectral_radius", plan.recursion_radius},
+                      {"reset_steady", plan.steady_available},
+                      {"table_checks", t}};
+  if (spec.export_options.source_file) j["source_file"] = spec.name + "_dob.c";
+  return j;
+}
+
+std::string GenerateSource(const Spec& spec, bool f64) {
+  const std::string nm = spec.name + (f64 ? "_dob_f64" : "_dob");
+  return "/* " + nm + ".c: GENERATED by hinfdob " + HINFDOB_VERSION + ", DO NOT EDIT. The one translation unit\n" +
+         " * that holds the tables and functions of " + nm + ".h (spec sha256 " + spec.sha256 + "). */\n" +
+         "#define " + Upper(nm) + "_IMPLEMENTATION\n#include \"" + nm + ".h\"\n";
 }
 
 }  // namespace hinfdob::io

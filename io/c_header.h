@@ -1,32 +1,44 @@
-// <name>_dob.h: the DOB for the flight code (contract.md), float32-safe.
+// <name>_dob.h: the DOB for the flight code, float32-safe, fault-guarded,
+// every coefficient checked against the model it came from before it is written.
 #pragma once
 
-#include <array>
 #include <string>
 #include <vector>
 
 #include "io/spec.h"
+#include "lft/sos.h"
 #include "lft/state_space.h"
 #include "synth/dob_parts.h"
 #include "synth/generalized_plant.h"
 
 namespace hinfdob::io {
 
-/// Real modal (block-diagonal) realization: 1x1 blocks for real poles, 2x2
-/// [s w; -w s] blocks for complex pairs, each state scaled so its input and
-/// output couplings have equal norm. Rounding a modal A to float32 moves each
-/// pole by about eps_f |pole| (no polynomial coefficients involved), so poles
-/// near z = 1 keep their distance to the unit circle.
-lft::StateSpace ModalForm(const lft::StateSpace& sys, std::vector<int>* near_integrator = nullptr);
+/// A realization for the step function. modal: A is block diagonal, states
+/// [0, n_real) are 1x1 blocks (real poles), then n_pairs 2x2 blocks
+/// [s w; -w s] (complex pairs), each state scaled so its input and output
+/// couplings have equal norm. Rounding a modal A to float32 moves each pole by
+/// about eps_f |pole| (no polynomial coefficients involved). Not modal: the
+/// eigenvector basis was too ill-conditioned (kModalBasisMaxCond) and ss is the
+/// balanced dense realization.
+struct ModalDob {
+  lft::StateSpace ss;
+  bool modal = false;
+  int n_real = 0, n_pairs = 0;
+};
+ModalDob ModalForm(const lft::StateSpace& sys);
 
-/// Poles within kNearIntegratorDistance of z = 1 are listed as near-integrator
-/// states (the flight code may reset or clamp them).
-inline constexpr double kNearIntegratorDistance = 1e-2;
+/// Above this condition number of the eigenvector basis the modal form would
+/// amplify rounding more than the balanced realization does.
+inline constexpr double kModalBasisMaxCond = 1e8;
 
-/// Second-order sections of a zpk model in scipy's zpk2sos pairing and order
-/// (poles nearest the unit circle last, gain in the first section), each row
-/// {b0, b1, b2, a1, a2} of b(z)/a(z) with a = 1 + a1 z^-1 + a2 z^-2.
-std::vector<std::array<double, 5>> ZpkToSos(const lft::Zpk& z);
+/// The fault guard's state bound is this factor times the exact peak-to-peak
+/// bound of each state for inputs within the limits (sum_k |e_i' A^k B| L):
+/// float32 rounding of the recursion stays far below it, a state that runs
+/// away or turns non-finite crosses it.
+inline constexpr double kStateBoundMargin = 2.0;
+/// The l1 sums stop where the geometric tail of the remaining terms, added to
+/// the bound, is below this fraction of the first term.
+inline constexpr double kL1TailTol = 1e-9;
 
 struct Float32Check {
   bool stable = false;
@@ -39,11 +51,51 @@ struct Float32Check {
 /// Rounds the modal DOB to float32 and closes it with the generalized plant in double.
 Float32Check CheckFloat32(const synth::GeneralizedPlant& gp, const lft::StateSpace& modal_dob, double gamma);
 
+/// One exported part (D1, D2, Q, Gn^-1) as second-order sections, with the
+/// check of its zpk and sections against its state space.
+struct ExportedPart {
+  std::string tag;   ///< "D1", "D2", "Q", "GN_INV"
+  std::string what;  ///< comment text
+  const synth::SisoPart* part = nullptr;
+  bool filter = true;  ///< false: only its zpk is exported (Gn^-1 improper or unstable)
+  lft::SosTable sos;
+  lft::TableCheck check;
+};
+
+/// Everything the header holds beyond the spec, computed and checked before a
+/// byte is written.
+struct HeaderPlan {
+  ModalDob modal;
+  std::vector<ExportedPart> parts;
+  double input_limit_u = 0.0, input_limit_y = 0.0;
+  Eigen::VectorXd x_bound;         ///< per state (inf where the DOB is not stable)
+  double d_hat_bound = 0.0;        ///< |C| x_bound + |D| limits, times the loop factor
+  bool steady_available = false;   ///< I - A invertible (no pole at z = 1)
+  Eigen::VectorXd xss_u, xss_y;    ///< (I - A)^-1 B_u, (I - A)^-1 B_y
+  double recursion_radius = 0.0;   ///< spectral radius of the step's recursion A - B_u C / (1 + D1(inf))
+  int macs_per_step = 0;           ///< multiply-adds of one _step
+  bool ok = false;
+  std::string why;                 ///< first failed check, "<table>: <reason>"
+};
+
+/// Builds the modal form, the sections, the guard's bounds and the steady-state
+/// vectors, and checks every table (lft::CheckTables; the improper Gn^-1's zpk
+/// against -D1^-1 D2 of the DOB itself).
+HeaderPlan PlanHeader(const Spec& spec, const lft::StateSpace& dob, const synth::DobParts& parts);
+
 /// The header text. Deterministic: the same inputs give the same bytes.
 /// Identifiers start with <name>_dob (float) or <name>_dob_f64 (f64 = true,
 /// literals "%.17g", for flight computers with a double FPU).
-std::string GenerateHeader(const Spec& spec, const lft::StateSpace& modal_dob, const std::vector<int>& integrators,
-                           const synth::DobParts& parts, double gamma, const Float32Check& f32, bool f64 = false);
+std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamma, const Float32Check& f32,
+                           bool f64 = false);
+
+/// result.json's "header": file names, realization, guard limits, cost and the
+/// table checks (errors as fractions of each part's peak gain).
+nlohmann::json HeaderJson(const Spec& spec, const HeaderPlan& plan);
+
+/// <name>_dob.c (export.source_file): the translation unit that holds the tables
+/// and functions, for firmware that includes the header in several files.
+std::string GenerateSource(const Spec& spec, bool f64 = false);
 
 /// "%.9g" of v rounded to float, as a C float literal (always a '.' or exponent, 'f' suffix).
 std::string F(double v);

@@ -121,8 +121,13 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
       lft::HinfNorm(lft::Select(gp.P, {synth::PlantChannels::kZ},
                                 {synth::PlantChannels::kNoise, synth::PlantChannels::kDisturbance}))
           .value;
-  std::vector<int> integrators;
-  const lft::StateSpace modal = io::ModalForm(r.dob, &integrators);
+  // Every exported coefficient is checked before anything is written.
+  const io::HeaderPlan plan = io::PlanHeader(spec, r.dob, parts);
+  if (!plan.ok) {
+    std::cerr << "hinfdob: synthesis failed: exported table " << plan.why << "; nothing written\n";
+    return kExitUnsolved;
+  }
+  const lft::StateSpace& modal = plan.modal.ss;
   // The float32 check (a closed-loop H-inf norm) runs beside the analysis below.
   const auto ta = std::chrono::steady_clock::now();
   std::future<io::Float32Check> f32_check =
@@ -144,7 +149,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   j["gamma_baseline"] = gamma_baseline;
   j["float32"] = {{"stable", f32.stable}, {"spectral_radius", f32.spectral_radius}, {"gamma", f32.gamma},
                   {"gamma_rel_change", f32.gamma_rel_change}, {"max_pole_shift", f32.max_pole_shift}};
-  j["header"] = {{"file", spec.name + "_dob.h"}, {"realization", "modal"}, {"integrator_states", integrators}};
+  j["header"] = io::HeaderJson(spec, plan);
   const nlohmann::json aj = io::AnalysisJson(an);
   j["margins"] = {{"baseline", aj["baseline"]}, {"dob", aj["dob"]}};
   j["bandwidth"] = aj["bandwidth"];
@@ -153,9 +158,12 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   io::WriteBode(out, "plots", loops, r.dob);
   out.WriteText("result.json", j.dump(2) + "\n");
   if (r.lower_bound.ok) out.WriteText("lower_bound.csv", io::LowerBoundCsv(r.lower_bound));
-  out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, modal, integrators, parts, r.gamma, f32));
-  if (spec.export_options.double_precision)
-    out.WriteText(spec.name + "_dob_f64.h", io::GenerateHeader(spec, modal, integrators, parts, r.gamma, f32, true));
+  out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, plan, r.gamma, f32));
+  if (spec.export_options.source_file) out.WriteText(spec.name + "_dob.c", io::GenerateSource(spec));
+  if (spec.export_options.double_precision) {
+    out.WriteText(spec.name + "_dob_f64.h", io::GenerateHeader(spec, plan, r.gamma, f32, true));
+    if (spec.export_options.source_file) out.WriteText(spec.name + "_dob_f64.c", io::GenerateSource(spec, true));
+  }
   out.Commit();
   if (as_json) {
     std::cout << j.dump(2) << "\n";

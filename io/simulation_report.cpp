@@ -70,6 +70,7 @@ json SimulationJson(const synth::SimulationResult& r, const synth::SimulationOpt
             {"wind_amplitude", o.wind_amplitude},
             {"noise_std", o.noise_std},
             {"seed", o.seed},
+            {"actuator_limit", o.actuator_limit > 0 ? nlohmann::json(o.actuator_limit) : nlohmann::json(nullptr)},
             {"constant_duration_s", o.constant_duration_s},
             {"periodic_half_period_s", o.periodic_half_period_s},
             {"periodic_cycles", o.periodic_cycles}}},
@@ -91,6 +92,9 @@ std::string SimulationTables(const synth::SimulationResult& r, const synth::Simu
                                  .c_str(),
                   o.wind_amplitude, o.noise_std, o.seed);
     s += buf;
+    if (o.actuator_limit > 0)
+      s += F("  actuator limited to +-%g", o.actuator_limit) +
+           "; the DOBs are updated with the applied command (two-phase form)\n";
     std::snprintf(buf, sizeof buf, "  %-24s %14s %18s %14s\n", "", "baseline", "conventional [18]", "H-inf DOB");
     s += buf;
     const synth::StageMetrics* m[3] = {&sc.m_baseline, &sc.m_conventional, &sc.m_hinf};

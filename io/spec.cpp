@@ -284,6 +284,7 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
   num("settle_hold_s", o.settle_hold_s);
   num("conventional_min_disk_alpha", o.conventional_min_disk_alpha);
   num("conventional_tau_s", o.conventional_tau_s);
+  num("actuator_limit", o.actuator_limit);
   if (v.contains("periodic_cycles")) o.periodic_cycles = GetInt(v["periodic_cycles"], JoinPath(path, "periodic_cycles"));
   if (v.contains("seed")) {
     const json& sv = v["seed"];
@@ -296,8 +297,25 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
 }
 
 ExportOptions ParseExport(const json& v, const std::string& path) {
-  CheckKeys(v, path, {"double_precision", "self_test_samples"}, {});
+  CheckKeys(v, path, {"double_precision", "self_test_samples", "input_limit", "source_file"}, {});
   ExportOptions o;
+  if (v.contains("input_limit")) {
+    const std::string lp = JoinPath(path, "input_limit");
+    const json& l = v["input_limit"];
+    auto limit = [](const json& x, const std::string& at) {
+      const double d = GetNumber(x, at);
+      if (!(std::isfinite(d) && d > 0 && d <= 1e30)) Fail(at, "must be a number in (0, 1e30]");
+      return d;
+    };
+    if (l.is_object()) {
+      CheckKeys(l, lp, {"u", "y_m"}, {"u", "y_m"});
+      o.input_limit_u = limit(l["u"], JoinPath(lp, "u"));
+      o.input_limit_y = limit(l["y_m"], JoinPath(lp, "y_m"));
+    } else {
+      o.input_limit_u = o.input_limit_y = limit(l, lp);
+    }
+  }
+  if (v.contains("source_file")) o.source_file = GetBool(v["source_file"], JoinPath(path, "source_file"));
   if (v.contains("double_precision"))
     o.double_precision = GetBool(v["double_precision"], JoinPath(path, "double_precision"));
   if (v.contains("self_test_samples"))

@@ -16,6 +16,15 @@ namespace hinfdob::io {
 struct ExportOptions {
   bool double_precision = false;  ///< also emit a double-precision variant of the header
   int self_test_samples = 32;     ///< length of the self-test vectors in the header
+  /// The fault guard's input range: |u|, |u_e| <= input_limit_u and |y_m| <=
+  /// input_limit_y, in the signals' own units ("input_limit": a number for both,
+  /// or {"u": .., "y_m": ..}). The default lies beyond any normalized actuator
+  /// command and any velocity in m/s, and far enough below float32's 3.4e38
+  /// that the bounded state cannot overflow; set it to the sensor's and the
+  /// mixer's real range to catch corrupt finite samples too.
+  double input_limit_u = kDefaultInputLimit, input_limit_y = kDefaultInputLimit;
+  static constexpr double kDefaultInputLimit = 1e4;
+  bool source_file = false;       ///< also write <name>_dob.c, the one TU with the tables
   void Validate() const;          ///< throws std::invalid_argument("<key>: <reason>")
 };
 

@@ -184,16 +184,28 @@ Zpk SsToZpk(const StateSpace& sys) {
     return out;
   }
   out.poles = Poles(m);
-  out.zeros = InvariantZeros(m);
-  // Match the gain at a real point outside every root.
-  double rmax = 1.0;
-  for (const auto& r : out.poles) rmax = std::max(rmax, std::abs(r));
-  for (const auto& r : out.zeros) rmax = std::max(rmax, std::abs(r));
-  const Complex z0(2.0 * rmax + 1.0, 0.0);
+  double rpole = 1.0;
+  for (const auto& r : out.poles) rpole = std::max(rpole, std::abs(r));
+  // A numerically zero first Markov parameter (C B ~ 1e-15 |C| |B|) comes out
+  // of the pencil as a huge finite zero; it is a zero at infinity.
+  for (const auto& z : InvariantZeros(m))
+    if (std::abs(z) <= kZeroAtInfinityRatio * rpole) out.zeros.push_back(z);
+  // The gain by least squares over points on the unit circle, where both the
+  // state space and the unit-gain zpk are evaluated at moderate magnitudes
+  // (a single point outside every root would be at ~2 max|root| and lose the
+  // gain to rounding when a root is large).
   Zpk unit = out;
   unit.gain = 1.0;
-  Eigen::MatrixXcd g = FrequencyResponse(m, z0);
-  out.gain = (g(0, 0) / Evaluate(unit, z0)).real();
+  const FrequencyEvaluator ev(m);
+  double num = 0.0, den = 0.0;
+  for (int i = 0; i < kGainMatchPoints; ++i) {
+    const Complex z = std::polar(1.0, 3.14159265358979323846 * (i + 0.5) / kGainMatchPoints);
+    const Complex g = ev(z)(0, 0), e = Evaluate(unit, z);
+    if (!std::isfinite(std::abs(g)) || !std::isfinite(std::abs(e))) continue;
+    num += (std::conj(e) * g).real();
+    den += std::norm(e);
+  }
+  out.gain = den > 0 ? num / den : 0.0;
   return out;
 }
 

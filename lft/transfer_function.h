@@ -46,9 +46,20 @@ StateSpace TfToSs(const Tf& h);
 
 /// Zeros, poles and gain of a SISO state-space model: the model is first reduced
 /// to a minimal realization (MinimalRealization's default tolerance), the poles
-/// are eig(A), the zeros the finite invariant zeros, the gain matched at a point
-/// away from all roots. Throws std::invalid_argument if the model is not SISO.
+/// are eig(A), the zeros the finite invariant zeros up to kZeroAtInfinityRatio
+/// times max(1, |poles|) (larger ones are zeros at infinity: they come from a
+/// numerically zero Markov parameter), the gain a least-squares match of the
+/// response at kGainMatchPoints points on the unit circle. Throws
+/// std::invalid_argument if the model is not SISO.
 Zpk SsToZpk(const StateSpace& sys);
+/// A zero at |z| = R beyond this ratio changes the response on the unit circle by
+/// less than 1/R relative against a zero at infinity with -R in the gain: below
+/// 1e-8, i.e. under float32 resolution, while genuine zeros of identified plants
+/// and DOBs lie within 1e3 of the unit circle.
+inline constexpr double kZeroAtInfinityRatio = 1e8;
+/// Points theta = pi (i + 1/2) / N, i < N, of the gain match (off z = +-1, where
+/// integrators and differentiators put their roots).
+inline constexpr int kGainMatchPoints = 16;
 
 /// ZpkToTf(SsToZpk(sys)).
 Tf SsToTf(const StateSpace& sys);

@@ -46,6 +46,7 @@ void SimulationOptions::Validate() const {
   if (!(std::isfinite(settle_hold_s) && settle_hold_s >= 0)) bad("settle_hold_s", "must be finite and >= 0");
   if (!(std::isfinite(conventional_tau_s) && conventional_tau_s >= 0 && conventional_tau_s <= 20))
     bad("conventional_tau_s", "must be in [0, 20] (0: tune it)");
+  if (!(std::isfinite(actuator_limit) && actuator_limit >= 0)) bad("actuator_limit", "must be finite and >= 0 (0: none)");
   if (!(conventional_min_disk_alpha >= 0 && conventional_min_disk_alpha < 2))
     bad("conventional_min_disk_alpha", "must be in [0, 2) (0: match the H-inf DOB)");
 }

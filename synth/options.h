@@ -59,6 +59,11 @@ struct SimulationOptions {
   double conventional_min_disk_alpha = 0.0;
   /// > 0: use this tau (seconds) for the conventional DOB instead of tuning it.
   double conventional_tau_s = 0.0;
+  /// > 0: the actuator saturates at +-actuator_limit (the plant gets
+  /// sat(u - d_hat) + d) and the DOBs run in the header's two-phase form: d_hat
+  /// from the state, then the state updated with the command actually applied.
+  /// 0: no limit.
+  double actuator_limit = 0.0;
 
   SimulationOptions();
   void Validate() const;  ///< throws std::invalid_argument("<key>: <reason>")

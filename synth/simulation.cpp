@@ -1,5 +1,6 @@
 #include "synth/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -163,7 +164,7 @@ ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOption
 }
 
 Trace SimulateHover(const DobModels& m, const lft::StateSpace* dob, double kp, const std::vector<double>& d,
-                    const std::vector<double>& n) {
+                    const std::vector<double>& n, double limit) {
   if (d.size() != n.size()) throw std::invalid_argument("SimulateHover: d and n differ in length");
   if (m.plant.D(0, 0) != 0.0) throw std::invalid_argument("SimulateHover: the plant must be strictly proper");
   const double ts = m.plant.Ts;
@@ -182,7 +183,7 @@ Trace SimulateHover(const DobModels& m, const lft::StateSpace* dob, double kp, c
     in1 << -kp * x - y_m;
     const double u = C.Out(in1)(0);
     const double d_hat = ((D.s.C * D.x)(0) + d11 * u + d12 * y_m) / (1.0 + d11);
-    const double u_e = u - d_hat;
+    const double u_e = limit > 0 ? std::clamp(u - d_hat, -limit, limit) : u - d_hat;
     t.x.push_back(x), t.v.push_back(v), t.y_m.push_back(y_m), t.u.push_back(u), t.d_hat.push_back(d_hat),
         t.u_e.push_back(u_e);
     C.Step(in1);
@@ -263,9 +264,9 @@ SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& h
       s.d.push_back(on ? o.wind_amplitude : 0.0);
       s.n.push_back(o.noise_std * noise.Next());
     }
-    s.baseline = SimulateHover(m, nullptr, kp, s.d, s.n);
-    s.conventional = SimulateHover(m, &r.conventional.dob, kp, s.d, s.n);
-    s.hinf = SimulateHover(m, &hinf, kp, s.d, s.n);
+    s.baseline = SimulateHover(m, nullptr, kp, s.d, s.n, o.actuator_limit);
+    s.conventional = SimulateHover(m, &r.conventional.dob, kp, s.d, s.n, o.actuator_limit);
+    s.hinf = SimulateHover(m, &hinf, kp, s.d, s.n, o.actuator_limit);
     s.m_baseline = Stage(s.baseline, ts, s.wind_on_s, s.wind_off_s, o);
     s.m_conventional = Stage(s.conventional, ts, s.wind_on_s, s.wind_off_s, o);
     s.m_hinf = Stage(s.hinf, ts, s.wind_on_s, s.wind_off_s, o);

@@ -69,8 +69,11 @@ struct Trace {
 };
 
 /// Runs the loop for d (one value per sample) and noise n (same length).
+/// actuator_limit > 0: u_e = sat(u - d_hat) reaches the plant and the DOB's
+/// state is updated with that applied u_e (the header's _output/_update form);
+/// the trace's u_e is the applied command.
 Trace SimulateHover(const DobModels& m, const lft::StateSpace* dob, double position_gain,
-                    const std::vector<double>& d, const std::vector<double>& n);
+                    const std::vector<double>& d, const std::vector<double>& n, double actuator_limit = 0.0);
 
 struct StageMetrics {
   double start_s = 0.0, end_s = 0.0;  ///< wind on .. settled (|x| < band for hold) after the last wind-off

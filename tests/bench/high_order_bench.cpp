@@ -13,13 +13,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "csdp_util.h"
 #include "flexible_spec.h"
+#include "io/c_header.h"
 #include "io/spec.h"
+#include "synth/dob_parts.h"
 #include "lmi/sdpa_io.h"
 #include "synth/hinf_synthesis.h"
 
@@ -85,6 +88,90 @@ std::vector<int> Orders() {
 }
 
 }  // namespace
+
+std::string Capture(const std::string& cmd) {
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char b[4096];
+    size_t n;
+    while ((n = fread(b, 1, sizeof b, p)) > 0) out.append(b, n);
+    pclose(p);
+  }
+  return out;
+}
+
+// The header's step for a Cortex-M4F (arm-none-eabi-gcc -O2): bytes of each
+// function and instructions in _step (with what the compiler inlined into it),
+// tables in .rodata, and the multiply-adds the generator counts.
+void HeaderOnTarget(const nlohmann::json& doc, const std::string& label) {
+  using namespace hinfdob;
+  const io::Spec spec = io::ParseSpec(doc);
+  const auto gp = synth::BuildGeneralizedPlant(spec.Models());
+  const auto r = synth::SynthesizeDob(gp, spec.synthesis);
+  if (!r.ok) {
+    std::printf("| %s | synthesis failed: %s |\n", label.c_str(), r.message.c_str());
+    return;
+  }
+  const auto parts = synth::SplitDob(r.dob);
+  const io::HeaderPlan plan = io::PlanHeader(spec, r.dob, parts);
+  const std::string dir = (std::filesystem::temp_directory_path() / ("hinfdob_m4_" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const std::string h = dir + "/" + spec.name + "_dob.h", c = dir + "/m4.c", o = dir + "/m4.o";
+  std::FILE* f = std::fopen(h.c_str(), "w");
+  std::fputs(io::GenerateHeader(spec, plan, r.gamma, io::CheckFloat32(gp, plan.modal.ss, r.gamma)).c_str(), f);
+  std::fclose(f);
+  std::string up = spec.name;
+  for (char& ch : up) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  f = std::fopen(c.c_str(), "w");
+  std::fprintf(f, "#define %s_DOB_IMPLEMENTATION\n#include \"%s\"\n", up.c_str(), h.c_str());
+  std::fclose(f);
+  const std::string cc = "arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -std=c99 -O2 -c -o " +
+                         o + " " + c + " 2>&1";
+  const std::string err = Capture(cc);
+  if (!std::filesystem::exists(o)) {
+    std::printf("| %s | arm-none-eabi-gcc failed: %s |\n", label.c_str(), err.c_str());
+    return;
+  }
+  auto sym_size = [&](const std::string& name) {
+    std::istringstream in(Capture("arm-none-eabi-nm -S " + o));
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string addr, size, type, sym;
+      if (ls >> addr >> size >> type >> sym && sym == name) return std::strtol(size.c_str(), nullptr, 16);
+    }
+    return 0L;
+  };
+  const std::string dis = Capture("arm-none-eabi-objdump -d --no-show-raw-insn " + o);
+  // instructions of one sample's work: _step and what it calls (_output, _advance)
+  long insns = 0;
+  for (const char* fn : {"_dob_step", "_dob_output", "_dob_advance"}) {
+    const std::string head = "<" + spec.name + fn + ">:";
+    const size_t at = dis.find(head);
+    if (at == std::string::npos) continue;
+    std::istringstream in(dis.substr(at + head.size()));
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line) && !line.empty()) ++insns;
+  }
+  std::istringstream sz(Capture("arm-none-eabi-size -A " + o));
+  std::string line;
+  long text = 0, rodata = 0;
+  while (std::getline(sz, line)) {
+    std::istringstream ls(line);
+    std::string sec;
+    long bytes = 0;
+    if (!(ls >> sec >> bytes)) continue;
+    if (sec == ".text") text = bytes;
+    if (sec == ".rodata") rodata = bytes;
+  }
+  const int n = static_cast<int>(r.dob.order());
+  std::printf("| %s | %d | %s | %d | %d | %ld | %ld | %ld | %ld | %ld | %ld |\n", label.c_str(), n,
+              plan.modal.modal ? "modal" : "dense", plan.macs_per_step, n * n + 3 * n + 2,
+              sym_size(spec.name + "_dob_step"), sym_size(spec.name + "_dob_output"), sym_size(spec.name + "_dob_advance"),
+              insns, text, rodata);
+  std::filesystem::remove_all(dir);
+}
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
@@ -157,5 +244,14 @@ int main(int argc, char** argv) {
                 o.gamma_solve_s / cs[0], cs[1], cstat[1].c_str(), o.seconds / cs[1]);
     std::fflush(stdout);
   }
+  if (std::system("arm-none-eabi-gcc --version > /dev/null 2>&1") != 0) {
+    std::printf("\nheader on the target: arm-none-eabi-gcc not installed\n");
+    return 0;
+  }
+  std::printf("\nThe header's step on a Cortex-M4F (arm-none-eabi-gcc -O2, bytes)\n\n| spec | DOB order | realization | multiply-adds | dense would be | _step B | _output B |"
+              " _advance B | instructions (step + output + advance) | .text B | .rodata B |\n|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::ifstream ex(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
+  HeaderOnTarget(nlohmann::json::parse(ex), "example");
+  HeaderOnTarget(hinfdob::testing::FlexibleSpec(44), "generalized order 44");
   return 0;
 }

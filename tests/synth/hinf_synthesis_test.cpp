@@ -18,6 +18,7 @@
 #include "synth/dob_parts.h"
 #include "csdp_util.h"
 #include "test_util.h"
+#include "random_spec.h"
 
 namespace hinfdob::synth {
 namespace {
@@ -153,40 +154,6 @@ TEST(HinfSynthesis, SameAnswerForEveryRealization) {
   }
 }
 
-// Random plants of order 1-8 with an integrator and a NMP zero, stabilizing PIDs, assorted weights.
-json RandomSpec(std::mt19937& rng, int order) {
-  std::uniform_real_distribution<double> u(0, 1);
-  for (int attempt = 0; attempt < 200; ++attempt) {
-    json poles = json::array({1.0});
-    json zeros = json::array();
-    if (order >= 2) zeros.push_back(-(1.5 + 2 * u(rng)));  // NMP zero outside the unit circle
-    while (static_cast<int>(poles.size()) < order) {
-      if (order - static_cast<int>(poles.size()) >= 2 && u(rng) < 0.4) {
-        const double r = 0.2 + 0.7 * u(rng), th = 0.2 + 2.0 * u(rng);
-        poles.push_back({r * std::cos(th), r * std::sin(th)});
-        poles.push_back({r * std::cos(th), -r * std::sin(th)});
-      } else {
-        poles.push_back(0.1 + 0.85 * u(rng));
-      }
-    }
-    while (static_cast<int>(zeros.size()) < order - 1 && u(rng) < 0.5) zeros.push_back(-0.5 + u(rng));
-    json doc = {{"name", "rnd"},
-                {"sample_time", 0.01},
-                {"plant", {{"zpk", {{"zeros", zeros}, {"poles", poles}, {"gain", 0.01 + 0.05 * u(rng)}}}}},
-                {"baseline", {{"pid", {{"kp", 0.05 + 0.3 * u(rng)}, {"ki", 0.01 + 0.1 * u(rng)}}}}},
-                {"weights",
-                 {{"noise", {{"tf", {{"num", {1.0 + 20 * u(rng), -(0.9 + 0.09 * u(rng))}}, {"den", {1.0, 0.3 * u(rng)}}}}}},
-                  {"disturbance",
-                   {{"tf", {{"num", {0.01 + 0.05 * u(rng), 0.005}}, {"den", {1.0, -(0.95 + 0.0499 * u(rng))}}}}}}}}};
-    try {
-      io::ParseSpec(doc);  // stabilizing baseline?
-      return doc;
-    } catch (const io::InputError&) {
-    }
-  }
-  return json();
-}
-
 // CSDP's objective on an SDPA file, or NaN when CSDP is absent or did not solve
 // it (codes other than 0 / 3, or a relative gap above 1e-3).
 double CsdpObjective(const std::string& file) {
@@ -217,7 +184,7 @@ double CsdpGamma(const GeneralizedPlant& gp, const std::string& stem, std::strin
 TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
   std::mt19937 rng(4242);
   for (int order = 1; order <= 8; ++order) {
-    const json doc = RandomSpec(rng, order);
+    const json doc = testing::RandomSpec(rng, order);
     ASSERT_FALSE(doc.is_null()) << "no stabilizing PID found for order " << order;
     const io::Spec spec = io::ParseSpec(doc);
     const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());

@@ -116,6 +116,32 @@ TEST(Simulation, ConstantWindLeavesNoSteadyError) {
   }
 }
 
+// d = 1.2 against a +-1 actuator for 3 s: the DOB's state is updated with the
+// saturated command, so d_hat estimates the true d (within 20 %) instead of
+// winding up, and the plant never gets more than the limit.
+TEST(Simulation, ActuatorLimitKeepsTheEstimateNearTheTrueDisturbance) {
+  const Example& e = GetExample();
+  const double ts = e.m.plant.Ts;
+  const int on = static_cast<int>(5.0 / ts), off = on + static_cast<int>(std::lround(3.0 / ts)), N = off + 3000;
+  std::vector<double> d(N, 0.0), n(N, 0.0);
+  for (int k = on; k < off; ++k) d[k] = 1.2;
+  const Trace t = SimulateHover(e.m, &e.dob, 0.95, d, n, 1.0);
+  double dmax = 0.0, uemax = 0.0;
+  for (int k = 0; k < N; ++k) {
+    uemax = std::max(uemax, std::abs(t.u_e[k]));
+    if (k >= on && k < off) dmax = std::max(dmax, std::abs(t.d_hat[k]));
+  }
+  EXPECT_LE(uemax, 1.0);
+  EXPECT_LE(dmax, 1.2 * 1.2);
+  EXPECT_NEAR(t.d_hat[off - 1], 1.2, 0.2 * 1.2);
+  // unlimited, the same run never saturates and d_hat is the same estimator: it converges to d as well
+  const Trace free = SimulateHover(e.m, &e.dob, 0.95, d, n);
+  EXPECT_NEAR(free.d_hat[off - 1], 1.2, 0.2 * 1.2);
+  double free_uemax = 0.0;
+  for (double v : free.u_e) free_uemax = std::max(free_uemax, std::abs(v));
+  EXPECT_GT(free_uemax, 1.0) << "the scenario must saturate the limited run";
+}
+
 // A sine force at one frequency: the simulated steady state has the amplitude
 // and phase of the hover loop's frequency response d -> x and d -> d_hat.
 TEST(Simulation, SineResponseMatchesTheFrequencyResponse) {

@@ -1,0 +1,199 @@
+#include "lft/sos.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "lft/freq_response.h"
+
+namespace hinfdob::lft {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+SosTable ZpkToSos(const Zpk& h) {
+  Roots p = h.poles, z = h.zeros;
+  // A strictly proper part (fewer zeros than poles, e.g. D1 and Q of the
+  // estimator-form DOB) gets zeros at INFINITY: a missing factor (z - z_i) is a
+  // delay in the z^-1 form. scipy pads zeros at the origin instead, which is
+  // right for its z^-1 zpk convention but an advance of one sample per missing
+  // zero for H = k prod(z - z_i) / prod(z - p_i), ours.
+  const Complex kAtInfinity(std::numeric_limits<double>::infinity(), 0.0);
+  while (z.size() < p.size()) z.push_back(kAtInfinity);
+  while (p.size() < z.size()) p.push_back(0.0);
+  if (p.size() % 2) {
+    p.push_back(0.0);
+    z.push_back(0.0);
+  }
+  const size_t ns = p.size() / 2;
+  SosTable sos(ns);
+  auto take = [](Roots& r, size_t i) {
+    const Complex v = r[i];
+    r.erase(r.begin() + static_cast<long>(i));
+    return v;
+  };
+  auto nearest = [](const Roots& r, Complex to, int kind) {  // kind: 0 any, 1 real only
+    size_t best = r.size();
+    for (size_t i = 0; i < r.size(); ++i) {
+      if (kind == 1 && r[i].imag() != 0.0) continue;
+      if (best == r.size() || std::abs(r[i] - to) < std::abs(r[best] - to)) best = i;
+    }
+    return best;
+  };
+  auto conj_of = [](const Roots& r, Complex v) {
+    size_t best = 0;
+    for (size_t i = 0; i < r.size(); ++i)
+      if (std::abs(r[i] - std::conj(v)) < std::abs(r[best] - std::conj(v))) best = i;
+    return best;
+  };
+  for (size_t si = ns; si-- > 0;) {
+    // pole closest to the unit circle goes last
+    size_t i1 = 0;
+    for (size_t i = 1; i < p.size(); ++i)
+      if (std::abs(1.0 - std::abs(p[i])) < std::abs(1.0 - std::abs(p[i1]))) i1 = i;
+    const Complex p1 = take(p, i1);
+    Complex p2 = 0.0;
+    if (p1.imag() != 0.0) {
+      p2 = take(p, conj_of(p, p1));
+    } else {
+      const size_t j = nearest(p, p1, 1);
+      p2 = j < p.size() ? take(p, j) : Complex(0.0);
+    }
+    const size_t k1 = nearest(z, p1, 0);
+    const Complex z1 = take(z, k1);
+    Complex z2 = 0.0;
+    if (z1.imag() != 0.0) {
+      z2 = take(z, conj_of(z, z1));
+    } else {
+      const size_t k2 = nearest(z, p2, 1);
+      z2 = k2 < z.size() ? take(z, k2) : Complex(0.0);
+    }
+    const Complex as = -(p1 + p2), ap = p1 * p2;
+    const bool inf1 = std::isinf(z1.real()), inf2 = std::isinf(z2.real());
+    if (inf1 && inf2) {
+      sos[si] = {0.0, 0.0, 1.0, as.real(), ap.real()};  // 1 / ((z - p1)(z - p2)) = z^-2 / (...)
+    } else if (inf1 || inf2) {
+      const Complex zf = inf1 ? z2 : z1;  // (z - zf) / ((z - p1)(z - p2))
+      sos[si] = {0.0, 1.0, -zf.real(), as.real(), ap.real()};
+    } else {
+      const Complex bs = -(z1 + z2), bp = z1 * z2;
+      sos[si] = {1.0, bs.real(), bp.real(), as.real(), ap.real()};
+    }
+  }
+  for (int k = 0; k < 3; ++k) sos[0][k] *= h.gain;
+  return sos;
+}
+
+Complex SosResponse(const SosTable& sos, Complex z) {
+  const Complex zi = 1.0 / z, zi2 = zi * zi;
+  Complex h = 1.0;
+  for (const Section& s : sos) h *= (s[0] + s[1] * zi + s[2] * zi2) / (1.0 + s[3] * zi + s[4] * zi2);
+  return h;
+}
+
+std::vector<float> RunSosDf1Float32(const SosTable& sos, const std::vector<float>& x) {
+  struct Df1 {
+    float b0, b1, b2, a1, a2;  // a1, a2 negated, as CMSIS stores them
+    float x1 = 0.0f, x2 = 0.0f, y1 = 0.0f, y2 = 0.0f;
+  };
+  std::vector<Df1> st;
+  for (const Section& s : sos)
+    st.push_back({static_cast<float>(s[0]), static_cast<float>(s[1]), static_cast<float>(s[2]),
+                  static_cast<float>(-s[3]), static_cast<float>(-s[4])});
+  std::vector<float> y(x.size());
+  for (size_t k = 0; k < x.size(); ++k) {
+    float in = x[k];
+    for (Df1& q : st) {
+      float acc = q.b0 * in;
+      acc += q.b1 * q.x1;
+      acc += q.b2 * q.x2;
+      acc += q.a1 * q.y1;
+      acc += q.a2 * q.y2;
+      q.x2 = q.x1;
+      q.x1 = in;
+      q.y2 = q.y1;
+      q.y1 = acc;
+      in = acc;
+    }
+    y[k] = in;
+  }
+  return y;
+}
+
+TableCheck CheckTables(const StateSpace& ss, const Zpk& zpk, const SosTable& sos) {
+  if (ss.inputs() != 1 || ss.outputs() != 1)
+    throw std::invalid_argument("CheckTables: model must be SISO");
+  TableCheck c;
+  const FrequencyEvaluator ev(ss);
+  SosTable rounded = sos;
+  for (Section& s : rounded)
+    for (double& v : s) v = static_cast<double>(static_cast<float>(v));
+  const double l0 = std::log(kTableCheckThetaMin), l1 = std::log(kPi);
+  std::vector<Complex> ref(kTableCheckPoints), hz(kTableCheckPoints), hs(kTableCheckPoints), hf(kTableCheckPoints);
+  for (int i = 0; i < kTableCheckPoints; ++i) {
+    const double th = std::exp(l0 + (l1 - l0) * i / (kTableCheckPoints - 1));
+    const Complex z = std::polar(1.0, th);
+    ref[i] = ev(z)(0, 0);
+    hz[i] = Evaluate(zpk, z);
+    hs[i] = SosResponse(sos, z);
+    hf[i] = SosResponse(rounded, z);
+    c.peak = std::max(c.peak, std::abs(ref[i]));
+  }
+  auto err = [&](const std::vector<Complex>& h) {
+    double e = 0.0;
+    for (int i = 0; i < kTableCheckPoints; ++i) {
+      const double d = std::abs(h[i] - ref[i]);
+      e = std::max(e, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
+    }
+    return c.peak > 0 ? e / c.peak : e;
+  };
+  c.zpk_error = err(hz);
+  c.sos_error = err(hs);
+  c.sos_f32_error = err(hf);
+  // The float32 run against the double state space on the same (float) input.
+  std::vector<float> u(kTableRunSamples);
+  unsigned s = 12345u;
+  for (float& v : u) {
+    s = s * 1664525u + 1013904223u;
+    v = static_cast<float>((s >> 8) * (1.0 / 16777216.0) - 0.5);
+  }
+  const std::vector<float> yf = RunSosDf1Float32(sos, u);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(ss.order());
+  double peak_y = 0.0, e_run = 0.0;
+  for (int k = 0; k < kTableRunSamples; ++k) {
+    const double uk = u[k];
+    const double y = (ss.C * x)(0) + ss.D(0, 0) * uk;
+    x = (ss.A * x + ss.B * uk).eval();
+    peak_y = std::max(peak_y, std::abs(y));
+    const double d = std::abs(static_cast<double>(yf[k]) - y);
+    e_run = std::max(e_run, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
+  }
+  c.run_f32_error = peak_y > 0 ? e_run / peak_y : e_run;
+  char b[200];
+  if (!(c.peak > 0) || !std::isfinite(c.peak)) {
+    c.why = "the state space has no finite nonzero response on the check grid";
+  } else if (!(c.zpk_error <= kTableTolDouble)) {
+    std::snprintf(b, sizeof b, "zpk differs from the state space by %.3g of the peak gain (limit %.0e)", c.zpk_error,
+                  kTableTolDouble);
+    c.why = b;
+  } else if (!(c.sos_error <= kTableTolDouble)) {
+    std::snprintf(b, sizeof b, "sections differ from the state space by %.3g of the peak gain (limit %.0e)",
+                  c.sos_error, kTableTolDouble);
+    c.why = b;
+  } else if (!(c.sos_f32_error <= kTableTolFloat32)) {
+    std::snprintf(b, sizeof b, "sections rounded to float32 differ by %.3g of the peak gain (limit %.0e)",
+                  c.sos_f32_error, kTableTolFloat32);
+    c.why = b;
+  } else if (!(c.run_f32_error <= kTableTolFloat32)) {
+    std::snprintf(b, sizeof b, "the float32 DF1 cascade run differs by %.3g of the peak output (limit %.0e)",
+                  c.run_f32_error, kTableTolFloat32);
+    c.why = b;
+  }
+  c.ok = c.why.empty();
+  return c;
+}
+
+}  // namespace hinfdob::lft
