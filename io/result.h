@@ -1,4 +1,4 @@
-// result.json of `hinfdob synth` (contract.md).
+// result.json of `hinfdob synth`: the keys users and tests rely on.
 #pragma once
 
 #include <nlohmann/json.hpp>

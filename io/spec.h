@@ -1,4 +1,4 @@
-// The JSON spec of contract.md: parsing and strict validation.
+// The JSON spec (docs/design/problem.md): parsing and strict validation.
 #pragma once
 
 #include <string>

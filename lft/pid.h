@@ -1,4 +1,4 @@
-// The discrete PID of the spec (contract.md):
+// The discrete PID of the spec (docs/design/problem.md):
 //   C(z) = kp + ki Ts/(z-1) + kd (1-a)(z-1) / (Ts (z-a)),  a = exp(-2 pi f Ts), a = 0 without filter.
 #pragma once
 

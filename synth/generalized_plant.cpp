@@ -55,7 +55,7 @@ GeneralizedPlant BuildGeneralizedPlant(const DobModels& m) {
   // Canonical realizations: every model goes through its zeros, poles and gain
   // and back to the cascade-of-sections form, so P (and with it the LMI and the
   // solver's path) depends on the transfer functions only, not on the basis the
-  // user wrote an ss model in (notes.md: CSDP's answer changed with the basis).
+  // user wrote an ss model in (docs/design/problem.md: generic solvers' answers change with the basis).
   const DobModels c{Canonical(m.plant), Canonical(m.baseline), Canonical(m.noise_weight),
                     Canonical(m.disturbance_weight)};
   return BuildFromCanonical(c);

@@ -1,4 +1,4 @@
-// The generalized plant of the DOB problem (contract.md, paper Fig. 10).
+// The generalized plant of the DOB problem (docs/design/problem.md, the letter's Fig. 10).
 //
 //   y_m = G (u_e + d) + n,  u = -C y_m,  u_e = u - d_hat,  n = Wn n',  d = Wd d',  z = d - d_hat
 //

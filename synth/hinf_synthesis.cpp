@@ -183,7 +183,7 @@ lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   so.max_iterations = o.max_iterations;
   so.time_limit_s = o.time_limit_s;
   // The LMI variables grow without bound as gamma approaches its infimum
-  // (notes.md section 2); the bound is far above what a usable DOB needs.
+  // (docs/design/problem.md); the bound is far above what a usable DOB needs.
   so.variable_bound = 1e9;
   so.divergence_bound = 1e14;
   return so;
@@ -278,7 +278,7 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz,
                                   {Expr(), Expr(), Expr(), gz}});
   L.main_lmi = lmi.AddLmi(brl, "bounded real (change of variables)");
   // Compact feasible set: X, Y <= R I and ||[A_hat B_hat; C_hat D_hat]|| <= R.
-  // The infimum over unbounded variables is not attained (notes.md section 2):
+  // The infimum over unbounded variables is not attained (docs/design/problem.md):
   // without the bound the barrier path wanders off along the unbounded face and
   // its end point depends on rounding (4.79 instead of 0.953 for one basis).
   const double R = kVariableNormBound;

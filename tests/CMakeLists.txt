@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(HINFDOB_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder (SDPLIB data)")
+set(HINFDOB_SDPLIB_DIR "${CMAKE_SOURCE_DIR}/tests/data/sdplib")
 
 function(hinfdob_test name)
   add_executable(${name} ${ARGN})
@@ -9,7 +9,7 @@ function(hinfdob_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    HINFDOB_SHARED_DIR="${HINFDOB_SHARED_DIR}"
+    HINFDOB_SDPLIB_DIR="${HINFDOB_SDPLIB_DIR}"
     HINFDOB_BINARY="$<TARGET_FILE:hinfdob>")
   target_compile_options(${name} PRIVATE ${HINFDOB_WARNINGS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
@@ -33,7 +33,7 @@ find_package(benchmark REQUIRED)
 add_executable(hinfdob_bench bench/sdp_bench.cpp)
 target_link_libraries(hinfdob_bench PRIVATE hinfdob_io benchmark::benchmark)
 target_include_directories(hinfdob_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-target_compile_definitions(hinfdob_bench PRIVATE HINFDOB_SHARED_DIR="${HINFDOB_SHARED_DIR}" HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(hinfdob_bench PRIVATE HINFDOB_SDPLIB_DIR="${HINFDOB_SDPLIB_DIR}" HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(hinfdob_bench PRIVATE ${HINFDOB_WARNINGS})
 
 add_executable(hinfdob_highorder_bench bench/high_order_bench.cpp)

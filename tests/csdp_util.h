@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -31,10 +33,20 @@ struct CsdpRun {
   Eigen::VectorXd x;
 };
 
-/// Runs csdp on `file` (output to file + ".csdp.<pid>.txt"); timeout_s > 0 wraps it in timeout(1).
+/// Runs csdp on `file`; its output and solution go to the temporary folder
+/// (<name>.csdp.<pid>.txt / .sol, removed afterwards), never beside the data.
+/// timeout_s > 0 wraps it in timeout(1).
 inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0, bool want_solution = false) {
-  const std::string out = file + ".csdp." + std::to_string(::getpid()) + ".txt";
-  const std::string sol = file + ".csdp." + std::to_string(::getpid()) + ".sol";
+  const std::string stem = (std::filesystem::temp_directory_path() / std::filesystem::path(file).filename()).string() +
+                           ".csdp." + std::to_string(::getpid());
+  const std::string out = stem + ".txt", sol = stem + ".sol";
+  struct Cleanup {
+    std::string a, b;
+    ~Cleanup() {
+      std::remove(a.c_str());
+      std::remove(b.c_str());
+    }
+  } cleanup{out, sol};
   const std::string cmd = (timeout_s > 0 ? "timeout " + std::to_string(timeout_s) + " " : std::string()) + "csdp " +
                           file + (want_solution ? " " + sol : std::string()) + " > " + out + " 2>&1";
   CsdpRun r;

@@ -24,7 +24,7 @@ using hinfdob::lmi::SdpResult;
 
 const char* kProblems[] = {"control1", "control2", "hinf1", "hinf2", "hinf4", "hinf9", "truss1", "theta1"};
 
-std::string Dir() { return std::string(HINFDOB_SHARED_DIR) + "/data/sdplib"; }
+std::string Dir() { return std::string(HINFDOB_SDPLIB_DIR); }
 
 
 double Seconds(const std::chrono::steady_clock::time_point& t0) {

@@ -44,8 +44,7 @@ TEST(AnalysisCli, SynthWritesPlotsMarginsAndBodeReproducesThem) {
   EXPECT_NEAR(b.at("disk_margin").at("alpha").get<double>(), 1.578, 0.0005);
   EXPECT_TRUE(j.at("margins").at("dob").at("closed_loop_stable").get<bool>());
   const double bw = j.at("bandwidth").at("d_to_dhat_3db_hz").get<double>();
-  EXPECT_GT(bw, 0.5);
-  EXPECT_LT(bw, 4.0);
+  EXPECT_NEAR(bw, 1.007, 0.01);  // as the README states; the crossing is checked in dob_analysis_test
   for (const char* s : kStems) {
     const std::string csv = Slurp(out + "/plots/" + s + ".csv");
     EXPECT_EQ(csv.rfind("freq_hz,", 0), 0u) << s;

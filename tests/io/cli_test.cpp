@@ -29,7 +29,9 @@ TEST(Cli, PlantOnExample) {
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("order   9"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("spectral radius 0.9996"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("stable"), std::string::npos);
+  // the baseline loop's line: "stable, spectral radius ..." at the start of a line ("unstable" would not match)
+  EXPECT_NE(r.out.find("\n  stable, spectral radius 0.99"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("unstable"), std::string::npos) << r.out;
 }
 
 TEST(Cli, PlantJsonReport) {
@@ -117,15 +119,27 @@ TEST(Cli, SynthFailureWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// The exported LMI, solved by `sdp`, has synth's gamma_min: the same problem.
 TEST(Cli, ExportSdpaSolvesToTheSameGamma) {
-  const std::string file = ::testing::TempDir() + "/ex.dat-s";
+  const std::string file = ::testing::TempDir() + "/ex_" + std::to_string(::getpid()) + ".dat-s";
+  const std::string dir = ::testing::TempDir() + "/ex_sdp_" + std::to_string(::getpid());
   ASSERT_EQ(Exec("export-sdpa " + kExample + " --out " + file).status, 0);
   const CmdResult r = Exec("sdp --json " + file);
+  // 0 = optimal, 1 = not optimal: then the status must still be "inaccurate" with a point
+  ASSERT_TRUE(r.status == 0 || r.status == 1) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  // gamma is the last variable; the LMI's infimum is about 0.9523 (notes.md)
-  const double g = j.at("x").back().get<double>();
-  EXPECT_GT(g, 0.9515);
-  EXPECT_LT(g, 0.9535);
+  const std::string status = j.at("status").get<std::string>();
+  EXPECT_TRUE(status == "optimal" || status == "inaccurate") << status;
+  EXPECT_EQ(r.status == 0, status == "optimal");
+  const double g = j.at("x").back().get<double>();  // gamma is the last variable
+  const CmdResult s = Exec("synth --json " + kExample + " --out " + dir);
+  ASSERT_EQ(s.status, 0) << s.err;
+  const auto res = nlohmann::json::parse(s.out);
+  const double gmin = res.at("gamma_min_lmi").get<double>(), lb = res.at("gamma_lower_bound").get<double>();
+  EXPECT_NEAR(g, gmin, 1e-6 * gmin) << "sdp on the exported LMI vs synth's gamma_min";
+  EXPECT_GE(g, lb * (1 - 1e-9)) << "below the certified lower bound";
+  std::filesystem::remove_all(dir);
+  std::remove(file.c_str());
 }
 
 TEST(Cli, MissingFileAndUsageErrors) {

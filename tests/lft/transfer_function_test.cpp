@@ -69,7 +69,7 @@ TEST(TransferFunction, PaperPlantAndIntegrator) {
   const StateSpace ss = ZpkToSs(g);
   ASSERT_EQ(ss.order(), 5);
   ExpectSameResponse(ss, g, "paper plant");
-  // (z - 1) G(z) at z = 1 is 0.262 (notes.md section 1).
+  // (z - 1) G(z) at z = 1 is 0.262 (docs/design/problem.md).
   const Complex z1(1.0 + 1e-7, 0.0);
   EXPECT_NEAR(((z1 - 1.0) * Evaluate(g, z1)).real(), 0.262, 5e-4);
 }

@@ -135,8 +135,8 @@ const Sdplib kSdplib[] = {
 };
 
 TEST(SdpSolver, Sdplib) {
-  const std::string dir = std::string(HINFDOB_SHARED_DIR) + "/data/sdplib";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;
+  const std::string dir = std::string(HINFDOB_SDPLIB_DIR);
+  ASSERT_TRUE(std::filesystem::exists(dir)) << "the SDPLIB subset is part of the repository: " << dir;
   for (const auto& k : kSdplib) {
     const SdpProblem p = ReadSdpaFile(dir + "/" + k.name + ".dat-s");
     const SdpResult r = kSolver.Solve(p);
@@ -152,8 +152,8 @@ TEST(SdpSolver, Sdplib) {
 // center at its next mu) ends where the whole path does: how synth goes on
 // after changing coordinates.
 TEST(SdpSolver, PathContinuesAcrossCalls) {
-  const std::string file = std::string(HINFDOB_SHARED_DIR) + "/data/sdplib/control1.dat-s";
-  if (!std::filesystem::exists(file)) GTEST_SKIP() << "no " << file;
+  const std::string file = std::string(HINFDOB_SDPLIB_DIR) + "/control1.dat-s";
+  ASSERT_TRUE(std::filesystem::exists(file)) << file;
   const SdpProblem p = ReadSdpaFile(file);
   const SdpResult whole = kSolver.Solve(p);
   ASSERT_EQ(whole.status, SdpStatus::kOptimal) << whole.message;
@@ -184,8 +184,9 @@ TEST(SdpSolver, PathContinuesAcrossCalls) {
 }
 
 TEST(SdpSolver, AgreesWithCsdpWhenInstalled) {
-  const std::string dir = std::string(HINFDOB_SHARED_DIR) + "/data/sdplib";
-  if (!std::filesystem::exists(dir) || !testing::HaveCsdp()) GTEST_SKIP() << "csdp or data not available";
+  const std::string dir = std::string(HINFDOB_SDPLIB_DIR);
+  ASSERT_TRUE(std::filesystem::exists(dir)) << dir;
+  if (!testing::HaveCsdp()) GTEST_SKIP() << "csdp not installed (make deps installs coinor-csdp)";
   for (const char* name : {"control1", "theta1", "truss1"}) {
     const double csdp = testing::RunCsdp(dir + "/" + name + ".dat-s").objective;  // its dual is our primal
     ASSERT_FALSE(std::isnan(csdp)) << name;

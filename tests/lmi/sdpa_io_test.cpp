@@ -7,11 +7,11 @@
 namespace hinfdob::lmi {
 namespace {
 
-const std::string kSdplib = std::string(HINFDOB_SHARED_DIR) + "/data/sdplib";
+const std::string kSdplib = std::string(HINFDOB_SDPLIB_DIR);
 const char* kProblems[] = {"control1", "control2", "hinf1", "hinf2", "hinf4", "hinf9", "truss1", "theta1"};
 
 TEST(SdpaIo, ParsesSdplibAndRoundTrips) {
-  if (!std::filesystem::exists(kSdplib)) GTEST_SKIP() << "no " << kSdplib;
+  ASSERT_TRUE(std::filesystem::exists(kSdplib)) << "the SDPLIB subset is part of the repository: " << kSdplib;
   for (const char* name : kProblems) {
     const SdpProblem p = ReadSdpaFile(kSdplib + "/" + name + ".dat-s");
     const SdpProblem q = ParseSdpa(FormatSdpa(p, "round trip"), "mem");

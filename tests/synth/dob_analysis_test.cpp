@@ -64,9 +64,9 @@ TEST(DobAnalysis, ExampleChannelsAndBandwidth) {
     EXPECT_LT(std::abs(eL.AtFrequency(w)(0, 0) - Ldob), 1e-8 * (1 + std::abs(Ldob))) << w;
   }
   const EstimationBandwidth b = Bandwidth(l);
-  // paper: the d -> d_hat bandwidth is about 2 Hz
-  EXPECT_GT(b.bw_3db_hz, 1.0);
-  EXPECT_LT(b.bw_3db_hz, 4.0);
+  // paper: about 2 Hz for its (unlisted) PID; with the example's PID 1.007 Hz (README), pinned to
+  // 1 %, and the -3 dB crossing itself checked against the response below
+  EXPECT_NEAR(b.bw_3db_hz, 1.007, 0.01);
   EXPECT_EQ(b.band_low_hz, 0.0);
   EXPECT_LT(b.band_high_hz, b.bw_3db_hz);
   // the band edges are where the response says they are
@@ -76,6 +76,20 @@ TEST(DobAnalysis, ExampleChannelsAndBandwidth) {
   const DobAnalysis a = AnalyzeDob(m, r.dob);
   EXPECT_TRUE(a.with_dob.closed_loop_stable);
   EXPECT_GT(a.with_dob.disk.alpha, 0.0);
+  // the margins are where the loop gain, evaluated independently (dense LU, scalar formula), says
+  auto L = [&](double w) {
+    const lft::Complex z = std::polar(1.0, w * m.plant.Ts);
+    const lft::Complex G = testing::DirectEval(m.plant, z)(0, 0), C = testing::DirectEval(m.baseline, z)(0, 0);
+    const Eigen::MatrixXcd D = testing::DirectEval(r.dob, z);
+    return (C + D(0, 1)) * G / (1.0 + D(0, 0));
+  };
+  const lft::Complex lp = L(a.with_dob.phase_margin_w), lg = L(a.with_dob.gain_margin_w);
+  EXPECT_NEAR(std::abs(lp), 1.0, 1e-6);
+  EXPECT_NEAR(180.0 + std::arg(lp) * 180.0 / kPi, a.with_dob.phase_margin_deg, 1e-4);
+  EXPECT_NEAR(std::abs(std::imag(lg)), 0.0, 1e-6 * std::abs(lg));
+  EXPECT_LT(std::real(lg), 0.0);
+  EXPECT_NEAR(-20.0 * std::log10(std::abs(lg)), a.with_dob.gain_margin_db, 1e-4);
+  EXPECT_NEAR(a.with_dob.delay_margin_s, a.with_dob.phase_margin_deg * kPi / 180.0 / a.with_dob.phase_margin_w, 1e-9);
   std::printf("with DOB: PM %.2f deg at %.4g rad/s, GM %.2f dB at %.4g rad/s, disk alpha %.4f, DM %.4g s; "
               "band 0..%.3f Hz, -3 dB %.3f Hz, n->dhat peak %.2f dB at %.3g Hz\n",
               a.with_dob.phase_margin_deg, a.with_dob.phase_margin_w, a.with_dob.gain_margin_db,

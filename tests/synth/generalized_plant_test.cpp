@@ -30,7 +30,7 @@ TEST(GeneralizedPlant, ExampleOrderPolesAndChecks) {
   EXPECT_TRUE(gp.checks.stabilizable);
   EXPECT_TRUE(gp.checks.detectable);
   EXPECT_EQ(gp.checks.rank_D12, 1);
-  EXPECT_EQ(gp.checks.rank_D21, 1);  // singular problem (notes.md section 2)
+  EXPECT_EQ(gp.checks.rank_D21, 1);  // singular problem (docs/design/problem.md)
   EXPECT_FALSE(gp.checks.d21_full_row_rank);
   EXPECT_NEAR(gp.checks.norm_D22, 1.0, 1e-15);
   ASSERT_EQ(gp.checks.fixed_modes.size(), 1u);
@@ -72,7 +72,7 @@ TEST(GeneralizedPlant, DetectsNonMinimalModels) {
   m.baseline = lft::StateSpace(A, B, C, D, 0.012);
   const GeneralizedPlant gp = BuildGeneralizedPlant(m);
   EXPECT_EQ(gp.expected_order, 8);
-  EXPECT_LE(gp.P.order(), 8);
+  EXPECT_EQ(gp.P.order(), 8);
 }
 
 }  // namespace

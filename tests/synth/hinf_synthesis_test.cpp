@@ -223,10 +223,8 @@ TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
   std::string which;
   const double csdp =
       CsdpGamma(gp, ::testing::TempDir() + "/example_gamma_" + std::to_string(::getpid()), &which);
-  if (std::isnan(csdp)) {
-    std::printf("CSDP solved neither LMI: nothing to compare\n");
-    return;
-  }
+  if (std::isnan(csdp))
+    GTEST_SKIP() << (testing::HaveCsdp() ? "CSDP solved neither LMI: nothing to compare" : "csdp not installed");
   std::printf("CSDP %.7f (%s)\n", csdp, which.c_str());
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
   ASSERT_TRUE(r.ok) << r.message;
@@ -325,10 +323,7 @@ TEST(HinfSynthesis, ObserverAndChangeOfVariablesAgree) {
 // reconstruction, a DOB whose verified closed-loop norm is its LMI gamma (the
 // closed loop is exactly the estimation error system); and ours is no worse.
 TEST(HinfSynthesis, CsdpsObserverPointVerifiesAtItsGamma) {
-  if (!testing::HaveCsdp()) {
-    std::printf("csdp not installed: nothing to compare\n");
-    return;
-  }
+  if (!testing::HaveCsdp()) GTEST_SKIP() << "csdp not installed (make deps installs coinor-csdp)";
   const io::Spec spec = io::ParseSpec(ExampleJson());
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
