@@ -20,6 +20,7 @@
 
 #include "csdp_util.h"
 #include "flexible_spec.h"
+#include "shell_util.h"
 #include "io/c_header.h"
 #include "io/spec.h"
 #include "synth/dob_parts.h"
@@ -89,16 +90,6 @@ std::vector<int> Orders() {
 
 }  // namespace
 
-std::string Capture(const std::string& cmd) {
-  std::string out;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    char b[4096];
-    size_t n;
-    while ((n = fread(b, 1, sizeof b, p)) > 0) out.append(b, n);
-    pclose(p);
-  }
-  return out;
-}
 
 // The header's step for a Cortex-M4F (arm-none-eabi-gcc -O2): bytes of each
 // function and instructions in _step (with what the compiler inlined into it),
@@ -127,13 +118,13 @@ void HeaderOnTarget(const nlohmann::json& doc, const std::string& label) {
   std::fclose(f);
   const std::string cc = "arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -std=c99 -O2 -c -o " +
                          o + " " + c + " 2>&1";
-  const std::string err = Capture(cc);
+  const std::string err = hinfdob::testing::Capture(cc);
   if (!std::filesystem::exists(o)) {
     std::printf("| %s | arm-none-eabi-gcc failed: %s |\n", label.c_str(), err.c_str());
     return;
   }
   auto sym_size = [&](const std::string& name) {
-    std::istringstream in(Capture("arm-none-eabi-nm -S " + o));
+    std::istringstream in(hinfdob::testing::Capture("arm-none-eabi-nm -S " + o));
     std::string line;
     while (std::getline(in, line)) {
       std::istringstream ls(line);
@@ -142,7 +133,7 @@ void HeaderOnTarget(const nlohmann::json& doc, const std::string& label) {
     }
     return 0L;
   };
-  const std::string dis = Capture("arm-none-eabi-objdump -d --no-show-raw-insn " + o);
+  const std::string dis = hinfdob::testing::Capture("arm-none-eabi-objdump -d --no-show-raw-insn " + o);
   // instructions of one sample's work: _step and what it calls (_output, _advance)
   long insns = 0;
   for (const char* fn : {"_dob_step", "_dob_output", "_dob_advance"}) {
@@ -154,7 +145,7 @@ void HeaderOnTarget(const nlohmann::json& doc, const std::string& label) {
     std::getline(in, line);
     while (std::getline(in, line) && !line.empty()) ++insns;
   }
-  std::istringstream sz(Capture("arm-none-eabi-size -A " + o));
+  std::istringstream sz(hinfdob::testing::Capture("arm-none-eabi-size -A " + o));
   std::string line;
   long text = 0, rodata = 0;
   while (std::getline(sz, line)) {

@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "flexible_spec.h"
+#include "shell_util.h"
 #include "random_spec.h"
 #include "lft/analysis.h"
 #include "lft/freq_response.h"
@@ -44,16 +45,6 @@ std::string Upper(std::string s) {
 }
 
 int Shell(const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1").c_str()); }
-std::string ShellOut(const std::string& cmd) {
-  std::string out;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    char b[4096];
-    size_t n;
-    while ((n = fread(b, 1, sizeof b, p)) > 0) out.append(b, n);
-    pclose(p);
-  }
-  return out;
-}
 
 Generated Generate(const nlohmann::json& doc, const std::string& tag) {
   Generated x;
@@ -549,9 +540,9 @@ void ExpectCortexM4Clean(const Generated& g) {
       " -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -std=c99 -O2 -Wall -Wextra -Wpedantic "
       "-Wdouble-promotion -Wconversion -Werror ";
   ASSERT_EQ(Shell("arm-none-eabi-gcc" + flags + "-c -o " + obj + " " + src), 0) << "arm-none-eabi-gcc" << flags << src;
-  const std::string syms = ShellOut("arm-none-eabi-nm " + obj);
+  const std::string syms = hinfdob::testing::Capture("arm-none-eabi-nm " + obj);
   EXPECT_EQ(syms.find("__aeabi_d"), std::string::npos) << "double-precision library calls:\n" << syms;
-  const std::string dis = ShellOut("arm-none-eabi-objdump -d " + obj);
+  const std::string dis = hinfdob::testing::Capture("arm-none-eabi-objdump -d " + obj);
   EXPECT_EQ(dis.find(".f64"), std::string::npos) << "f64 instructions";
   for (const char* f : {"_dob_step", "_dob_output", "_dob_update", "_dob_reset"})
     EXPECT_NE(syms.find(n + f), std::string::npos) << f;

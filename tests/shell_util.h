@@ -1,0 +1,21 @@
+// A shell command's standard output, for tests and benchmarks that run tools
+// (compilers, nm, objdump) on generated code.
+#pragma once
+
+#include <cstdio>
+#include <string>
+
+namespace hinfdob::testing {
+
+inline std::string Capture(const std::string& cmd) {
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char b[4096];
+    size_t n;
+    while ((n = fread(b, 1, sizeof b, p)) > 0) out.append(b, n);
+    pclose(p);
+  }
+  return out;
+}
+
+}  // namespace hinfdob::testing
