@@ -47,7 +47,7 @@ target_include_directories(hinfdob_lmi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hinfdob_lmi PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT)
 target_compile_options(hinfdob_lmi PRIVATE ${HINFDOB_WARNINGS})
 
-# synth/: the DOB problem. Uses lft/ (and lmi/ once it exists).
+# synth/: the DOB problem. Uses lft/ and lmi/.
 add_library(hinfdob_synth STATIC
   synth/options.cpp
   synth/generalized_plant.cpp

@@ -478,7 +478,7 @@ int main(int argc, char** argv) {
   sweep->add_option("SPEC", sw_spec, "base spec file (JSON)")->required();
   sweep->add_option("--grid", sw_grid, "grid file (JSON): spec paths and their values")->required();
   sweep->add_option("--out", sw_out, "output folder")->required();
-  sweep->add_option("--threads", sw_threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+  sweep->add_option("--threads", sw_threads, "worker processes (default: all cores)")->check(CLI::Range(0, 1024));
   sweep->add_option("--shard", sw_shard, "K/N: run only the points with index % N == K - 1");
 
   try {

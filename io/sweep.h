@@ -1,5 +1,5 @@
 // Weight sweeps (`hinfdob sweep`): one full, verified synthesis per grid point,
-// run in parallel on a thread pool, one JSON line per point.
+// run in parallel in forked worker processes, one JSON line per point.
 //
 // GRID.json:
 //   {"parameters": [
