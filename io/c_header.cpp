@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "lft/analysis.h"
+#include "lft/freq_response.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
 
@@ -176,7 +177,6 @@ HeaderPlan PlanHeader(const Spec& spec, const lft::StateSpace& dob, const synth:
   p.modal = ModalForm(dob);
   const lft::StateSpace& m = p.modal.ss;
   const int n = static_cast<int>(m.order());
-  const double inf = std::numeric_limits<double>::infinity();
   p.input_limit_u = spec.export_options.input_limit_u;
   p.input_limit_y = spec.export_options.input_limit_y;
   // Coefficient tables, each checked against its own state space.
@@ -200,30 +200,11 @@ HeaderPlan PlanHeader(const Spec& spec, const lft::StateSpace& dob, const synth:
       e.sos = lft::ZpkToSos(d.part->zpk);
       e.check = lft::CheckTables(d.part->ss, d.part->zpk, e.sos);
     } else if (!d.part->proper) {
-      // Only its zpk goes out (result.json): checked against -D2/D1 of the DOB.
-      double peak = 0.0, err = 0.0;
-      const double l0 = std::log(lft::kTableCheckThetaMin), l1 = std::log(3.14159265358979323846);
-      for (int i = 0; i < lft::kTableCheckPoints; ++i) {
-        const Complex z = std::polar(1.0, std::exp(l0 + (l1 - l0) * i / (lft::kTableCheckPoints - 1)));
-        const Complex ref = synth::GnInvAt(dob, z);
-        peak = std::max(peak, std::abs(ref));
-        const double dz = std::abs(lft::Evaluate(d.part->zpk, z) - ref);
-        err = std::max(err, std::isfinite(dz) ? dz : inf);
-      }
-      e.check.peak = peak;
-      e.check.zpk_error = peak > 0 ? err / peak : err;
-      e.check.ok = e.check.zpk_error <= lft::kTableTolDouble;
-      if (!e.check.ok) {
-        char b[160];
-        std::snprintf(b, sizeof b, "zpk differs from -D1^-1 D2 by %.3g of the peak gain (limit %.0e)",
-                      e.check.zpk_error, lft::kTableTolDouble);
-        e.check.why = b;
-      }
+      // Only its zpk goes out (result.json): checked against -D2/D1 of the DOB itself.
+      e.check = lft::CheckZpk([&dob](Complex z) { return synth::GnInvAt(dob, z); }, d.part->zpk, "-D1^-1 D2");
     } else {
-      e.check = lft::CheckTables(d.part->ss, d.part->zpk, lft::ZpkToSos(d.part->zpk));
-      e.check.sos_error = e.check.sos_f32_error = e.check.run_f32_error = 0.0;  // not exported as sections
-      e.check.ok = e.check.zpk_error <= lft::kTableTolDouble;
-      if (!e.check.ok) e.check.why = "zpk differs from the state space by " + G6(e.check.zpk_error) + " of the peak gain";
+      const lft::FrequencyEvaluator ev(d.part->ss);
+      e.check = lft::CheckZpk([&ev](Complex z) { return ev(z)(0, 0); }, d.part->zpk, "the state space");
     }
     if (!e.check.ok && p.why.empty()) p.why = e.tag + ": " + e.check.why;
     p.parts.push_back(std::move(e));
@@ -473,8 +454,12 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
   vec("d_hat", ds);
   const std::string S = nm + "_state *s";
   const std::string in_range = nm + "_in_range";
+  const std::string inputs_ok = nm + "_inputs_ok";
   o << "\n/* |v| <= lim, false for NaN (every comparison with NaN is false): no <math.h> needed. */\n"
-    << "static int " << in_range << "(" << T << " v, " << T << " lim) { return v >= -lim && v <= lim; }\n\n";
+    << "static int " << in_range << "(" << T << " v, " << T << " lim) { return v >= -lim && v <= lim; }\n"
+    << "/* a command (u or u_e) and a measurement within the fault guard's limits */\n"
+    << "static int " << inputs_ok << "(" << T << " cmd, " << T << " y_m) {\n  return " << in_range << "(cmd, " << NM
+    << "_INPUT_LIMIT_U) && " << in_range << "(y_m, " << NM << "_INPUT_LIMIT_Y_M);\n}\n\n";
   o << "void " << nm << "_reset(" << S << ") { memset(s, 0, sizeof *s); }\n\n";
   // C x + D [a; b]
   auto dot_c = [&](const std::string& a, const std::string& b) {
@@ -485,24 +470,24 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
   if (plan.steady_available) {
     o << T << " " << nm << "_reset_steady(" << S << ", " << T << " u_e0, " << T << " y_m0) {\n";
     o << "  " << nm << "_reset(s);\n";
-    o << "  if (!" << in_range << "(u_e0, " << NM << "_INPUT_LIMIT_U) || !" << in_range << "(y_m0, " << NM
-      << "_INPUT_LIMIT_Y_M)) {\n    s->faults = 1u;\n    return s->d_hat;\n  }\n";
+    o << "  if (!" << inputs_ok << "(u_e0, y_m0)) {\n    s->faults = 1u;\n    return s->d_hat;\n  }\n";
     o << "  {\n";
     if (n > 0)
       o << "    int k;\n    for (k = 0; k < " << n << "; ++k) s->x[k] = " << nm << "_xss_u[k] * u_e0 + " << nm
         << "_xss_y[k] * y_m0;\n";
     o << "  }\n  {\n" << dot_c("u_e0", "y_m0") << "  s->d_hat = d;\n  }\n  return s->d_hat;\n}\n\n";
   }
+  const std::string guard = in_range + "(d, " + NM + "_D_HAT_BOUND) ? d : " + F(0.0);
+  o << "/* d_hat for inputs already checked; 0 if it leaves its bound (a corrupt state) */\n"
+    << "static " << T << " " << nm << "_estimate(const " << S << ", " << T << " u, " << T << " y_m) {\n"
+    << dot_c("u", "y_m") << "  d *= " << NM << "_LOOP_FACTOR;\n  return " << guard << ";\n}\n\n";
   o << T << " " << nm << "_output(const " << S << ", " << T << " u, " << T << " y_m) {\n"
-    << dot_c("u", "y_m") << "  d *= " << NM << "_LOOP_FACTOR;\n"
-    << "  if (!" << in_range << "(u, " << NM << "_INPUT_LIMIT_U) || !" << in_range << "(y_m, " << NM
-    << "_INPUT_LIMIT_Y_M)) d = s->d_hat;\n"
-    << "  return " << in_range << "(d, " << NM << "_D_HAT_BOUND) ? d : " << F(0.0) << ";\n}\n\n";
+    << "  if (!" << inputs_ok << "(u, y_m)) {\n    const " << T << " d = s->d_hat;\n    return " << guard
+    << ";\n  }\n  return " << nm << "_estimate(s, u, y_m);\n}\n\n";
   o << "/* 1: advanced; 0: the sample was rejected (state held) or the state was reset. */\n"
     << "static int " << nm << "_advance(" << S << ", " << T << " u_e, " << T << " y_m) {\n"
     << "  " << T << " xn[" << n1 << "];\n  int k;\n"
-    << "  if (!" << in_range << "(u_e, " << NM << "_INPUT_LIMIT_U) || !" << in_range << "(y_m, " << NM
-    << "_INPUT_LIMIT_Y_M)) {\n    s->faults++;\n    return 0;\n  }\n  {\n"
+    << "  if (!" << inputs_ok << "(u_e, y_m)) {\n    s->faults++;\n    return 0;\n  }\n  {\n"
     << dot_c("u_e", "y_m");
   if (md.modal) {
     if (md.n_real > 0)
@@ -526,14 +511,13 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
   } else {
     o << "  (void)xn;\n  (void)k;\n";
   }
-  o << "  s->d_hat = " << in_range << "(d, " << NM << "_D_HAT_BOUND) ? d : " << F(0.0) << ";\n  }\n  return 1;\n}\n\n";
+  o << "  s->d_hat = " << guard << ";\n  }\n  return 1;\n}\n\n";
   o << "void " << nm << "_update(" << S << ", " << T << " u_e_applied, " << T << " y_m) {\n  (void)" << nm
     << "_advance(s, u_e_applied, y_m);\n}\n\n";
   o << T << " " << nm << "_step(" << S << ", " << T << " u, " << T << " y_m) {\n"
     << "  " << T << " d, u_e;\n"
-    << "  if (!" << in_range << "(u, " << NM << "_INPUT_LIMIT_U) || !" << in_range << "(y_m, " << NM
-    << "_INPUT_LIMIT_Y_M)) {\n    s->faults++;\n    return s->d_hat;\n  }\n"
-    << "  d = " << nm << "_output(s, u, y_m);\n  u_e = u - d;\n"
+    << "  if (!" << inputs_ok << "(u, y_m)) {\n    s->faults++;\n    return s->d_hat;\n  }\n"
+    << "  d = " << nm << "_estimate(s, u, y_m);\n  u_e = u - d;\n"
     << "  return " << nm << "_advance(s, u_e, y_m) ? d : s->d_hat;\n}\n\n";
   o << "#endif /* " << NM << "_IMPLEMENTATION */\n";
   return o.str();

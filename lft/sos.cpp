@@ -123,36 +123,70 @@ std::vector<float> RunSosDf1Float32(const SosTable& sos, const std::vector<float
   return y;
 }
 
+namespace {
+
+// kTableCheckPoints points e^{j theta}, theta log-spaced in [kTableCheckThetaMin, pi].
+std::vector<Complex> CheckGrid() {
+  std::vector<Complex> z(kTableCheckPoints);
+  const double l0 = std::log(kTableCheckThetaMin), l1 = std::log(kPi);
+  for (int i = 0; i < kTableCheckPoints; ++i) z[i] = std::polar(1.0, std::exp(l0 + (l1 - l0) * i / (kTableCheckPoints - 1)));
+  return z;
+}
+
+// max |h - ref| over the grid, relative to peak (a non-finite difference counts as +inf).
+double MaxError(const std::vector<Complex>& h, const std::vector<Complex>& ref, double peak) {
+  double e = 0.0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    const double d = std::abs(h[i] - ref[i]);
+    e = std::max(e, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
+  }
+  return peak > 0 ? e / peak : e;
+}
+
+std::string Exceeds(const char* what, double err, const char* of, double limit) {
+  char b[200];
+  std::snprintf(b, sizeof b, "%s by %.3g of the peak %s (limit %.0e)", what, err, of, limit);
+  return b;
+}
+
+}  // namespace
+
+TableCheck CheckZpk(const std::function<Complex(Complex)>& reference, const Zpk& zpk,
+                    const std::string& reference_name) {
+  TableCheck c;
+  const std::vector<Complex> grid = CheckGrid();
+  std::vector<Complex> ref(grid.size()), hz(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) {
+    ref[i] = reference(grid[i]);
+    hz[i] = Evaluate(zpk, grid[i]);
+    c.peak = std::max(c.peak, std::abs(ref[i]));
+  }
+  c.zpk_error = MaxError(hz, ref, c.peak);
+  if (!(c.peak > 0) || !std::isfinite(c.peak))
+    c.why = reference_name + " has no finite nonzero response on the check grid";
+  else if (!(c.zpk_error <= kTableTolDouble))
+    c.why = Exceeds(("zpk differs from " + reference_name).c_str(), c.zpk_error, "gain", kTableTolDouble);
+  c.ok = c.why.empty();
+  return c;
+}
+
 TableCheck CheckTables(const StateSpace& ss, const Zpk& zpk, const SosTable& sos) {
   if (ss.inputs() != 1 || ss.outputs() != 1)
     throw std::invalid_argument("CheckTables: model must be SISO");
-  TableCheck c;
   const FrequencyEvaluator ev(ss);
+  TableCheck c = CheckZpk([&ev](Complex z) { return ev(z)(0, 0); }, zpk, "the state space");
   SosTable rounded = sos;
   for (Section& s : rounded)
     for (double& v : s) v = static_cast<double>(static_cast<float>(v));
-  const double l0 = std::log(kTableCheckThetaMin), l1 = std::log(kPi);
-  std::vector<Complex> ref(kTableCheckPoints), hz(kTableCheckPoints), hs(kTableCheckPoints), hf(kTableCheckPoints);
-  for (int i = 0; i < kTableCheckPoints; ++i) {
-    const double th = std::exp(l0 + (l1 - l0) * i / (kTableCheckPoints - 1));
-    const Complex z = std::polar(1.0, th);
-    ref[i] = ev(z)(0, 0);
-    hz[i] = Evaluate(zpk, z);
-    hs[i] = SosResponse(sos, z);
-    hf[i] = SosResponse(rounded, z);
-    c.peak = std::max(c.peak, std::abs(ref[i]));
+  const std::vector<Complex> grid = CheckGrid();
+  std::vector<Complex> ref(grid.size()), hs(grid.size()), hf(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) {
+    ref[i] = ev(grid[i])(0, 0);
+    hs[i] = SosResponse(sos, grid[i]);
+    hf[i] = SosResponse(rounded, grid[i]);
   }
-  auto err = [&](const std::vector<Complex>& h) {
-    double e = 0.0;
-    for (int i = 0; i < kTableCheckPoints; ++i) {
-      const double d = std::abs(h[i] - ref[i]);
-      e = std::max(e, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
-    }
-    return c.peak > 0 ? e / c.peak : e;
-  };
-  c.zpk_error = err(hz);
-  c.sos_error = err(hs);
-  c.sos_f32_error = err(hf);
+  c.sos_error = MaxError(hs, ref, c.peak);
+  c.sos_f32_error = MaxError(hf, ref, c.peak);
   // The float32 run against the double state space on the same (float) input.
   std::vector<float> u(kTableRunSamples);
   unsigned s = 12345u;
@@ -172,25 +206,13 @@ TableCheck CheckTables(const StateSpace& ss, const Zpk& zpk, const SosTable& sos
     e_run = std::max(e_run, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
   }
   c.run_f32_error = peak_y > 0 ? e_run / peak_y : e_run;
-  char b[200];
-  if (!(c.peak > 0) || !std::isfinite(c.peak)) {
-    c.why = "the state space has no finite nonzero response on the check grid";
-  } else if (!(c.zpk_error <= kTableTolDouble)) {
-    std::snprintf(b, sizeof b, "zpk differs from the state space by %.3g of the peak gain (limit %.0e)", c.zpk_error,
-                  kTableTolDouble);
-    c.why = b;
-  } else if (!(c.sos_error <= kTableTolDouble)) {
-    std::snprintf(b, sizeof b, "sections differ from the state space by %.3g of the peak gain (limit %.0e)",
-                  c.sos_error, kTableTolDouble);
-    c.why = b;
-  } else if (!(c.sos_f32_error <= kTableTolFloat32)) {
-    std::snprintf(b, sizeof b, "sections rounded to float32 differ by %.3g of the peak gain (limit %.0e)",
-                  c.sos_f32_error, kTableTolFloat32);
-    c.why = b;
-  } else if (!(c.run_f32_error <= kTableTolFloat32)) {
-    std::snprintf(b, sizeof b, "the float32 DF1 cascade run differs by %.3g of the peak output (limit %.0e)",
-                  c.run_f32_error, kTableTolFloat32);
-    c.why = b;
+  if (c.why.empty()) {
+    if (!(c.sos_error <= kTableTolDouble))
+      c.why = Exceeds("sections differ from the state space", c.sos_error, "gain", kTableTolDouble);
+    else if (!(c.sos_f32_error <= kTableTolFloat32))
+      c.why = Exceeds("sections rounded to float32 differ", c.sos_f32_error, "gain", kTableTolFloat32);
+    else if (!(c.run_f32_error <= kTableTolFloat32))
+      c.why = Exceeds("the float32 DF1 cascade run differs", c.run_f32_error, "output", kTableTolFloat32);
   }
   c.ok = c.why.empty();
   return c;

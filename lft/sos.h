@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -57,7 +58,14 @@ struct TableCheck {
   std::string why;             ///< empty when ok; otherwise which comparison failed and by how much
 };
 
-/// Compares zpk and sos with ss (SISO).
+/// Compares a zpk alone with a reference response (for a part exported only as
+/// its zpk, e.g. an improper Gn^-1 against -D2/D1 of the DOB): peak, zpk_error,
+/// ok and why; the section fields stay 0.
+TableCheck CheckZpk(const std::function<Complex(Complex)>& reference, const Zpk& zpk,
+                    const std::string& reference_name);
+
+/// Compares zpk and sos with ss (SISO): CheckZpk, then the sections in double,
+/// rounded to float32, and run in float32.
 TableCheck CheckTables(const StateSpace& ss, const Zpk& zpk, const SosTable& sos);
 
 }  // namespace hinfdob::lft
