@@ -247,8 +247,10 @@ void ExpectPlanChecked(const Generated& g) {
   for (const auto& e : g.plan.parts) {
     EXPECT_LE(e.check.zpk_error, lft::kTableTolDouble) << g.spec.name << " " << e.tag;
     EXPECT_NE(e.part->zpk.gain, 0.0) << g.spec.name << " " << e.tag;
-    // finite zeros never outnumber the part's order; none of them is a huge spurious root
-    EXPECT_LE(e.part->zpk.zeros.size(), e.part->zpk.poles.size() + (e.part->proper ? 0 : 1000)) << e.tag;
+    // a proper part has no more finite zeros than poles; the improper Gn^-1 = -D2/D1 exceeds by at most
+    // D1's relative degree, which is below D1's order
+    EXPECT_LE(e.part->zpk.zeros.size(),
+              e.part->zpk.poles.size() + (e.part->proper ? 0 : g.parts.D1.zpk.poles.size())) << e.tag;
     if (e.filter) {
       EXPECT_LE(e.check.sos_error, lft::kTableTolDouble) << g.spec.name << " " << e.tag;
       EXPECT_LE(e.check.sos_f32_error, lft::kTableTolFloat32) << g.spec.name << " " << e.tag;
