@@ -31,6 +31,7 @@ add_library(hinfdob_lft STATIC
   lft/hinf_norm.cpp
   lft/margins.cpp
   lft/sos.cpp
+  lft/modal_form.cpp
   lft/pid.cpp)
 target_include_directories(hinfdob_lft PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hinfdob_lft PUBLIC Eigen3::Eigen)
@@ -55,7 +56,9 @@ add_library(hinfdob_synth STATIC
   synth/lower_bound.cpp
   synth/dob_parts.cpp
   synth/dob_analysis.cpp
-  synth/simulation.cpp)
+  synth/simulation.cpp
+  synth/float32_check.cpp
+  synth/design.cpp)
 target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi Threads::Threads)
 target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})
 

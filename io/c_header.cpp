@@ -40,10 +40,6 @@ std::string G6(double v) {
   return b;
 }
 
-MatrixXd RoundToFloat(MatrixXd a) {
-  for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = static_cast<double>(static_cast<float>(a.data()[i]));
-  return a;
-}
 
 // sum_k |A^k B| elementwise for one diagonal block of A (size 1 or 2, or all
 // of A when it is not modal); +inf when A is not stable or the sum does not
@@ -79,102 +75,15 @@ std::string F(double v) {
   return s + "f";
 }
 
-ModalDob ModalForm(const lft::StateSpace& sys) {
-  ModalDob out;
-  const int n = static_cast<int>(sys.order());
-  if (n == 0) {
-    out.ss = sys;
-    out.modal = true;
-    return out;
-  }
-  Eigen::EigenSolver<MatrixXd> es(sys.A);
-  if (es.info() != Eigen::Success) {
-    out.ss = lft::Balance(sys);
-    return out;
-  }
-  const auto& ev = es.eigenvalues();
-  // Deterministic order: real poles first, then complex pairs (the +imag member
-  // stands for the pair), each group by real part, then |imag|.
-  std::vector<int> real_idx, pair_idx;
-  for (int i = 0; i < n; ++i) {
-    if (ev[i].imag() == 0.0) real_idx.push_back(i);
-    else if (ev[i].imag() > 0.0) pair_idx.push_back(i);
-  }
-  auto by_value = [&](int a, int b) {
-    if (ev[a].real() != ev[b].real()) return ev[a].real() < ev[b].real();
-    return ev[a].imag() > ev[b].imag();
-  };
-  std::sort(real_idx.begin(), real_idx.end(), by_value);
-  std::sort(pair_idx.begin(), pair_idx.end(), by_value);
-  const int n_real = static_cast<int>(real_idx.size()), n_pairs = static_cast<int>(pair_idx.size());
-  if (n_real + 2 * n_pairs != n) {
-    out.ss = lft::Balance(sys);
-    return out;
-  }
-  MatrixXd T(n, n), Am = MatrixXd::Zero(n, n);
-  std::vector<std::pair<int, int>> blocks;  // (start, size)
-  int col = 0;
-  for (int k : real_idx) {
-    T.col(col) = es.eigenvectors().col(k).real().normalized();
-    Am(col, col) = ev[k].real();
-    blocks.push_back({col, 1});
-    col += 1;
-  }
-  for (int k : pair_idx) {
-    const Eigen::VectorXcd v = es.eigenvectors().col(k);
-    const double nv = v.norm();
-    T.col(col) = v.real() / nv;
-    T.col(col + 1) = v.imag() / nv;
-    Am(col, col) = Am(col + 1, col + 1) = ev[k].real();
-    Am(col, col + 1) = ev[k].imag();
-    Am(col + 1, col) = -ev[k].imag();
-    blocks.push_back({col, 2});
-    col += 2;
-  }
-  Eigen::JacobiSVD<MatrixXd> svd(T);
-  const double cond = svd.singularValues()(0) / svd.singularValues()(n - 1);
-  if (!(cond < kModalBasisMaxCond)) {
-    out.ss = lft::Balance(sys);
-    return out;
-  }
-  Eigen::PartialPivLU<MatrixXd> lu(T);
-  MatrixXd B = lu.solve(sys.B), C = sys.C * T;
-  for (const auto& [s0, sz] : blocks) {
-    const double nb = B.middleRows(s0, sz).norm(), nc = C.middleCols(s0, sz).norm();
-    if (nb > 0 && nc > 0) {
-      const double f = std::sqrt(nb / nc);  // x = f x~: B rows / f, C columns * f
-      B.middleRows(s0, sz) /= f;
-      C.middleCols(s0, sz) *= f;
-    }
-  }
-  out.ss = lft::StateSpace(Am, B, C, sys.D, sys.Ts);
-  out.modal = true;
-  out.n_real = n_real;
-  out.n_pairs = n_pairs;
-  return out;
-}
-
-Float32Check CheckFloat32(const synth::GeneralizedPlant& gp, const lft::StateSpace& m, double gamma) {
-  Float32Check f;
-  const lft::StateSpace kf(RoundToFloat(m.A), RoundToFloat(m.B), RoundToFloat(m.C), RoundToFloat(m.D), m.Ts);
-  const lft::StateSpace cl = lft::LftLower(gp.P, kf);
-  f.spectral_radius = lft::SpectralRadius(cl);
-  f.stable = f.spectral_radius < 1.0;
-  f.gamma = lft::HinfNorm(cl).value;
-  f.gamma_rel_change = std::abs(f.gamma / gamma - 1.0);
-  const lft::Roots a = lft::Poles(m), b = lft::Poles(kf);
-  for (size_t i = 0; i < a.size() && i < b.size(); ++i) f.max_pole_shift = std::max(f.max_pole_shift, std::abs(a[i] - b[i]));
-  return f;
-}
-
 void SelfTestInput(int k, double* u, double* y_m) {
   *u = 0.05 + 0.1 * std::sin(0.3 * k);
   *y_m = -0.1 + 0.2 * std::cos(0.17 * k);
 }
 
-HeaderPlan PlanHeader(const Spec& spec, const lft::StateSpace& dob, const synth::DobParts& parts) {
+HeaderPlan PlanHeader(const Spec& spec, const lft::ModalRealization& modal, const lft::StateSpace& dob,
+                      const synth::DobParts& parts) {
   HeaderPlan p;
-  p.modal = ModalForm(dob);
+  p.modal = modal;
   const lft::StateSpace& m = p.modal.ss;
   const int n = static_cast<int>(m.order());
   p.input_limit_u = spec.export_options.input_limit_u;
@@ -246,7 +155,8 @@ HeaderPlan PlanHeader(const Spec& spec, const lft::StateSpace& dob, const synth:
   return p;
 }
 
-std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamma, const Float32Check& f32, bool f64) {
+std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamma, const synth::Float32Check& f32,
+                           bool f64) {
   // stem: every identifier starts with it; the double variant can be included beside the float one.
   const std::string nm = spec.name + (f64 ? "_dob_f64" : "_dob"), NM = Upper(nm);
   const std::string T = f64 ? "double" : "float";
@@ -258,15 +168,15 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
     if (s.find_first_of(".eE") == std::string::npos) s += ".0";
     return s;
   };
-  const ModalDob& md = plan.modal;
+  const lft::ModalRealization& md = plan.modal;
   const lft::StateSpace& m = md.ss;
   const int n = static_cast<int>(m.order()), n1 = std::max(1, n);
   const double d1 = m.D(0, 0), d2 = m.D(0, 1);
   // The steady state the float recursion holds: from the coefficients as rounded.
   VectorXd xss_u = plan.xss_u, xss_y = plan.xss_y;
   if (!f64 && plan.steady_available && n > 0) {
-    const Eigen::FullPivLU<MatrixXd> lu(MatrixXd::Identity(n, n) - RoundToFloat(m.A));
-    const MatrixXd Bf = RoundToFloat(m.B);
+    const Eigen::FullPivLU<MatrixXd> lu(MatrixXd::Identity(n, n) - lft::RoundToFloat32(m.A));
+    const MatrixXd Bf = lft::RoundToFloat32(m.B);
     xss_u = lu.solve(Bf.col(0));
     xss_y = lu.solve(Bf.col(1));
   }

@@ -6,30 +6,14 @@
 #include <vector>
 
 #include "io/spec.h"
+#include "lft/modal_form.h"
 #include "lft/sos.h"
 #include "lft/state_space.h"
 #include "synth/dob_parts.h"
+#include "synth/float32_check.h"
 #include "synth/generalized_plant.h"
 
 namespace hinfdob::io {
-
-/// A realization for the step function. modal: A is block diagonal, states
-/// [0, n_real) are 1x1 blocks (real poles), then n_pairs 2x2 blocks
-/// [s w; -w s] (complex pairs), each state scaled so its input and output
-/// couplings have equal norm. Rounding a modal A to float32 moves each pole by
-/// about eps_f |pole| (no polynomial coefficients involved). Not modal: the
-/// eigenvector basis was too ill-conditioned (kModalBasisMaxCond) and ss is the
-/// balanced dense realization.
-struct ModalDob {
-  lft::StateSpace ss;
-  bool modal = false;
-  int n_real = 0, n_pairs = 0;
-};
-ModalDob ModalForm(const lft::StateSpace& sys);
-
-/// Above this condition number of the eigenvector basis the modal form would
-/// amplify rounding more than the balanced realization does.
-inline constexpr double kModalBasisMaxCond = 1e8;
 
 /// The fault guard's state bound is this factor times the exact peak-to-peak
 /// bound of each state for inputs within the limits (sum_k |e_i' A^k B| L):
@@ -39,17 +23,6 @@ inline constexpr double kStateBoundMargin = 2.0;
 /// The l1 sums stop where the geometric tail of the remaining terms, added to
 /// the bound, is below this fraction of the first term.
 inline constexpr double kL1TailTol = 1e-9;
-
-struct Float32Check {
-  bool stable = false;
-  double spectral_radius = 0.0;
-  double gamma = 0.0;            ///< closed-loop norm with the float32-rounded DOB
-  double gamma_rel_change = 0.0; ///< |gamma_f32 / gamma - 1|
-  double max_pole_shift = 0.0;   ///< largest |pole(f32) - pole(f64)| of the DOB
-};
-
-/// Rounds the modal DOB to float32 and closes it with the generalized plant in double.
-Float32Check CheckFloat32(const synth::GeneralizedPlant& gp, const lft::StateSpace& modal_dob, double gamma);
 
 /// One exported part (D1, D2, Q, Gn^-1) as second-order sections, with the
 /// check of its zpk and sections against its state space.
@@ -65,7 +38,7 @@ struct ExportedPart {
 /// Everything the header holds beyond the spec, computed and checked before a
 /// byte is written.
 struct HeaderPlan {
-  ModalDob modal;
+  lft::ModalRealization modal;
   std::vector<ExportedPart> parts;
   double input_limit_u = 0.0, input_limit_y = 0.0;
   Eigen::VectorXd x_bound;         ///< per state (inf where the DOB is not stable)
@@ -78,15 +51,16 @@ struct HeaderPlan {
   std::string why;                 ///< first failed check, "<table>: <reason>"
 };
 
-/// Builds the modal form, the sections, the guard's bounds and the steady-state
-/// vectors, and checks every table (lft::CheckTables; the improper Gn^-1's zpk
-/// against -D1^-1 D2 of the DOB itself).
-HeaderPlan PlanHeader(const Spec& spec, const lft::StateSpace& dob, const synth::DobParts& parts);
+/// From the modal form of `dob`: the sections, the guard's bounds and the
+/// steady-state vectors, and the check of every table (lft::CheckTables; the
+/// improper Gn^-1's zpk against -D1^-1 D2 of the DOB itself).
+HeaderPlan PlanHeader(const Spec& spec, const lft::ModalRealization& modal, const lft::StateSpace& dob,
+                      const synth::DobParts& parts);
 
 /// The header text. Deterministic: the same inputs give the same bytes.
 /// Identifiers start with <name>_dob (float) or <name>_dob_f64 (f64 = true,
 /// literals "%.17g", for flight computers with a double FPU).
-std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamma, const Float32Check& f32,
+std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamma, const synth::Float32Check& f32,
                            bool f64 = false);
 
 /// result.json's "header": file names, realization, guard limits, cost and the

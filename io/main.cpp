@@ -1,7 +1,6 @@
 // hinfdob: H-infinity disturbance-observer design for flight controllers.
 #include <cstdio>
 #include <fstream>
-#include <future>
 #include <thread>
 #include <algorithm>
 #include <filesystem>
@@ -26,6 +25,7 @@
 #include "synth/dob_analysis.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
+#include "synth/design.h"
 #include "synth/dob_parts.h"
 #include "synth/hinf_synthesis.h"
 #include <chrono>
@@ -99,51 +99,30 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   io::Timing timing;
   const io::Spec spec = io::ParseSpecFile(spec_path);
   timing.parse_s = Since(t0);
-  const auto t1 = std::chrono::steady_clock::now();
-  const auto gp = synth::BuildGeneralizedPlant(spec.Models());
-  timing.plant_s = Since(t1);
-  if (!gp.checks.stabilizable || !gp.checks.detectable) {
-    std::cerr << "hinfdob: " << spec_path << ": the generalized plant is not "
-              << (!gp.checks.stabilizable ? "stabilizable from d_hat" : "detectable from [u_e, y_m]") << "\n";
-    return kExitUnsolved;
-  }
-  const synth::SynthesisResult r = synth::SynthesizeDob(gp, spec.synthesis);
+  const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis);
+  const synth::SynthesisResult& r = d.synthesis;
+  timing.plant_s = d.plant_s;
   timing.solve_s = r.time_solve_s;
   timing.verify_s = r.time_verify_s;
   timing.lower_bound_s = r.lower_bound.time_s;
-  if (!r.ok) {
-    std::cerr << "hinfdob: synthesis failed: " << r.message << "\n";
+  timing.analysis_s = d.analysis_s;
+  if (!d.ok()) {
+    const bool plant = d.status == synth::DesignStatus::kNotStabilizable || d.status == synth::DesignStatus::kNotDetectable;
+    std::cerr << "hinfdob: " << (plant ? spec_path + ": " : std::string()) << d.message << "\n";
     return kExitUnsolved;
   }
-  const synth::DobParts parts = synth::SplitDob(r.dob);
-  // D = 0 leaves the baseline loop: gamma = ||Wd||_inf, the bound every DOB must beat.
-  const double gamma_baseline =
-      lft::HinfNorm(lft::Select(gp.P, {synth::PlantChannels::kZ},
-                                {synth::PlantChannels::kNoise, synth::PlantChannels::kDisturbance}))
-          .value;
+  const synth::GeneralizedPlant& gp = d.gp;
+  const synth::DobParts& parts = d.parts;
+  const double gamma_baseline = d.gamma_baseline;
+  const synth::Float32Check& f32 = d.float32;
+  const synth::DobLoops& loops = d.loops;
+  const synth::DobAnalysis& an = d.analysis;
   // Every exported coefficient is checked before anything is written.
-  const io::HeaderPlan plan = io::PlanHeader(spec, r.dob, parts);
+  const io::HeaderPlan plan = io::PlanHeader(spec, d.modal, r.dob, parts);
   if (!plan.ok) {
     std::cerr << "hinfdob: synthesis failed: exported table " << plan.why << "; nothing written\n";
     return kExitUnsolved;
   }
-  const lft::StateSpace& modal = plan.modal.ss;
-  // The float32 check (a closed-loop H-inf norm) runs beside the analysis below.
-  const auto ta = std::chrono::steady_clock::now();
-  std::future<io::Float32Check> f32_check =
-      std::async(std::launch::async, [&gp, &modal, &r] { return io::CheckFloat32(gp, modal, r.gamma); });
-  const synth::DobModels models = spec.Models();
-  const synth::DobLoops loops = synth::BuildDobLoops(models, r.dob);
-  const synth::DobAnalysis an = synth::Analyze(loops);
-  const io::Float32Check f32 = f32_check.get();
-  // float32 acceptance: stable and gamma within 1% of the double-precision DOB's.
-  constexpr double kFloat32GammaTol = 0.01;
-  if (!f32.stable || f32.gamma_rel_change > kFloat32GammaTol) {
-    std::fprintf(stderr, "hinfdob: synthesis failed: the float32-rounded DOB %s (gamma %.6g vs %.6g)\n",
-                 f32.stable ? "loses more than 1% of gamma" : "destabilizes the loop", f32.gamma, r.gamma);
-    return kExitUnsolved;
-  }
-  timing.analysis_s = Since(ta);
   timing.total_s = Since(t0);
   nlohmann::json j = io::ResultJson(spec, gp, r, parts, timing);
   j["gamma_baseline"] = gamma_baseline;
@@ -266,15 +245,14 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
     dob = l.dob;
     source = result_path;
   } else {
-    const auto gp = synth::BuildGeneralizedPlant(models);
-    const synth::SynthesisResult r = synth::SynthesizeDob(gp, spec.synthesis);
-    if (!r.ok) {
-      std::cerr << "hinfdob: synthesis failed: " << r.message << "\n";
+    const synth::DobDesign d = synth::DesignDob(models, spec.synthesis, {/*analyze=*/false});
+    if (!d.ok()) {
+      std::cerr << "hinfdob: " << d.message << "\n";
       return kExitUnsolved;
     }
-    dob = r.dob;
+    dob = d.synthesis.dob;
     char buf[96];
-    std::snprintf(buf, sizeof buf, "synthesized now (gamma %.6f)", r.gamma);
+    std::snprintf(buf, sizeof buf, "synthesized now (gamma %.6f)", d.synthesis.gamma);
     source = buf;
   }
   synth::SimulationResult sim;

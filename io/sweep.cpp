@@ -18,7 +18,7 @@
 #include "io/json_path.h"
 #include "io/spec.h"
 #include "synth/dob_analysis.h"
-#include "synth/hinf_synthesis.h"
+#include "synth/design.h"
 
 namespace hinfdob::io {
 
@@ -169,21 +169,15 @@ json RunPoint(const json& spec, const SweepGrid& grid, size_t index) {
     return line;
   }
   try {
-    const synth::DobModels m = sp.Models();
-    const synth::GeneralizedPlant gp = synth::BuildGeneralizedPlant(m);
-    if (!gp.checks.stabilizable || !gp.checks.detectable) {
+    const synth::DobDesign d = synth::DesignDob(sp.Models(), sp.synthesis);
+    if (!d.ok()) {
       line["status"] = "failed";
-      line["reason"] = "generalized plant not stabilizable/detectable";
-      return line;
-    }
-    const synth::SynthesisResult r = synth::SynthesizeDob(gp, sp.synthesis);
-    if (!r.ok) {
-      line["status"] = "failed";
-      line["reason"] = r.message;
+      line["reason"] = d.message;
       line["time_s"] = elapsed();
       return line;
     }
-    const synth::DobAnalysis a = synth::AnalyzeDob(m, r.dob);
+    const synth::SynthesisResult& r = d.synthesis;
+    const synth::DobAnalysis& a = d.analysis;
     line["status"] = "ok";
     line["gamma"] = r.gamma;
     line["gamma_lmi"] = r.gamma_lmi;

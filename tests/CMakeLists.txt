@@ -27,7 +27,7 @@ hinfdob_test(io_tests io/spec_test.cpp io/cli_test.cpp io/header_test.cpp io/ana
 add_dependencies(io_tests hinfdob)
 hinfdob_test(lmi_tests lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp lmi/barrier_oracle_test.cpp)
 hinfdob_test(synth_tests synth/generalized_plant_test.cpp synth/hinf_synthesis_test.cpp synth/dob_analysis_test.cpp synth/simulation_test.cpp
-  synth/high_order_test.cpp synth/lower_bound_test.cpp)
+  synth/high_order_test.cpp synth/lower_bound_test.cpp synth/design_test.cpp)
 
 find_package(benchmark REQUIRED)
 add_executable(hinfdob_bench bench/sdp_bench.cpp)

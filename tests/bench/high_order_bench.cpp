@@ -23,7 +23,7 @@
 #include "shell_util.h"
 #include "io/c_header.h"
 #include "io/spec.h"
-#include "synth/dob_parts.h"
+#include "synth/design.h"
 #include "lmi/sdpa_io.h"
 #include "synth/hinf_synthesis.h"
 
@@ -97,19 +97,18 @@ std::vector<int> Orders() {
 void HeaderOnTarget(const nlohmann::json& doc, const std::string& label) {
   using namespace hinfdob;
   const io::Spec spec = io::ParseSpec(doc);
-  const auto gp = synth::BuildGeneralizedPlant(spec.Models());
-  const auto r = synth::SynthesizeDob(gp, spec.synthesis);
-  if (!r.ok) {
-    std::printf("| %s | synthesis failed: %s |\n", label.c_str(), r.message.c_str());
+  const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis, {/*analyze=*/false});
+  if (!d.ok()) {
+    std::printf("| %s | %s |\n", label.c_str(), d.message.c_str());
     return;
   }
-  const auto parts = synth::SplitDob(r.dob);
-  const io::HeaderPlan plan = io::PlanHeader(spec, r.dob, parts);
+  const auto& r = d.synthesis;
+  const io::HeaderPlan plan = io::PlanHeader(spec, d.modal, r.dob, d.parts);
   const std::string dir = (std::filesystem::temp_directory_path() / ("hinfdob_m4_" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string h = dir + "/" + spec.name + "_dob.h", c = dir + "/m4.c", o = dir + "/m4.o";
   std::FILE* f = std::fopen(h.c_str(), "w");
-  std::fputs(io::GenerateHeader(spec, plan, r.gamma, io::CheckFloat32(gp, plan.modal.ss, r.gamma)).c_str(), f);
+  std::fputs(io::GenerateHeader(spec, plan, r.gamma, d.float32).c_str(), f);
   std::fclose(f);
   std::string up = spec.name;
   for (char& ch : up) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));

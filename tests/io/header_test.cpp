@@ -24,6 +24,7 @@
 #include "lft/analysis.h"
 #include "lft/freq_response.h"
 #include "lft/sos.h"
+#include "synth/design.h"
 #include "synth/hinf_synthesis.h"
 
 namespace hinfdob::io {
@@ -34,7 +35,7 @@ struct Generated {
   lft::StateSpace dob;
   synth::DobParts parts;
   HeaderPlan plan;
-  Float32Check f32;
+  synth::Float32Check f32;
   double gamma = 0.0;
   std::string dir, header_path;
 };
@@ -49,19 +50,18 @@ int Shell(const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1
 Generated Generate(const nlohmann::json& doc, const std::string& tag) {
   Generated x;
   x.spec = ParseSpec(doc);
-  const auto gp = synth::BuildGeneralizedPlant(x.spec.Models());
-  const auto r = synth::SynthesizeDob(gp, x.spec.synthesis);
-  EXPECT_TRUE(r.ok) << r.message;
-  x.dob = r.dob;
-  x.gamma = r.gamma;
-  x.parts = synth::SplitDob(r.dob);
-  x.plan = PlanHeader(x.spec, r.dob, x.parts);
-  x.f32 = CheckFloat32(gp, x.plan.modal.ss, r.gamma);
+  const synth::DobDesign d = synth::DesignDob(x.spec.Models(), x.spec.synthesis, {/*analyze=*/false});
+  EXPECT_TRUE(d.ok()) << d.message;
+  x.dob = d.synthesis.dob;
+  x.gamma = d.synthesis.gamma;
+  x.parts = d.parts;
+  x.plan = PlanHeader(x.spec, d.modal, x.dob, x.parts);
+  x.f32 = d.float32;
   // per process: ctest runs these tests in parallel processes
   x.dir = ::testing::TempDir() + "/hdr_" + tag + "_" + std::to_string(::getpid());
   std::filesystem::create_directories(x.dir);
   x.header_path = x.dir + "/" + x.spec.name + "_dob.h";
-  std::ofstream(x.header_path) << GenerateHeader(x.spec, x.plan, r.gamma, x.f32);
+  std::ofstream(x.header_path) << GenerateHeader(x.spec, x.plan, x.gamma, x.f32);
   return x;
 }
 
@@ -193,11 +193,13 @@ TEST(Header, ByteIdenticalForTheSameSpec) {
   const std::string first((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
   EXPECT_EQ(first.find("timestamp"), std::string::npos);
   EXPECT_NE(first.find(g.spec.sha256), std::string::npos);
+  // a second, independent design of the same spec
   const auto gp = synth::BuildGeneralizedPlant(g.spec.Models());
   const auto r = synth::SynthesizeDob(gp, g.spec.synthesis);
   const auto parts = synth::SplitDob(r.dob);
-  const HeaderPlan plan = PlanHeader(g.spec, r.dob, parts);
-  EXPECT_EQ(first, GenerateHeader(g.spec, plan, r.gamma, CheckFloat32(gp, plan.modal.ss, r.gamma)));
+  const lft::ModalRealization modal = lft::ModalForm(r.dob);
+  const HeaderPlan plan = PlanHeader(g.spec, modal, r.dob, parts);
+  EXPECT_EQ(first, GenerateHeader(g.spec, plan, r.gamma, synth::CheckFloat32(gp, modal.ss, r.gamma)));
 }
 
 // ---------------------------------------------------------------- tables at every order
