@@ -17,6 +17,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 set(HINFDOB_WARNINGS -Wall -Wextra)
 
@@ -33,7 +35,8 @@ add_library(hinfdob_lft STATIC
   lft/sos.cpp
   lft/modal_form.cpp
   lft/pid.cpp)
-target_include_directories(hinfdob_lft PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(hinfdob_lft PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hinfdob>)
 target_link_libraries(hinfdob_lft PUBLIC Eigen3::Eigen)
 target_compile_options(hinfdob_lft PRIVATE ${HINFDOB_WARNINGS})
 
@@ -44,7 +47,8 @@ add_library(hinfdob_lmi STATIC
   lmi/barrier_oracle.cpp
   lmi/sdp_solver.cpp
   lmi/lmi_model.cpp)
-target_include_directories(hinfdob_lmi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(hinfdob_lmi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hinfdob>)
 target_link_libraries(hinfdob_lmi PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT)
 target_compile_options(hinfdob_lmi PRIVATE ${HINFDOB_WARNINGS})
 
@@ -53,6 +57,10 @@ add_library(hinfdob_synth STATIC
   synth/options.cpp
   synth/generalized_plant.cpp
   synth/hinf_synthesis.cpp
+  synth/synthesis_common.cpp
+  synth/change_of_variables.cpp
+  synth/observer_lmi.cpp
+  synth/gamma_path.cpp
   synth/lower_bound.cpp
   synth/dob_parts.cpp
   synth/dob_analysis.cpp
@@ -75,13 +83,33 @@ add_library(hinfdob_io STATIC
   io/check.cpp
   io/simulation_report.cpp
   io/sweep.cpp)
-target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json OpenSSL::Crypto PkgConfig::PLPLOT Threads::Threads)
+target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE OpenSSL::Crypto PkgConfig::PLPLOT)
 target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}")
 target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})
 
 add_executable(hinfdob io/main.cpp)
 target_link_libraries(hinfdob PRIVATE hinfdob_io CLI11::CLI11)
 target_compile_options(hinfdob PRIVATE ${HINFDOB_WARNINGS})
+
+# The package: hinfdob::lft, ::lmi, ::synth, ::io (static), their headers under
+# include/hinfdob/<layer>/, the CLI, and hinfdobConfig.cmake for find_package.
+foreach(layer lft lmi synth io)
+  add_library(hinfdob::${layer} ALIAS hinfdob_${layer})
+  set_target_properties(hinfdob_${layer} PROPERTIES EXPORT_NAME ${layer})
+  install(DIRECTORY ${layer}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hinfdob/${layer} FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(TARGETS hinfdob_lft hinfdob_lmi hinfdob_synth hinfdob_io EXPORT hinfdobTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${CMAKE_INSTALL_INCLUDEDIR}/hinfdob)
+install(TARGETS hinfdob RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT hinfdobTargets NAMESPACE hinfdob:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hinfdob)
+configure_package_config_file(cmake/hinfdobConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/hinfdobConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hinfdob)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hinfdobConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hinfdobConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/hinfdobConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hinfdob)
 
 enable_testing()
 option(HINFDOB_TESTS "Build the tests" ON)

@@ -79,7 +79,7 @@ std::vector<Bound> ParseBaseline(const json& doc, const std::string& source) {
     const std::string path = "metrics." + it.key();
     if (!Info(it.key())) {
       const std::string near = ClosestName(it.key(), names);
-      Fail(path, "unknown metric" + (near.empty() ? std::string(" (see the README for the list)")
+      Fail(path, "unknown metric" + (near.empty() ? std::string(" (see docs/commands.md for the list)")
                                                   : " (did you mean '" + near + "'?)"));
     }
     CheckKeys(it.value(), path, {"min", "max", "reference", "abs_tol", "rel_tol"}, {});

@@ -137,38 +137,5 @@ struct PointVerification {
 PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::VectorXd& x,
                                       const std::string& formulation = "observer");
 
-/// The output-estimation half of the projection conditions for discrete H-inf
-/// synthesis (Gahinet and Apkarian 1994): with N a basis of null([C2 D21]),
-///
-///   [N 0; 0 I]^T [A^T S A - S, A^T S B1, C1^T; B1^T S A, B1^T S B1 - g I, D11^T; C1, D11, -g I] [N 0; 0 I] < 0,
-///   S > 0,  minimize g.
-///
-/// Every controller achieving g needs such an S, so its infimum g_S is a lower
-/// bound on gamma_opt for every plant, and its dual certifies one. For the DOB
-/// problem it is tight: P12 = -1 (z = d - d_hat), so the other condition holds
-/// for R -> inf and gamma_opt = g_S (the problem is an output-estimation one).
-/// Measured: example 0.952151 (the full LMI's gamma_min 0.952178), order 24
-/// 0.980626 (full 0.980741), with m = n(n+1)/2 + 1 variables instead of ~2n^2.
-/// Its feasible set is unbounded too (S grows along P21's singular directions):
-/// on 7 of 8 random specs the solve stalls at the variable box, and its dual has
-/// no interior on the example either, so it certifies nothing there yet.
-/// Rows of [C2 D21] are normalized first (the null space does not change).
-lmi::SdpProblem FilteringSdp(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int* gamma_index);
-
-/// A lower bound on the H-infinity norm of the closed loop for EVERY controller
-/// (any order, stabilizing or not): on the unit circle T = P11 + P12 Q P21 for
-/// some Q (Q = K (I - P22 K)^-1), so T xi = P11 xi for xi in null(P21) and
-/// eta^* T = eta^* P11 for eta in null(P12^*) (Parrott). The bound is the largest
-/// of ||P11 xi|| and ||eta^* P11|| over a log grid of `points` frequencies (a grid
-/// maximum is a lower bound of the supremum, so the grid is safe, not approximate).
-/// Null spaces by SVD with singular values below kNullRankTol * sigma_max.
-/// Ignores causality, hence usually far below gamma_opt; it is what can be
-/// certified when the LMI's dual has no interior (notes in the README).
-double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int points = 4000,
-                           double* peak_w = nullptr);
-/// Relative singular-value threshold of PointwiseLowerBound: P21 of the DOB
-/// problem has sigma_2 / sigma_1 <= 1.3e-13 at every frequency (its normal rank
-/// is 1: u_e = -C y_m when d_hat = 0); regular directions are far above 1e-9.
-inline constexpr double kNullRankTol = 1e-9;
 
 }  // namespace hinfdob::synth

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "lft/freq_response.h"
+
 namespace hinfdob::synth {
 
 namespace {
@@ -255,6 +257,43 @@ ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, int nw, int nu, i
     if (b.head_energy < options.head_energy_tol || small_gain || k >= options.max_horizon) break;
   }
   best.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return best;
+}
+
+namespace {
+// Singular values above kNullRankTol * sigma_max.
+// Singular values above kNullRankTol * sigma_max.
+int NumericalRank(const Eigen::VectorXd& sg) {
+  const double tol = kNullRankTol * (sg.size() ? sg[0] : 0.0);
+  int rank = 0;
+  for (int i = 0; i < sg.size(); ++i) rank += sg[i] > tol;
+  return rank;
+}
+}  // namespace
+
+double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int points, double* peak_w) {
+  const lft::FrequencyEvaluator ev(P);
+  const double nyquist = 3.14159265358979323846 / P.Ts;
+  double best = 0.0, best_w = 0.0;
+  for (double w : lft::LogGrid(nyquist * 1e-6, nyquist, points)) {
+    const Eigen::MatrixXcd H = ev.AtFrequency(w);
+    if (!H.allFinite()) continue;
+    const Eigen::MatrixXcd P11 = H.topLeftCorner(nz, nw);
+    double v = 0.0;
+    {  // directions xi with P21 xi = 0
+      Eigen::JacobiSVD<Eigen::MatrixXcd> sv(H.bottomLeftCorner(ny, nw), Eigen::ComputeFullV);
+      const int rank = NumericalRank(sv.singularValues());
+      if (rank < nw) v = std::max(v, lft::MaxSingularValue(Eigen::MatrixXcd(P11 * sv.matrixV().rightCols(nw - rank))));
+    }
+    {  // directions eta with eta^* P12 = 0
+      Eigen::JacobiSVD<Eigen::MatrixXcd> sv(H.topRightCorner(nz, nu), Eigen::ComputeFullU);
+      const int rank = NumericalRank(sv.singularValues());
+      if (rank < nz)
+        v = std::max(v, lft::MaxSingularValue(Eigen::MatrixXcd(sv.matrixU().rightCols(nz - rank).adjoint() * P11)));
+    }
+    if (v > best) best = v, best_w = w;
+  }
+  if (peak_w) *peak_w = best_w;
   return best;
 }
 

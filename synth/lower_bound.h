@@ -94,4 +94,20 @@ ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu,
                                        const std::vector<int>& zeroed, int k,
                                        ZeroOutputRoute route = ZeroOutputRoute::kAuto);
 
+/// A lower bound on the H-infinity norm of the closed loop for EVERY controller
+/// (any order, stabilizing or not): on the unit circle T = P11 + P12 Q P21 for
+/// some Q (Q = K (I - P22 K)^-1), so T xi = P11 xi for xi in null(P21) and
+/// eta^* T = eta^* P11 for eta in null(P12^*) (Parrott). The bound is the largest
+/// of ||P11 xi|| and ||eta^* P11|| over a log grid of `points` frequencies (a grid
+/// maximum is a lower bound of the supremum, so the grid is safe, not approximate).
+/// Null spaces by SVD with singular values below kNullRankTol * sigma_max.
+/// Ignores causality, hence usually far below gamma_opt; it is what can be
+/// certified when the LMI's dual has no interior (docs/design/lower_bound.md).
+double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int points = 4000,
+                           double* peak_w = nullptr);
+/// Relative singular-value threshold of PointwiseLowerBound: P21 of the DOB
+/// problem has sigma_2 / sigma_1 <= 1.3e-13 at every frequency (its normal rank
+/// is 1: u_e = -C y_m when d_hat = 0); regular directions are far above 1e-9.
+inline constexpr double kNullRankTol = 1e-9;
+
 }  // namespace hinfdob::synth

@@ -1,4 +1,4 @@
-// Options of the DOB synthesis (the spec's "synthesis" object; README documents them).
+// Options of the DOB synthesis (the spec's "synthesis" object; docs/spec.md documents them).
 #pragma once
 
 #include <string>

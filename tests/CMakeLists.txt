@@ -3,9 +3,11 @@ include(GoogleTest)
 
 set(HINFDOB_SDPLIB_DIR "${CMAKE_SOURCE_DIR}/tests/data/sdplib")
 
-function(hinfdob_test name)
+# hinfdob_test(NAME LAYER sources...): a test binary linked with the layer it tests
+# (and what that layer uses; lmi_tests also lft, whose H-inf norm cross-checks an LMI), no more.
+function(hinfdob_test name layer)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE hinfdob_io GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${layer} nlohmann_json::nlohmann_json GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -15,7 +17,7 @@ function(hinfdob_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-hinfdob_test(lft_tests
+hinfdob_test(lft_tests hinfdob::lft
   lft/polynomial_test.cpp
   lft/transfer_function_test.cpp
   lft/interconnect_test.cpp
@@ -23,10 +25,10 @@ hinfdob_test(lft_tests
   lft/analysis_test.cpp
   lft/hinf_norm_test.cpp
   lft/margins_test.cpp)
-hinfdob_test(io_tests io/spec_test.cpp io/cli_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp)
+hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp)
 add_dependencies(io_tests hinfdob)
-hinfdob_test(lmi_tests lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp lmi/barrier_oracle_test.cpp)
-hinfdob_test(synth_tests synth/generalized_plant_test.cpp synth/hinf_synthesis_test.cpp synth/dob_analysis_test.cpp synth/simulation_test.cpp
+hinfdob_test(lmi_tests "hinfdob::lmi;hinfdob::lft" lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp lmi/barrier_oracle_test.cpp)
+hinfdob_test(synth_tests hinfdob::io synth/generalized_plant_test.cpp synth/hinf_synthesis_test.cpp synth/dob_analysis_test.cpp synth/simulation_test.cpp
   synth/high_order_test.cpp synth/lower_bound_test.cpp synth/design_test.cpp)
 
 find_package(benchmark REQUIRED)
@@ -41,3 +43,7 @@ target_link_libraries(hinfdob_highorder_bench PRIVATE hinfdob_io benchmark::benc
 target_include_directories(hinfdob_highorder_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(hinfdob_highorder_bench PRIVATE HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(hinfdob_highorder_bench PRIVATE ${HINFDOB_WARNINGS})
+
+# The installed package, used by a separate project (find_package(hinfdob CONFIG)).
+add_test(NAME Install.ConsumerFindsThePackageAndDesignsTheExample
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/run.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})

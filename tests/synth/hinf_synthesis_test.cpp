@@ -19,6 +19,7 @@
 #include "csdp_util.h"
 #include "test_util.h"
 #include "random_spec.h"
+#include "synth/filtering_sdp.h"
 
 namespace hinfdob::synth {
 namespace {

@@ -1,0 +1,158 @@
+// Internals shared by the synthesis' translation units (hinf_synthesis.cpp, the
+// driver; change_of_variables.cpp and observer_lmi.cpp, one formulation each;
+// gamma_path.cpp, the observer forms' coordinate-changing gamma solve;
+// synthesis_common.cpp, the helpers all of them use). Not part of the API.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "lmi/lmi_model.h"
+#include "lmi/sdp_solver.h"
+#include "synth/generalized_plant.h"
+#include "synth/hinf_synthesis.h"
+#include "synth/options.h"
+
+namespace hinfdob::synth::internal {
+
+using Eigen::MatrixXd;
+using lmi::Expr;
+
+/// kappa values of the change of variables' conditioning step,
+/// [Y, kappa I; kappa I, X] >= 0: it keeps |eig(I - XY)| >= kappa^2 - 1, so the
+/// factors N, M of I - XY stay invertible. Tried from the most conditioning
+/// down to none (kappa = 1 is implied by the main LMI and always feasible).
+inline constexpr double kKappas[] = {1.1, 1.01, 1.001, 1.0};
+/// Norm bound R on the LMI variables in the balanced coordinates of P. The
+/// infimum is approached as the variables grow (docs/design/problem.md), so
+/// gamma_min(R) decreases towards it as R grows; too small a bound cuts off the
+/// Wd mode at 0.9996 (it needs X ~ 1e5..1e6), too large a one lets the barrier
+/// path wander along the unbounded face. 1e7 sits between (docs/benchmarks.md,
+/// "Synthesis constants").
+inline constexpr double kVariableNormBound = 1e7;
+/// The observer LMIs bound the observer gain in P's norm, L^T P L <= this * I
+/// (MATLAB's LimitRS idea, as an LMI): without it the gain grows to ~1e3 and
+/// D1 gets a zero outside the unit circle (Gn^-1 unstable); it also cuts the
+/// recession directions of P (states the DOB knows exactly), which shortens
+/// both solves (docs/benchmarks.md).
+inline constexpr double kObserverGainBound2 = 1e6;
+/// Ipopt iterations per barrier stage of the synthesis solves: the late stages
+/// of this problem do not center (cond(H) ~ 1e17), and the next stage at
+/// smaller mu gains more than further iterations at this one.
+inline constexpr int kStageIterations = 30;
+/// Retries of the verification with 10x the backoff before giving up.
+inline constexpr int kMaxRetries = 3;
+/// The observer forms' gamma solve changes state coordinates to P = I after
+/// phase I and at every center while the path's relative gap is above
+/// kRecoordinateGap (at most kMaxRecoordinations times), then runs to the end in
+/// the last coordinates (ObserverGammaPath): in the balanced coordinates the
+/// late Newton steps are rounding noise (cond(H) ~ 1e20 at order 44).
+inline constexpr double kRecoordinateGap = 1e-3;
+inline constexpr int kMaxRecoordinations = 12;
+
+// The gamma I blocks of a bounded-real LMI: gamma a new variable (gamma_fixed < 0) or the constant.
+struct GammaBlocks {
+  Expr w, z;
+};
+GammaBlocks MakeGammaBlocks(lmi::LmiProblem& lmi, double gamma_fixed, int nw, int nz, lmi::Variable* gamma);
+Expr ScaledIdentity(double r, int n);
+/// ||G|| <= r as [r I, G; G^T, r I] >= 0.
+void AddNormBound(lmi::LmiProblem& lmi, const Expr& G, double r, const std::string& name);
+
+struct PlantParts {
+  MatrixXd A, B1, B2, C1, C2, D11, D12, D21, D22;
+};
+PlantParts Split(const lft::StateSpace& P, int nw, int nu, int nz, int ny);
+/// sigma_max / sigma_min (+inf for a singular matrix).
+double Cond(const MatrixXd& m);
+
+struct Controller {
+  lft::StateSpace K;  // loop-shifted: inputs y (with D22), output u
+  Conditioning cond;
+  double shift_rcond = 1.0;
+  bool ok = false;
+  std::string why;
+};
+
+/// The synthesis solves' options from the user's (tolerances, budgets, bounds, tracing).
+lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o);
+/// "SDP <status> (<message>; max DIMACS error e, k iterations)".
+std::string Describe(const lmi::SdpResult& r);
+/// A strictly feasible primal point (the LMIs hold with margin) is usable whatever
+/// the dual side reached; infeasible, unbounded and point-less outcomes are not.
+bool PrimalUsable(const lmi::SdpProblem& p, const lmi::SdpResult& r);
+
+// Signal scaling of the measurements and the control (free: the DOB absorbs it):
+// y_i <- y_i / ||row i of [C2 D21 D22]||, u <- u / ||[B2; D12]||; it makes the
+// result far less dependent on the plant's realization.
+struct ScaledPlant {
+  GeneralizedPlant gp;
+  Eigen::VectorXd sy;
+  double su = 1.0;
+};
+ScaledPlant ScaleSignals(const GeneralizedPlant& in);
+/// u = su K~ (Sy y): the DOB of the original plant from that of the scaled one.
+void Unscale(const ScaledPlant& sc, lft::StateSpace& K);
+
+// The plant an observer-form LMI is built on, its channel layout, and the input
+// the observer takes besides y without estimating it (the estimator form's u_e;
+// none for P).
+struct ObserverPlant {
+  lft::StateSpace P;
+  int nw = 0, nu = 0, nz = 0, ny = 0;
+  MatrixXd known_input;
+};
+/// "estimator": GeneralizedPlant::estimation without its u_e column (layout
+/// nw = 2, nu = 1, nz = 1, ny = 1); otherwise P itself.
+ObserverPlant ObserverPlantOf(const GeneralizedPlant& gp, const std::string& formulation);
+
+// What SynthesizeScaled needs of a formulation: the gamma-minimizing SDP, and a
+// controller from the SDP at a fixed gamma (analytic center: the conditioning
+// step) or from the gamma_min point.
+struct Formulation {
+  // The gamma solve; sets *sdp to the problem its result's points belong to.
+  std::function<lmi::SdpResult(lmi::SdpProblem* sdp)> solve_gamma;
+  int gamma_offset = 0;
+  // Conditioning solves at gamma_used from x_start; sets *solve; ok controller or why not.
+  std::function<Controller(double gamma_used, const Eigen::VectorXd& x_start, lmi::SdpResult* solve)> condition;
+  std::function<Controller(const Eigen::VectorXd& x_min)> at_min;
+};
+
+/// Rebuilds (Ak, Bk, Ck, Dk) of the change of variables from the LMI variables
+/// and applies the loop shift.
+Controller Reconstruct(const SynthesisLmi& L, const Eigen::VectorXd& x, const PlantParts& s, double ts);
+/// The observer controller (BuildObserverLmi) from the LMI's P, W, M: no loop
+/// shift (it is built for the plant with D22), but (D12 - M D22) must be
+/// invertible. T (optional): the plant is in coordinates x = T x~; cond(P) and
+/// |L| are reported in the original ones (P = T^-T P~ T^-1, L = T L~), the DOB is the same.
+Controller ReconstructObserver(const ObserverLmi& L, const Eigen::VectorXd& x, const PlantParts& s, double ts,
+                               const MatrixXd& known_input = MatrixXd(), const MatrixXd& T = MatrixXd());
+
+// An ObserverPlant in state coordinates x = T x~ (A~ = T^-1 A T, B~ = T^-1 B,
+// C~ = C T), and its LMI with the variable bounds kept on the original
+// coordinates' P and W (BuildObserverLmi's T): a congruence of every block, so
+// the same problem, the same central path and the same analytic centers; only
+// the numbers differ.
+struct Coordinates {
+  ObserverPlant plant;
+  MatrixXd T;
+};
+Coordinates Recoordinate(const Coordinates& c, const MatrixXd& Tr, const MatrixXd& Tr_inv);
+ObserverLmi CoordinateLmi(const Coordinates& c, double gamma_fixed = -1.0);
+
+/// The gamma solve of an observer form on a path that changes state coordinates
+/// (kRecoordinateGap); result points are in the coordinates *final_coords.
+lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
+                                 const lmi::SdpSolverOptions& so, Coordinates* final_coords,
+                                 lmi::SdpProblem* final_sdp);
+
+/// The observer forms ("estimator", "observer") and the change of variables, as
+/// SynthesizeScaled uses them.
+Formulation ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
+                                const lmi::SdpSolverOptions& so);
+Formulation ChangeOfVariablesFormulation(const lft::StateSpace& P, const PlantParts& s,
+                                         const lmi::IpoptSdpSolver& solver, const lmi::SdpSolverOptions& so);
+
+}  // namespace hinfdob::synth::internal
