@@ -1,5 +1,6 @@
 // hinfdob: H-infinity disturbance-observer design for flight controllers.
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <thread>
 #include <algorithm>
@@ -93,11 +94,12 @@ void PrintAnalysis(const hinfdob::synth::DobAnalysis& a) {
   std::printf("  n -> d_hat           peak %.2f dB at %.3f Hz\n", b.n_peak_db, b.n_peak_hz);
 }
 
-int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_json) {
+int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_json, bool trace) {
   using namespace hinfdob;
   const auto t0 = std::chrono::steady_clock::now();
   io::Timing timing;
-  const io::Spec spec = io::ParseSpecFile(spec_path);
+  io::Spec spec = io::ParseSpecFile(spec_path);
+  spec.synthesis.trace = trace;
   timing.parse_s = Since(t0);
   const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis);
   const synth::SynthesisResult& r = d.synthesis;
@@ -413,11 +415,12 @@ int main(int argc, char** argv) {
   sdp->add_flag("--json", sdp_json, "print a JSON report");
 
   std::string synth_spec, synth_out;
-  bool synth_json = false;
+  bool synth_json = false, synth_trace = false;
   CLI::App* synth = app.add_subcommand("synth", "Synthesize the H-inf DOB of a spec: result.json (and header) into DIR");
   synth->add_option("SPEC", synth_spec, "spec file (JSON)")->required();
   synth->add_option("--out", synth_out, "output folder")->required();
   synth->add_flag("--json", synth_json, "print result.json to stdout");
+  synth->add_flag("--trace-sdp", synth_trace, "one line per barrier stage of each SDP solve on stderr");
 
   std::string ex_spec, ex_out;
   CLI::App* exsdpa = app.add_subcommand("export-sdpa", "Write the gamma-minimizing LMI of a spec in SDPA sparse format");
@@ -472,7 +475,11 @@ int main(int argc, char** argv) {
   try {
     if (*plant) return RunPlant(spec_path, as_json);
     if (*sdp) return RunSdp(sdp_path, sdp_json);
-    if (*synth) return RunSynth(synth_spec, synth_out, synth_json);
+    if (*synth) {
+      // HINFDOB_SDP_TRACE=1 is the flag's environment form (for synth inside scripts)
+      const char* env = std::getenv("HINFDOB_SDP_TRACE");
+      return RunSynth(synth_spec, synth_out, synth_json, synth_trace || (env && std::string(env) == "1"));
+    }
     if (*exsdpa) return RunExportSdpa(ex_spec, ex_out);
     if (*bode) return RunBode(bode_result, bode_out, bode_json);
     if (*check) return RunCheck(check_result, check_base, check_write);

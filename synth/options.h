@@ -25,6 +25,9 @@ struct SynthesisOptions {
   /// Solver limits.
   int max_iterations = 500;
   double time_limit_s = 300.0;
+  /// One line per barrier stage of every SDP solve on stderr. Not a spec key:
+  /// the command line sets it (`synth --trace-sdp`, or HINFDOB_SDP_TRACE=1).
+  bool trace = false;
 
   /// Throws std::invalid_argument("<key>: <reason>") naming the bad field.
   void Validate() const;

@@ -55,8 +55,7 @@ lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   // smaller mu, does better than more iterations at one that does not center).
   so.max_stage_iterations = kStageIterations;
   // One line per barrier stage on stderr (docs/design/synthesis.md, "Tracing the SDP solves").
-  const char* trace = std::getenv("HINFDOB_SDP_TRACE");
-  so.verbose = trace != nullptr && std::string(trace) == "1";
+  so.verbose = o.trace;
   so.max_iterations = o.max_iterations;
   so.time_limit_s = o.time_limit_s;
   // The LMI variables grow without bound as gamma approaches its infimum

@@ -142,6 +142,21 @@ TEST(Cli, ExportSdpaSolvesToTheSameGamma) {
   std::remove(file.c_str());
 }
 
+// Tracing is the command line's choice (a flag), not something the library reads.
+TEST(Cli, TraceSdpPrintsTheBarrierStagesOnlyWhenAsked) {
+  const std::string dir = ::testing::TempDir() + "/trace_" + std::to_string(::getpid());
+  const CmdResult quiet = Exec("synth " + kExample + " --out " + dir + "_q");
+  ASSERT_EQ(quiet.status, 0) << quiet.err;
+  EXPECT_EQ(quiet.err.find("stage 0"), std::string::npos) << quiet.err;
+  const CmdResult traced = Exec("synth --trace-sdp " + kExample + " --out " + dir + "_t");
+  ASSERT_EQ(traced.status, 0) << traced.err;
+  EXPECT_NE(traced.err.find("stage 0 its"), std::string::npos) << traced.err;
+  // the same DOB either way
+  EXPECT_EQ(Slurp(dir + "_q/tailsitter_xc_dob.h"), Slurp(dir + "_t/tailsitter_xc_dob.h"));
+  std::filesystem::remove_all(dir + "_q");
+  std::filesystem::remove_all(dir + "_t");
+}
+
 TEST(Cli, MissingFileAndUsageErrors) {
   EXPECT_EQ(Exec("plant /nonexistent/spec.json").status, 2);
   EXPECT_EQ(Exec("").status, 2);
