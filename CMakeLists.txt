@@ -70,25 +70,27 @@ add_library(hinfdob_synth STATIC
 target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi Threads::Threads)
 target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})
 
-# io/: the boundary (JSON spec, reports).
+# io/: the boundary: file formats (format/), the C header (codegen/), reports and plots
+# (report/), the sweep's process pool (sweep/); the command line (cli/) is the executable.
 add_library(hinfdob_io STATIC
-  io/json_path.cpp
-  io/spec.cpp
-  io/report.cpp
-  io/result.cpp
-  io/staged_dir.cpp
-  io/c_header.cpp
-  io/plot.cpp
-  io/bode.cpp
-  io/check.cpp
-  io/simulation_report.cpp
-  io/sweep.cpp)
+  io/format/json_path.cpp
+  io/format/spec.cpp
+  io/format/result.cpp
+  io/format/staged_dir.cpp
+  io/codegen/c_header.cpp
+  io/report/report.cpp
+  io/report/plot.cpp
+  io/report/bode.cpp
+  io/report/check.cpp
+  io/report/simulation_report.cpp
+  io/sweep/sweep.cpp)
 target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE OpenSSL::Crypto PkgConfig::PLPLOT)
 target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}")
 target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})
 
-add_executable(hinfdob io/main.cpp)
+add_executable(hinfdob io/cli/main.cpp io/cli/common.cpp io/cli/plant.cpp io/cli/sdp.cpp io/cli/synth.cpp
+  io/cli/bode.cpp io/cli/check.cpp io/cli/simulate.cpp io/cli/sweep.cpp)
 target_link_libraries(hinfdob PRIVATE hinfdob_io CLI11::CLI11)
 target_compile_options(hinfdob PRIVATE ${HINFDOB_WARNINGS})
 

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/spec.h"
+#include "io/format/spec.h"
 
 namespace hinfdob::testing {
 

@@ -12,7 +12,7 @@
 
 #include "csdp_util.h"
 #include "lmi/sdp_solver.h"
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "lmi/sdpa_io.h"
 #include "synth/hinf_synthesis.h"
 

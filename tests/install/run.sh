@@ -9,7 +9,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
 for f in include/hinfdob/synth/design.h include/hinfdob/lft/state_space.h include/hinfdob/lmi/sdp_solver.h \
-         include/hinfdob/io/spec.h lib/cmake/hinfdob/hinfdobConfig.cmake lib/cmake/hinfdob/hinfdobConfigVersion.cmake bin/hinfdob; do
+         include/hinfdob/io/format/spec.h include/hinfdob/io/codegen/c_header.h lib/cmake/hinfdob/hinfdobConfig.cmake lib/cmake/hinfdob/hinfdobConfigVersion.cmake bin/hinfdob; do
   [ -e "$work/prefix/$f" ] || { echo "install test: $f not installed"; exit 1; }
 done
 cmake -S "$src/tests/install/consumer" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Release \

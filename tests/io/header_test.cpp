@@ -3,7 +3,7 @@
 // double-precision DOB, its SOS tables run in float32 like the parts they came
 // from at every order, and in closed loop with the plant and the PID it
 // survives bad samples, saturation and engagement.
-#include "io/c_header.h"
+#include "io/codegen/c_header.h"
 
 #include <cctype>
 

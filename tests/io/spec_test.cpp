@@ -1,4 +1,4 @@
-#include "io/spec.h"
+#include "io/format/spec.h"
 
 #include <gtest/gtest.h>
 

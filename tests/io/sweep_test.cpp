@@ -1,4 +1,4 @@
-#include "io/sweep.h"
+#include "io/sweep/sweep.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <fstream>
 
 #include "cli_util.h"
-#include "io/json_path.h"
+#include "io/format/json_path.h"
 
 namespace hinfdob::io {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <fstream>
 
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
 

@@ -4,7 +4,7 @@
 
 #include <fstream>
 
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "lft/freq_response.h"
 #include "lft/interconnect.h"
 #include "lft/analysis.h"

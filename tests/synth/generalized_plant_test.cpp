@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "lft/analysis.h"
 #include "lft/freq_response.h"
 #include "test_util.h"

@@ -4,7 +4,7 @@
 
 #include "flexible_spec.h"
 #include "test_util.h"
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
 #include "synth/hinf_synthesis.h"

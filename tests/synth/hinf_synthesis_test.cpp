@@ -9,7 +9,7 @@
 #include <fstream>
 #include <random>
 
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "lft/analysis.h"
 #include "lft/freq_response.h"
 #include "lft/hinf_norm.h"

@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "flexible_spec.h"
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "synth/hinf_synthesis.h"
 
 namespace hinfdob::synth {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "lft/analysis.h"
 #include "lft/freq_response.h"
 #include "synth/hinf_synthesis.h"

@@ -1,7 +1,7 @@
 // Designs the DOB of a spec through the installed library and prints gamma.
 #include <cstdio>
 
-#include <hinfdob/io/spec.h>
+#include <hinfdob/io/format/spec.h>
 #include <hinfdob/synth/design.h>
 
 int main(int argc, char** argv) {

@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "synth/dob_parts.h"
 #include "synth/hinf_synthesis.h"
 

@@ -1,4 +1,4 @@
-#include "io/json_path.h"
+#include "io/format/json_path.h"
 
 #include <algorithm>
 #include <cmath>

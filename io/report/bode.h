@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/staged_dir.h"
+#include "io/format/staged_dir.h"
 #include "synth/dob_analysis.h"
 
 namespace hinfdob::io {

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/staged_dir.h"
+#include "io/format/staged_dir.h"
 #include "synth/simulation.h"
 
 namespace hinfdob::io {

@@ -1,11 +1,11 @@
-#include "io/result.h"
+#include "io/format/result.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "io/json_path.h"
-#include "io/report.h"
+#include "io/format/json_path.h"
+#include "io/report/report.h"
 #include "lft/analysis.h"
 #include "lft/hinf_norm.h"
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "lft/modal_form.h"
 #include "lft/sos.h"
 #include "lft/state_space.h"

@@ -1,10 +1,10 @@
-#include "io/simulation_report.h"
+#include "io/report/simulation_report.h"
 
 #include <cmath>
 #include <cstdio>
 
-#include "io/json_path.h"
-#include "io/plot.h"
+#include "io/format/json_path.h"
+#include "io/report/plot.h"
 
 namespace hinfdob::io {
 

@@ -1,4 +1,4 @@
-#include "io/sweep.h"
+#include "io/sweep/sweep.h"
 
 #include <poll.h>
 #include <sys/wait.h>
@@ -13,10 +13,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "io/bode.h"
-#include "io/plot.h"
-#include "io/json_path.h"
-#include "io/spec.h"
+#include "io/report/bode.h"
+#include "io/report/plot.h"
+#include "io/format/json_path.h"
+#include "io/format/spec.h"
 #include "synth/dob_analysis.h"
 #include "synth/design.h"
 

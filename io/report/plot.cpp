@@ -1,4 +1,4 @@
-#include "io/plot.h"
+#include "io/report/plot.h"
 
 #include <plplot/plplot.h>
 

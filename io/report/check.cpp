@@ -1,9 +1,9 @@
-#include "io/check.h"
+#include "io/report/check.h"
 
 #include <cmath>
 #include <cstdio>
 
-#include "io/json_path.h"
+#include "io/format/json_path.h"
 
 namespace hinfdob::io {
 

@@ -1,4 +1,4 @@
-#include "io/c_header.h"
+#include "io/codegen/c_header.h"
 
 #include <algorithm>
 #include <array>

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/spec.h"
+#include "io/format/spec.h"
 #include "lmi/sdp_solver.h"
 #include "synth/generalized_plant.h"
 

@@ -1,4 +1,4 @@
-#include "io/staged_dir.h"
+#include "io/format/staged_dir.h"
 
 #include <unistd.h>
 

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/json_path.h"
+#include "io/format/json_path.h"
 #include "lft/transfer_function.h"
 #include "synth/generalized_plant.h"
 #include "synth/options.h"

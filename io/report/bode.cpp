@@ -1,12 +1,12 @@
-#include "io/bode.h"
+#include "io/report/bode.h"
 
 #include <cmath>
 #include <complex>
 #include <filesystem>
 #include <functional>
 
-#include "io/json_path.h"
-#include "io/plot.h"
+#include "io/format/json_path.h"
+#include "io/report/plot.h"
 #include "lft/freq_response.h"
 #include "synth/dob_parts.h"
 

@@ -1,0 +1,66 @@
+// hinfdob sdp and export-sdpa: SDPA files in and out.
+#include "io/cli/commands.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "io/format/json_path.h"
+#include "io/format/spec.h"
+#include "io/report/report.h"
+#include "lmi/sdp_solver.h"
+#include "lmi/sdpa_io.h"
+#include "synth/generalized_plant.h"
+#include "synth/hinf_synthesis.h"
+
+namespace hinfdob::cli {
+
+int RunSdp(const std::string& path, bool as_json) {
+  hinfdob::lmi::SdpProblem p;
+  try {
+    p = hinfdob::lmi::ReadSdpaFile(path);
+  } catch (const hinfdob::lmi::SdpaFormatError& e) {
+    throw hinfdob::io::InputError(e.what());
+  } catch (const std::invalid_argument& e) {
+    throw hinfdob::io::InputError(path + ": " + e.what());
+  }
+  const hinfdob::lmi::IpoptSdpSolver solver;
+  const hinfdob::lmi::SdpResult r = solver.Solve(p);
+  const nlohmann::json j = hinfdob::io::SdpReportJson(p, r, solver.name());
+  if (as_json)
+    std::cout << j.dump(2) << "\n";
+  else
+    std::cout << hinfdob::io::SdpReportText(p, r, solver.name());
+  return r.status == hinfdob::lmi::SdpStatus::kOptimal ? kExitOk : kExitUnsolved;
+}
+int RunExportSdpa(const std::string& spec_path, const std::string& out_file) {
+  using namespace hinfdob;
+  const io::Spec spec = io::ParseSpecFile(spec_path);
+  const auto gp = synth::BuildGeneralizedPlant(spec.Models());
+  int gi = -1;
+  std::string why;
+  const std::string formulation = synth::ChooseFormulation(gp, spec.synthesis, &why);
+  if (formulation.empty()) {
+    std::fprintf(stderr, "error: %s: synthesis.formulation \"%s\" does not apply: %s\n", spec_path.c_str(),
+                 spec.synthesis.formulation.c_str(), why.c_str());
+    return kExitUnsolved;
+  }
+  const lmi::SdpProblem p = synth::GammaSdp(gp, formulation, &gi);
+  const std::string comment =
+      "hinfdob " HINFDOB_VERSION ": gamma-minimizing LMI of spec '" + spec.name + "' (sha256 " + spec.sha256 +
+      ", formulation " + formulation + ")\nminimize c'x = gamma = x_" + std::to_string(gi + 1) +
+      " (1-based, SDPA numbering); the other variables are " +
+      (formulation == "estimator" ? "P, W = P L, M of the estimation plant (states of G, Wn, Wd)"
+       : formulation == "observer" ? "P, W = P L, M"
+                                   : "X, Y, A_hat, B_hat, C_hat, D_hat");
+  const std::string tmp = out_file + ".tmp";
+  lmi::WriteSdpaFile(p, tmp, comment);
+  std::filesystem::rename(tmp, out_file);
+  std::printf("wrote %s (m = %d, block sizes", out_file.c_str(), p.num_vars());
+  for (int b : p.block_sizes) std::printf(" %d", b);
+  std::printf("; gamma is x_%d)\n", gi + 1);
+  return kExitOk;
+}
+
+}  // namespace hinfdob::cli

@@ -1,0 +1,67 @@
+// hinfdob simulate: the hover-in-wind experiment.
+#include "io/cli/commands.h"
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "io/format/json_path.h"
+#include "io/format/spec.h"
+#include "io/format/staged_dir.h"
+#include "io/report/simulation_report.h"
+#include "synth/design.h"
+#include "synth/simulation.h"
+
+namespace hinfdob::cli {
+
+int RunSimulate(const std::string& spec_path, const std::string& result_path, const std::string& out_dir,
+                bool as_json) {
+  using namespace hinfdob;
+  const io::Spec spec = io::ParseSpecFile(spec_path);
+  const synth::DobModels models = spec.Models();
+  lft::StateSpace dob;
+  std::string source;
+  if (!result_path.empty()) {
+    const LoadedResult l = LoadResult(result_path);
+    for (const char* k : {"sample_time", "plant", "baseline", "weights"})
+      if (l.doc["spec"][k] != spec.json[k])
+        throw io::InputError(result_path + ": spec." + k + ": differs from " + spec_path +
+                             " (the DOB was synthesized for other models)");
+    dob = l.dob;
+    source = result_path;
+  } else {
+    const synth::DobDesign d = synth::DesignDob(models, spec.synthesis, {/*analyze=*/false});
+    if (!d.ok()) {
+      std::cerr << "hinfdob: " << d.message << "\n";
+      return kExitUnsolved;
+    }
+    dob = d.synthesis.dob;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "synthesized now (gamma %.6f)", d.synthesis.gamma);
+    source = buf;
+  }
+  synth::SimulationResult sim;
+  try {
+    sim = synth::RunHoverExperiment(models, dob, spec.simulation);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "hinfdob: simulation failed: " << e.what() << "\n";
+    return kExitUnsolved;
+  }
+  io::StagedDir out(out_dir);
+  io::WriteSimulation(out, sim, spec.simulation);
+  out.Commit();
+  if (as_json) {
+    std::cout << io::SimulationJson(sim, spec.simulation).dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("hover-in-wind simulation of '%s' (H-inf DOB: %s)\n", spec.name.c_str(), source.c_str());
+  std::printf("hover loop (position P %.3g closed): spectral radius baseline %.6f, H-inf %.6f%s\n",
+              spec.simulation.position_gain, sim.baseline_hover_spectral_radius, sim.hinf_hover_spectral_radius,
+              sim.hinf_hover_stable ? "" : "  UNSTABLE");
+  std::cout << io::SimulationTables(sim, spec.simulation);
+  std::printf("wrote %s/simulation.json, constant.csv, periodic.csv, position_error.svg, d_hat.svg\n",
+              out_dir.c_str());
+  return kExitOk;
+}
+
+}  // namespace hinfdob::cli

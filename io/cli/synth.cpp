@@ -1,0 +1,113 @@
+// hinfdob synth: the DOB, its header, result.json and plots.
+#include "io/cli/commands.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "io/codegen/c_header.h"
+#include "io/format/result.h"
+#include "io/format/spec.h"
+#include "io/format/staged_dir.h"
+#include "io/report/bode.h"
+#include "io/report/report.h"
+#include "synth/design.h"
+
+namespace hinfdob::cli {
+
+int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_json, bool trace) {
+  using namespace hinfdob;
+  const auto t0 = std::chrono::steady_clock::now();
+  io::Timing timing;
+  io::Spec spec = io::ParseSpecFile(spec_path);
+  spec.synthesis.trace = trace;
+  timing.parse_s = Since(t0);
+  const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis);
+  const synth::SynthesisResult& r = d.synthesis;
+  timing.plant_s = d.plant_s;
+  timing.solve_s = r.time_solve_s;
+  timing.verify_s = r.time_verify_s;
+  timing.lower_bound_s = r.lower_bound.time_s;
+  timing.analysis_s = d.analysis_s;
+  if (!d.ok()) {
+    const bool plant = d.status == synth::DesignStatus::kNotStabilizable || d.status == synth::DesignStatus::kNotDetectable;
+    std::cerr << "hinfdob: " << (plant ? spec_path + ": " : std::string()) << d.message << "\n";
+    return kExitUnsolved;
+  }
+  const synth::GeneralizedPlant& gp = d.gp;
+  const synth::DobParts& parts = d.parts;
+  const double gamma_baseline = d.gamma_baseline;
+  const synth::Float32Check& f32 = d.float32;
+  const synth::DobLoops& loops = d.loops;
+  const synth::DobAnalysis& an = d.analysis;
+  // Every exported coefficient is checked before anything is written.
+  const io::HeaderPlan plan = io::PlanHeader(spec, d.modal, r.dob, parts);
+  if (!plan.ok) {
+    std::cerr << "hinfdob: synthesis failed: exported table " << plan.why << "; nothing written\n";
+    return kExitUnsolved;
+  }
+  timing.total_s = Since(t0);
+  nlohmann::json j = io::ResultJson(spec, gp, r, parts, timing);
+  j["gamma_baseline"] = gamma_baseline;
+  j["float32"] = {{"stable", f32.stable}, {"spectral_radius", f32.spectral_radius}, {"gamma", f32.gamma},
+                  {"gamma_rel_change", f32.gamma_rel_change}, {"max_pole_shift", f32.max_pole_shift}};
+  j["header"] = io::HeaderJson(spec, plan);
+  const nlohmann::json aj = io::AnalysisJson(an);
+  j["margins"] = {{"baseline", aj["baseline"]}, {"dob", aj["dob"]}};
+  j["bandwidth"] = aj["bandwidth"];
+  j["spec"] = spec.json;  // result.json is self-contained: bode, check and simulate need the models
+  io::StagedDir out(out_dir);
+  io::WriteBode(out, "plots", loops, r.dob);
+  out.WriteText("result.json", j.dump(2) + "\n");
+  if (r.lower_bound.ok) out.WriteText("lower_bound.csv", io::LowerBoundCsv(r.lower_bound));
+  out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, plan, r.gamma, f32));
+  if (spec.export_options.source_file) out.WriteText(spec.name + "_dob.c", io::GenerateSource(spec));
+  if (spec.export_options.double_precision) {
+    out.WriteText(spec.name + "_dob_f64.h", io::GenerateHeader(spec, plan, r.gamma, f32, true));
+    if (spec.export_options.source_file) out.WriteText(spec.name + "_dob_f64.c", io::GenerateSource(spec, true));
+  }
+  out.Commit();
+  if (as_json) {
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("synthesized the H-inf DOB of '%s' (order %d)\n", spec.name.c_str(), static_cast<int>(r.dob.order()));
+  std::printf("  gamma (verified)     %.6f  at %.4g rad/s   [baseline D = 0: %.4f]\n", r.gamma, r.gamma_peak_w,
+              gamma_baseline);
+  std::printf("  gamma (LMI)          %.6f  (gamma_min %.6f, backoff %.3g)\n", r.gamma_lmi, r.gamma_min_lmi,
+              r.conditioning.backoff);
+  if (r.lower_bound.ok)
+    std::printf("  lower bound          %.7f  (every causal DOB: a %d-sample disturbance that keeps u_e, y_m at\n"
+                "                       zero, residual %.1e; within %.2g of gamma, in %s/lower_bound.csv)\n",
+                r.gamma_lower_bound, r.lower_bound.horizon, r.lower_bound.residual,
+                r.gamma / r.gamma_lower_bound - 1.0, out_dir.c_str());
+  else if (r.gamma_lower_bound > 0)
+    std::printf("  lower bound          %.6f  (pointwise bound only: %s)\n", r.gamma_lower_bound,
+                r.lower_bound.why.c_str());
+  else
+    std::printf("  lower bound          none certified\n");
+  std::printf("  closed loop          %s, spectral radius %.6f (the Wd pole stays)\n",
+              r.closed_loop_stable ? "stable" : "UNSTABLE", r.closed_loop_spectral_radius);
+  if (r.formulation == "observer" || r.formulation == "estimator")
+    std::printf("  conditioning         %s LMI: cond(P) %.2g, |L| %.3g, |M| %.3g\n", r.formulation.c_str(),
+                r.conditioning.cond_P, r.conditioning.norm_L, r.conditioning.norm_M);
+  else
+    std::printf("  conditioning         cond(X) %.2g, cond(Y) %.2g, cond(I-XY) %.2g, kappa %.4g\n",
+                r.conditioning.cond_X, r.conditioning.cond_Y, r.conditioning.cond_I_minus_XY, r.conditioning.kappa);
+  std::printf("  parts                D1 %s, D2 %s, Q %s, Gn^-1 %s\n", parts.D1.stable ? "stable" : "unstable",
+              parts.D2.stable ? "stable" : "unstable", parts.Q.stable ? "stable" : "unstable",
+              !parts.Gn_inv.proper ? "improper" : parts.Gn_inv.stable ? "stable" : "unstable");
+  std::printf("  time                 %.2f s (parse %.3f, plant %.3f, solve %.2f, verify %.3f, lower bound %.2f on a\n"
+              "                       second thread, float32 check + analysis %.2f)\n",
+              timing.total_s, timing.parse_s, timing.plant_s, timing.solve_s, timing.verify_s, timing.lower_bound_s,
+              timing.analysis_s);
+  std::printf("  float32              %s, gamma %.6f (%.2g relative change)\n", f32.stable ? "stable" : "UNSTABLE",
+              f32.gamma, f32.gamma_rel_change);
+  PrintAnalysis(an);
+  std::printf("  wrote                %s/result.json, %s/%s_dob.h, %s/plots/ (Bode CSV + SVG)\n", out_dir.c_str(),
+              out_dir.c_str(), spec.name.c_str(), out_dir.c_str());
+  return kExitOk;
+}
+
+}  // namespace hinfdob::cli
