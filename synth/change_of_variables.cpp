@@ -102,10 +102,10 @@ Controller Reconstruct(const SynthesisLmi& L, const Eigen::VectorXd& x, const Pl
   return c;
 }
 
-Formulation ChangeOfVariablesFormulation(const lft::StateSpace& P, const PlantParts& s,
+FormulationSolver ChangeOfVariablesFormulation(const lft::StateSpace& P, const PlantParts& s,
                                          const lmi::IpoptSdpSolver& solver, const lmi::SdpSolverOptions& so) {
   using Ch = PlantChannels;
-  Formulation f;
+  FormulationSolver f;
   auto L0 = std::make_shared<SynthesisLmi>(BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny));
   f.gamma_offset = L0->gamma.offset;
   f.solve_gamma = [L0, &solver, so](lmi::SdpProblem* sdp) {

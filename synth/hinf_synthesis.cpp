@@ -37,34 +37,37 @@ bool IsEstimationForm(const GeneralizedPlant& gp, std::string* why) {
   return true;
 }
 
-std::string ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options, std::string* why) {
+std::optional<Formulation> ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options,
+                                             std::string* why) {
   using Ch = PlantChannels;
+  const Formulation asked = options.formulation;
   std::string w;
-  if (options.formulation == "change_of_variables") return "change_of_variables";
-  if (options.formulation == "estimator" || options.formulation == "auto") {
-    if (IsEstimationForm(gp, &w)) return "estimator";
-    if (options.formulation == "estimator") {
+  if (asked == Formulation::kChangeOfVariables) return Formulation::kChangeOfVariables;
+  if (asked == Formulation::kEstimator || asked == Formulation::kAuto) {
+    if (IsEstimationForm(gp, &w)) return Formulation::kEstimator;
+    if (asked == Formulation::kEstimator) {
       if (why) *why = w;
-      return "";
+      return std::nullopt;
     }
   }
   const bool oe = IsOutputEstimation(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, &w);
   if (why) *why = w;
-  if (options.formulation == "observer") return oe ? "observer" : "";
-  return oe ? "observer" : "change_of_variables";
+  if (oe) return Formulation::kObserver;
+  if (asked == Formulation::kObserver) return std::nullopt;
+  return Formulation::kChangeOfVariables;
 }
 
-lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, const std::string& formulation, int* gamma_index, bool bounded) {
+lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, Formulation formulation, int* gamma_index, bool bounded) {
   using Ch = PlantChannels;
   SynthesisOptions o;
   o.formulation = formulation;
   std::string why;
-  const std::string f = ChooseFormulation(gp, o, &why);
-  if (f.empty()) throw std::invalid_argument("formulation \"" + formulation + "\" does not apply: " + why);
+  const std::optional<Formulation> f = ChooseFormulation(gp, o, &why);
+  if (!f) throw std::invalid_argument(std::string("formulation \"") + ToString(formulation) + "\" does not apply: " + why);
   const ScaledPlant sc = ScaleSignals(gp);
   const lft::StateSpace& P = sc.gp.P;
-  if (f == "estimator" || f == "observer") {
-    const ObserverPlant op = ObserverPlantOf(sc.gp, f);
+  if (*f != Formulation::kChangeOfVariables) {
+    const ObserverPlant op = ObserverPlantOf(sc.gp, *f);
     ObserverLmi L = BuildObserverLmi(op.P, op.nw, op.nu, op.nz, op.ny, -1.0, bounded);
     if (gamma_index) *gamma_index = L.gamma.offset;
     return L.problem.ToSdp();
@@ -91,12 +94,13 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   const lmi::SdpSolverOptions so = SolverOptions(options);
   const lft::StateSpace& P = gp.P;
   std::string why;
-  res.formulation = ChooseFormulation(gp, options, &why);
-  if (res.formulation.empty()) {
-    res.message = "formulation \"" + options.formulation + "\" does not apply: " + why;
+  const std::optional<Formulation> chosen = ChooseFormulation(gp, options, &why);
+  if (!chosen) {
+    res.message = std::string("formulation \"") + ToString(options.formulation) + "\" does not apply: " + why;
     return res;
   }
-  const Formulation f = res.formulation == "change_of_variables"
+  res.formulation = *chosen;
+  const FormulationSolver f = res.formulation == Formulation::kChangeOfVariables
                             ? ChangeOfVariablesFormulation(P, s, solver, so)
                             : ObserverFormulation(ObserverPlantOf(gp, res.formulation), solver, so);
 
@@ -232,7 +236,7 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
 }  // namespace
 
 PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::VectorXd& x,
-                                      const std::string& formulation) {
+                                      Formulation formulation) {
   PointVerification v;
   const ScaledPlant sc = ScaleSignals(gp);
   const ObserverPlant op = ObserverPlantOf(sc.gp, formulation);

@@ -4,6 +4,7 @@
 // controller reconstruction and independent verification.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,11 +70,12 @@ bool IsOutputEstimation(const lft::StateSpace& P, int nw, int nu, int nz, int ny
 /// reaches no output directly); `why` otherwise.
 bool IsEstimationForm(const GeneralizedPlant& gp, std::string* why = nullptr);
 
-/// The formulation SynthesizeDob solves for this plant: "estimator",
-/// "observer" or "change_of_variables" ("auto" picks the first that applies:
-/// IsEstimationForm, then IsOutputEstimation). Empty, with `why`, when the one
-/// asked for does not apply.
-std::string ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options, std::string* why = nullptr);
+/// The formulation SynthesizeDob solves for this plant: kEstimator, kObserver
+/// or kChangeOfVariables (kAuto picks the first that applies: IsEstimationForm,
+/// then IsOutputEstimation). std::nullopt, with `why`, when the one asked for
+/// does not apply.
+std::optional<Formulation> ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options,
+                                             std::string* why = nullptr);
 
 /// Condition numbers of the solution the controller came from. NaN where the
 /// formulation has no such matrix (X, Y for the observer form; P, L, M for the
@@ -88,7 +90,7 @@ struct Conditioning {
 
 struct SynthesisResult {
   bool ok = false;
-  std::string formulation;         ///< "observer" or "change_of_variables"
+  Formulation formulation = Formulation::kAuto;  ///< the one solved (never kAuto once run)
   std::string message;             ///< what failed, with solver status and residuals
   lft::StateSpace dob;             ///< D = [D1 D2]: inputs [u_e, y_m], output d_hat (loop-shifted)
   double gamma = 0.0;              ///< verified closed-loop H-inf norm of `dob`
@@ -119,7 +121,7 @@ SynthesisResult SynthesizeDob(const GeneralizedPlant& gp, const SynthesisOptions
 /// in `formulation` ("auto": ChooseFormulation with default options), and the
 /// index of gamma among its variables (0-based). Throws std::invalid_argument
 /// for "observer" on a plant it does not apply to.
-lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, const std::string& formulation, int* gamma_index,
+lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, Formulation formulation, int* gamma_index,
                          bool bounded = true);
 
 /// A DOB from a point x of GammaSdp(gp, formulation, ..., false) with formulation
@@ -135,7 +137,7 @@ struct PointVerification {
   Conditioning conditioning;
 };
 PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::VectorXd& x,
-                                      const std::string& formulation = "observer");
+                                      Formulation formulation = Formulation::kObserver);
 
 
 }  // namespace hinfdob::synth

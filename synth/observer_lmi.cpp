@@ -122,9 +122,9 @@ Controller ReconstructObserver(const ObserverLmi& L, const Eigen::VectorXd& x, c
 
 // The observer forms ("estimator", "observer"): the gamma solve, the
 // conditioning solve and the reconstruction, all on the ObserverPlant.
-Formulation ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
+FormulationSolver ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
                                 const lmi::SdpSolverOptions& so_in) {
-  Formulation f;
+  FormulationSolver f;
   // Both solves work in coordinates where P = I at a center (ObserverGammaPath):
   // well scaled, so MUMPS's own scaling is only cost.
   lmi::SdpSolverOptions so = so_in;

@@ -5,6 +5,26 @@
 
 namespace hinfdob::synth {
 
+const char* ToString(Formulation f) {
+  switch (f) {
+    case Formulation::kAuto: return "auto";
+    case Formulation::kEstimator: return "estimator";
+    case Formulation::kObserver: return "observer";
+    case Formulation::kChangeOfVariables: return "change_of_variables";
+  }
+  return "unknown";
+}
+
+bool ParseFormulation(const std::string& text, Formulation* f) {
+  for (Formulation c : {Formulation::kAuto, Formulation::kEstimator, Formulation::kObserver,
+                        Formulation::kChangeOfVariables})
+    if (text == ToString(c)) {
+      *f = c;
+      return true;
+    }
+  return false;
+}
+
 void SynthesisOptions::Validate() const {
   auto bad = [](const std::string& key, const std::string& why) {
     throw std::invalid_argument(key + ": " + why);
@@ -14,9 +34,6 @@ void SynthesisOptions::Validate() const {
   if (!(verify_tolerance >= 0.0 && verify_tolerance < 0.1)) bad("verify_tolerance", "must be in [0, 0.1)");
   if (lower_bound_max_horizon != 0 && (lower_bound_max_horizon < 16 || lower_bound_max_horizon > 4096))
     bad("lower_bound_max_horizon", "must be 0 (no lower bound) or between 16 and 4096");
-  if (formulation != "auto" && formulation != "estimator" && formulation != "observer" &&
-      formulation != "change_of_variables")
-    bad("formulation", "must be \"auto\", \"estimator\", \"observer\" or \"change_of_variables\"");
   if (max_iterations < 1 || max_iterations > 100000) bad("max_iterations", "must be in [1, 100000]");
   if (!(time_limit_s > 0.0 && std::isfinite(time_limit_s))) bad("time_limit_s", "must be finite and > 0");
 }

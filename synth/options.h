@@ -5,6 +5,18 @@
 
 namespace hinfdob::synth {
 
+/// Which LMI the synthesis solves (SynthesisOptions::formulation).
+enum class Formulation {
+  kAuto,               ///< the first of the three below that applies
+  kEstimator,          ///< the observer LMI of the DOB's open-loop estimation problem
+  kObserver,           ///< the observer LMI of the full generalized plant
+  kChangeOfVariables,  ///< the general full-order change-of-variables LMI
+};
+/// "auto", "estimator", "observer", "change_of_variables": the spec's and result.json's names.
+const char* ToString(Formulation f);
+/// The inverse of ToString; false for any other text.
+bool ParseFormulation(const std::string& text, Formulation* f);
+
 struct SynthesisOptions {
   /// Relative accuracy on gamma of the gamma-minimizing LMI solve.
   double tolerance = 1e-4;
@@ -18,7 +30,7 @@ struct SynthesisOptions {
   /// the DOB problem without the baseline's states), "observer" (the observer
   /// LMI of the full P, an output-estimation problem), "change_of_variables"
   /// (the general full-order form), or "auto" (the first that applies).
-  std::string formulation = "auto";
+  Formulation formulation = Formulation::kAuto;
   /// Longest horizon (samples) of the zero-output lower bound (lower_bound.h);
   /// its dense step costs O(k^3): about 0.2 s at 768. 0: no lower bound.
   int lower_bound_max_horizon = 768;

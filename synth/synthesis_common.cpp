@@ -122,11 +122,11 @@ void Unscale(const ScaledPlant& sc, lft::StateSpace& K) {
   K.C *= sc.su;
 }
 
-// "estimator": GeneralizedPlant::estimation without its u_e column (layout
+// kEstimator: GeneralizedPlant::estimation without its u_e column (layout
 // nw = 2, nu = 1, nz = 1, ny = 1); otherwise P itself.
-ObserverPlant ObserverPlantOf(const GeneralizedPlant& gp, const std::string& formulation) {
+ObserverPlant ObserverPlantOf(const GeneralizedPlant& gp, Formulation formulation) {
   using Ch = PlantChannels;
-  if (formulation == "estimator") {
+  if (formulation == Formulation::kEstimator) {
     const auto& E = gp.estimation;
     return {lft::StateSpace(E.A, E.B.leftCols(3), E.C, E.D.leftCols(3), E.Ts), 2, 1, 1, 1,
             E.B.col(GeneralizedPlant::kUeKnown)};

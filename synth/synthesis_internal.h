@@ -104,14 +104,14 @@ struct ObserverPlant {
   int nw = 0, nu = 0, nz = 0, ny = 0;
   MatrixXd known_input;
 };
-/// "estimator": GeneralizedPlant::estimation without its u_e column (layout
+/// kEstimator: GeneralizedPlant::estimation without its u_e column (layout
 /// nw = 2, nu = 1, nz = 1, ny = 1); otherwise P itself.
-ObserverPlant ObserverPlantOf(const GeneralizedPlant& gp, const std::string& formulation);
+ObserverPlant ObserverPlantOf(const GeneralizedPlant& gp, Formulation formulation);
 
 // What SynthesizeScaled needs of a formulation: the gamma-minimizing SDP, and a
 // controller from the SDP at a fixed gamma (analytic center: the conditioning
 // step) or from the gamma_min point.
-struct Formulation {
+struct FormulationSolver {
   // The gamma solve; sets *sdp to the problem its result's points belong to.
   std::function<lmi::SdpResult(lmi::SdpProblem* sdp)> solve_gamma;
   int gamma_offset = 0;
@@ -150,9 +150,9 @@ lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdp
 
 /// The observer forms ("estimator", "observer") and the change of variables, as
 /// SynthesizeScaled uses them.
-Formulation ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
+FormulationSolver ObserverFormulation(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
                                 const lmi::SdpSolverOptions& so);
-Formulation ChangeOfVariablesFormulation(const lft::StateSpace& P, const PlantParts& s,
+FormulationSolver ChangeOfVariablesFormulation(const lft::StateSpace& P, const PlantParts& s,
                                          const lmi::IpoptSdpSolver& solver, const lmi::SdpSolverOptions& so);
 
 }  // namespace hinfdob::synth::internal

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "io/format/json_path.h"
@@ -40,19 +41,20 @@ int RunExportSdpa(const std::string& spec_path, const std::string& out_file) {
   const auto gp = synth::BuildGeneralizedPlant(spec.Models());
   int gi = -1;
   std::string why;
-  const std::string formulation = synth::ChooseFormulation(gp, spec.synthesis, &why);
-  if (formulation.empty()) {
+  const std::optional<synth::Formulation> chosen = synth::ChooseFormulation(gp, spec.synthesis, &why);
+  if (!chosen) {
     std::fprintf(stderr, "error: %s: synthesis.formulation \"%s\" does not apply: %s\n", spec_path.c_str(),
-                 spec.synthesis.formulation.c_str(), why.c_str());
+                 synth::ToString(spec.synthesis.formulation), why.c_str());
     return kExitUnsolved;
   }
-  const lmi::SdpProblem p = synth::GammaSdp(gp, formulation, &gi);
+  const synth::Formulation f = *chosen;
+  const lmi::SdpProblem p = synth::GammaSdp(gp, f, &gi);
   const std::string comment =
       "hinfdob " HINFDOB_VERSION ": gamma-minimizing LMI of spec '" + spec.name + "' (sha256 " + spec.sha256 +
-      ", formulation " + formulation + ")\nminimize c'x = gamma = x_" + std::to_string(gi + 1) +
+      ", formulation " + synth::ToString(f) + ")\nminimize c'x = gamma = x_" + std::to_string(gi + 1) +
       " (1-based, SDPA numbering); the other variables are " +
-      (formulation == "estimator" ? "P, W = P L, M of the estimation plant (states of G, Wn, Wd)"
-       : formulation == "observer" ? "P, W = P L, M"
+      (f == synth::Formulation::kEstimator  ? "P, W = P L, M of the estimation plant (states of G, Wn, Wd)"
+       : f == synth::Formulation::kObserver ? "P, W = P L, M"
                                    : "X, Y, A_hat, B_hat, C_hat, D_hat");
   const std::string tmp = out_file + ".tmp";
   lmi::WriteSdpaFile(p, tmp, comment);

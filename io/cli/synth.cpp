@@ -89,8 +89,8 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
     std::printf("  lower bound          none certified\n");
   std::printf("  closed loop          %s, spectral radius %.6f (the Wd pole stays)\n",
               r.closed_loop_stable ? "stable" : "UNSTABLE", r.closed_loop_spectral_radius);
-  if (r.formulation == "observer" || r.formulation == "estimator")
-    std::printf("  conditioning         %s LMI: cond(P) %.2g, |L| %.3g, |M| %.3g\n", r.formulation.c_str(),
+  if (r.formulation != synth::Formulation::kChangeOfVariables)
+    std::printf("  conditioning         %s LMI: cond(P) %.2g, |L| %.3g, |M| %.3g\n", synth::ToString(r.formulation),
                 r.conditioning.cond_P, r.conditioning.norm_L, r.conditioning.norm_M);
   else
     std::printf("  conditioning         cond(X) %.2g, cond(Y) %.2g, cond(I-XY) %.2g, kappa %.4g\n",

@@ -92,7 +92,7 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
     j["conditioning"]["dob_fastest_pole_rad_s"] = fastest;
     j["conditioning"]["dob_peak_gain"] = FiniteOrNull(lft::HinfNorm(r.dob).value);
   }
-  j["formulation"] = r.formulation;
+  j["formulation"] = synth::ToString(r.formulation);
   j["solver"] = {{"name", "ipopt-barrier"},
                  {"status", lmi::ToString(r.gamma_solve.status)},
                  {"iterations", r.gamma_solve.iterations + r.conditioning_solve.iterations},
@@ -103,7 +103,7 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
   j["synthesis_options"] = {{"tolerance", spec.synthesis.tolerance},
                             {"backoff", spec.synthesis.backoff},
                             {"verify_tolerance", spec.synthesis.verify_tolerance},
-                            {"formulation", spec.synthesis.formulation},
+                            {"formulation", synth::ToString(spec.synthesis.formulation)},
                             {"lower_bound_max_horizon", spec.synthesis.lower_bound_max_horizon},
                             {"max_iterations", spec.synthesis.max_iterations},
                             {"time_limit_s", spec.synthesis.time_limit_s}};

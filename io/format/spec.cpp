@@ -254,7 +254,11 @@ synth::SynthesisOptions ParseSynthesis(const json& v, const std::string& path) {
   if (v.contains("backoff")) o.backoff = GetNumber(v["backoff"], JoinPath(path, "backoff"));
   if (v.contains("verify_tolerance"))
     o.verify_tolerance = GetNumber(v["verify_tolerance"], JoinPath(path, "verify_tolerance"));
-  if (v.contains("formulation")) o.formulation = GetString(v["formulation"], JoinPath(path, "formulation"));
+  if (v.contains("formulation")) {
+    const std::string fp = JoinPath(path, "formulation");
+    if (!synth::ParseFormulation(GetString(v["formulation"], fp), &o.formulation))
+      Fail(fp, "must be \"auto\", \"estimator\", \"observer\" or \"change_of_variables\"");
+  }
   if (v.contains("lower_bound_max_horizon"))
     o.lower_bound_max_horizon = GetInt(v["lower_bound_max_horizon"], JoinPath(path, "lower_bound_max_horizon"));
   if (v.contains("max_iterations")) o.max_iterations = GetInt(v["max_iterations"], JoinPath(path, "max_iterations"));

@@ -211,12 +211,13 @@ int main(int argc, char** argv) {
                                   ("hinfdob_flex" + std::to_string(order) + (b == 0 ? "_estimator" : "_cov") + ".dat-s"))
                                      .string();
         hinfdob::lmi::WriteSdpaFile(
-            hinfdob::synth::GammaSdp(gp, b == 0 ? "estimator" : "change_of_variables", nullptr, b == 1), file);
+            hinfdob::synth::GammaSdp(gp, b == 0 ? hinfdob::synth::Formulation::kEstimator : hinfdob::synth::Formulation::kChangeOfVariables,
+                                       nullptr, b == 1), file);
         const hinfdob::testing::CsdpRun run = hinfdob::testing::RunCsdp(file, 120, b == 0);
         cs[b] = run.seconds, cstat[b] = run.status;
         if (b == 0) {
           cobj = run.objective;
-          const auto v = hinfdob::synth::VerifyObserverPoint(gp, run.x, "estimator");
+          const auto v = hinfdob::synth::VerifyObserverPoint(gp, run.x, hinfdob::synth::Formulation::kEstimator);
           cver = v.ok ? v.gamma : std::nan("");
         }
         std::remove(file.c_str());

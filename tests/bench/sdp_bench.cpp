@@ -51,7 +51,7 @@ std::string ExampleLmiFile() {
   const auto spec = hinfdob::io::ParseSpecFile(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
   const auto gp = hinfdob::synth::BuildGeneralizedPlant(spec.Models());
   const std::string file = std::filesystem::temp_directory_path() / "hinfdob_example_gamma.dat-s";
-  hinfdob::lmi::WriteSdpaFile(hinfdob::synth::GammaSdp(gp, "change_of_variables", nullptr), file);
+  hinfdob::lmi::WriteSdpaFile(hinfdob::synth::GammaSdp(gp, hinfdob::synth::Formulation::kChangeOfVariables, nullptr), file);
   return file;
 }
 

@@ -172,7 +172,7 @@ double CsdpObjective(const std::string& file) {
 double CsdpGamma(const GeneralizedPlant& gp, const std::string& stem, std::string* which) {
   for (bool bounded : {true, false}) {
     const std::string file = stem + (bounded ? "_bounded" : "_unbounded") + ".dat-s";
-    lmi::WriteSdpaFile(GammaSdp(gp, "auto", nullptr, bounded), file);
+    lmi::WriteSdpaFile(GammaSdp(gp, Formulation::kAuto, nullptr, bounded), file);
     const double v = CsdpObjective(file);
     if (!std::isnan(v)) {
       *which = bounded ? "bounded LMI" : "unbounded LMI";
@@ -295,9 +295,9 @@ TEST(HinfSynthesis, ObserverAndChangeOfVariablesAgree) {
   ASSERT_TRUE(est.ok) << est.message;
   ASSERT_TRUE(obs.ok) << obs.message;
   ASSERT_TRUE(cov.ok) << cov.message;
-  EXPECT_EQ(est.formulation, "estimator");  // what "auto" picks for a DOB problem
-  EXPECT_EQ(obs.formulation, "observer");
-  EXPECT_EQ(cov.formulation, "change_of_variables");
+  EXPECT_EQ(est.formulation, Formulation::kEstimator);  // what "auto" picks for a DOB problem
+  EXPECT_EQ(obs.formulation, Formulation::kObserver);
+  EXPECT_EQ(cov.formulation, Formulation::kChangeOfVariables);
   std::printf("gamma_min estimator %.7f, observer %.7f, change of variables %.7f; verified %.7f / %.7f / %.7f\n",
               est.gamma_min_lmi, obs.gamma_min_lmi, cov.gamma_min_lmi, est.gamma, obs.gamma, cov.gamma);
   EXPECT_NEAR(obs.gamma_min_lmi, cov.gamma_min_lmi, 1e-4 * cov.gamma_min_lmi);
@@ -329,13 +329,14 @@ TEST(HinfSynthesis, CsdpsObserverPointVerifiesAtItsGamma) {
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
   ASSERT_TRUE(r.ok) << r.message;
-  for (const char* form : {"observer", "estimator"}) {
+  for (const Formulation fm : {Formulation::kObserver, Formulation::kEstimator}) {
+    const char* form = ToString(fm);
     const std::string file =
         ::testing::TempDir() + "/example_" + form + "_" + std::to_string(::getpid()) + ".dat-s";
-    lmi::WriteSdpaFile(GammaSdp(gp, form, nullptr, false), file);
+    lmi::WriteSdpaFile(GammaSdp(gp, fm, nullptr, false), file);
     const testing::CsdpRun run = testing::RunCsdp(file, 120, true);
     ASSERT_EQ(run.code, 0) << form << ": " << run.status;
-    const PointVerification v = VerifyObserverPoint(gp, run.x, form);
+    const PointVerification v = VerifyObserverPoint(gp, run.x, fm);
     ASSERT_TRUE(v.ok) << form << ": " << v.why;
     std::printf("CSDP, %s LMI: gamma %.7f, its DOB verifies at %.7f (cond P %.2g, |L| %.3g)\n", form, v.gamma_lmi,
                 v.gamma, v.conditioning.cond_P, v.conditioning.norm_L);
