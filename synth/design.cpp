@@ -39,7 +39,7 @@ DobDesign DesignDob(const DobModels& models, const SynthesisOptions& options, co
     return d;
   }
   d.synthesis = SynthesizeDob(d.gp, options);
-  if (!d.synthesis.ok) {
+  if (!d.synthesis.ok()) {
     d.status = DesignStatus::kSynthesisFailed;
     d.message = "synthesis failed: " + d.synthesis.message;
     return d;

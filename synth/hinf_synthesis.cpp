@@ -37,6 +37,19 @@ bool IsEstimationForm(const GeneralizedPlant& gp, std::string* why) {
   return true;
 }
 
+const char* ToString(SynthesisStatus s) {
+  switch (s) {
+    case SynthesisStatus::kNotRun: return "not_run";
+    case SynthesisStatus::kVerified: return "verified";
+    case SynthesisStatus::kFormulationInapplicable: return "formulation_inapplicable";
+    case SynthesisStatus::kGammaSolveFailed: return "gamma_solve_failed";
+    case SynthesisStatus::kReconstructionFailed: return "reconstruction_failed";
+    case SynthesisStatus::kClosedLoopUnstable: return "closed_loop_unstable";
+    case SynthesisStatus::kVerificationFailed: return "verification_failed";
+  }
+  return "unknown";
+}
+
 std::optional<Formulation> ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options,
                                              std::string* why) {
   using Ch = PlantChannels;
@@ -96,6 +109,7 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   std::string why;
   const std::optional<Formulation> chosen = ChooseFormulation(gp, options, &why);
   if (!chosen) {
+    res.status = SynthesisStatus::kFormulationInapplicable;
     res.message = std::string("formulation \"") + ToString(options.formulation) + "\" does not apply: " + why;
     return res;
   }
@@ -148,6 +162,7 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   const auto st0 = res.gamma_solve.status;
   res.gamma_min_certified = st0 == lmi::SdpStatus::kOptimal || st0 == lmi::SdpStatus::kInaccurate;
   if (res.gamma_solve.dimacs.size() != 6 || !PrimalUsable(gamma_sdp, res.gamma_solve)) {
+    res.status = SynthesisStatus::kGammaSolveFailed;
     res.message = "gamma minimization failed: " + Describe(res.gamma_solve);
     return res;
   }
@@ -190,6 +205,7 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     }
     ctl.cond.backoff = gamma_used / res.gamma_min_lmi - 1.0;
     if (!ctl.ok) {
+      res.status = SynthesisStatus::kReconstructionFailed;
       res.message = "controller reconstruction failed: " + ctl.why;
       continue;
     }
@@ -210,16 +226,18 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     if (!res.closed_loop_stable) {
       std::snprintf(buf, sizeof buf, "closed loop unstable (spectral radius %.6g) at backoff %.3g", rho,
                     ctl.cond.backoff);
+      res.status = SynthesisStatus::kClosedLoopUnstable;
       res.message = buf;
       continue;
     }
     if (hn.value > gamma_used * (1.0 + options.verify_tolerance)) {
       std::snprintf(buf, sizeof buf, "verified norm %.8g exceeds the LMI's gamma %.8g (backoff %.3g)", hn.value,
                     gamma_used, ctl.cond.backoff);
+      res.status = SynthesisStatus::kVerificationFailed;
       res.message = buf;
       continue;
     }
-    res.ok = true;
+    res.status = SynthesisStatus::kVerified;
     res.message = "verified";
     break;
   }

@@ -88,8 +88,22 @@ struct Conditioning {
   double backoff = 0.0;  ///< relative backoff from gamma_min actually used
 };
 
+/// How a synthesis ended; only kVerified carries a usable DOB.
+enum class SynthesisStatus {
+  kNotRun,                  ///< SynthesizeDob was not called
+  kVerified,                ///< the DOB's closed loop is stable and its norm within verify_tolerance of the LMI's gamma
+  kFormulationInapplicable, ///< the formulation asked for does not apply to this plant
+  kGammaSolveFailed,        ///< the gamma minimization gave no usable point
+  kReconstructionFailed,    ///< no controller could be rebuilt from the LMI's point
+  kClosedLoopUnstable,      ///< the rebuilt DOB destabilizes the loop (after every retry)
+  kVerificationFailed,      ///< its verified norm exceeds the LMI's gamma (after every retry)
+};
+/// "not_run", "verified", ...: for reports.
+const char* ToString(SynthesisStatus s);
+
 struct SynthesisResult {
-  bool ok = false;
+  SynthesisStatus status = SynthesisStatus::kNotRun;
+  bool ok() const { return status == SynthesisStatus::kVerified; }
   Formulation formulation = Formulation::kAuto;  ///< the one solved (never kAuto once run)
   std::string message;             ///< what failed, with solver status and residuals
   lft::StateSpace dob;             ///< D = [D1 D2]: inputs [u_e, y_m], output d_hat (loop-shifted)

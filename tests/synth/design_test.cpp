@@ -30,7 +30,8 @@ TEST(Design, ExampleMatchesTheStepsOneByOne) {
   // the steps by hand
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
-  ASSERT_TRUE(r.ok);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.status, SynthesisStatus::kVerified);
   EXPECT_EQ(d.synthesis.gamma, r.gamma);  // deterministic: the same numbers, bit for bit
   EXPECT_EQ(d.synthesis.dob.A, r.dob.A);
   EXPECT_NEAR(d.gamma_baseline, lft::HinfNorm(spec.disturbance_weight.ss).value, 1e-9 * d.gamma_baseline);
@@ -55,6 +56,10 @@ TEST(Design, FailuresAreStatusesWithAMessage) {
   const DobDesign d = DesignDob(spec.Models(), o);
   EXPECT_EQ(d.status, DesignStatus::kSynthesisFailed) << ToString(d.status);
   EXPECT_NE(d.message.find("synthesis failed"), std::string::npos) << d.message;
+  EXPECT_EQ(d.synthesis.status, SynthesisStatus::kGammaSolveFailed) << ToString(d.synthesis.status);
+  EXPECT_FALSE(d.synthesis.ok());
+  EXPECT_EQ(SynthesisResult().status, SynthesisStatus::kNotRun);
+  EXPECT_STREQ(ToString(SynthesisStatus::kVerified), "verified");
 }
 
 }  // namespace

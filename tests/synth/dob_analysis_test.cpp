@@ -41,7 +41,7 @@ TEST(DobAnalysis, ExampleChannelsAndBandwidth) {
   const io::Spec spec = Example();
   const DobModels m = spec.Models();
   const SynthesisResult r = SynthesizeDob(BuildGeneralizedPlant(m), spec.synthesis);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message;
   const DobLoops l = BuildDobLoops(m, r.dob);
   const lft::FrequencyEvaluator ed(l.d_to_dhat), en(l.n_to_dhat), eL(l.L_dob);
   for (double w : {0.01, 0.3, 3.0, 12.0, 60.0, 300.0}) {
@@ -112,7 +112,7 @@ TEST(DobAnalysis, MarginsSeeTheTrueLoopOfAnUnstableDob) {
   const io::Spec spec = io::ParseSpec(doc);
   const DobModels m = spec.Models();
   const SynthesisResult r = SynthesizeDob(BuildGeneralizedPlant(m), spec.synthesis);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message;
   const double dob_rho = lft::SpectralRadius(r.dob);
   EXPECT_GE(dob_rho, 1.0) << "the case no longer exercises an unstable DOB";
   const DobAnalysis a = AnalyzeDob(m, r.dob);

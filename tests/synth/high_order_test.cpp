@@ -21,7 +21,7 @@ TEST(HighOrder, Order24IsStableVerifiedAndRealizationIndependent) {
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
   ASSERT_EQ(gp.P.order(), 24);
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_TRUE(r.closed_loop_stable);
   EXPECT_LE(r.gamma, r.gamma_lmi * (1 + spec.synthesis.verify_tolerance));
   // independent check of the verified norm: the closed loop again, through lft
@@ -43,7 +43,7 @@ TEST(HighOrder, Order24IsStableVerifiedAndRealizationIndependent) {
   ss["plant"] = {{"ss", {{"A", testing::JsonMatrix(gs.A)}, {"B", testing::JsonMatrix(gs.B)}, {"C", testing::JsonMatrix(gs.C)}, {"D", testing::JsonMatrix(gs.D)}}}};
   const io::Spec spec2 = io::ParseSpec(ss);
   const SynthesisResult r2 = SynthesizeDob(BuildGeneralizedPlant(spec2.Models()), spec2.synthesis);
-  ASSERT_TRUE(r2.ok) << r2.message;
+  ASSERT_TRUE(r2.ok()) << r2.message;
   std::printf("order 24: gamma %.7f (factors), %.7f (ss, permuted and scaled); %.1f s + %.1f s\n", r.gamma, r2.gamma,
               r.time_solve_s, r2.time_solve_s);
   EXPECT_NEAR(r2.gamma, r.gamma, kRealizationSpread * r.gamma);

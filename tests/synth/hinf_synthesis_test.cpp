@@ -70,7 +70,7 @@ double SweepClosedLoop(const DobModels& m, const lft::StateSpace& dob) {
 TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
   const json doc = ExampleJson();
   const SynthesisResult r = Synth(doc);  // default backoff 1e-3
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_LE(r.gamma, 0.9535);
   EXPECT_LE(r.gamma, r.gamma_lmi * (1 + 1e-6));
   EXPECT_TRUE(r.closed_loop_stable);
@@ -102,7 +102,7 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
     EXPECT_NEAR(f.primal_objective, r.gamma_min_lmi, 1e-4 * r.gamma_min_lmi);
   }
   const SynthesisResult r4 = Synth(doc, 1e-4);
-  ASSERT_TRUE(r4.ok) << r4.message;
+  ASSERT_TRUE(r4.ok()) << r4.message;
   EXPECT_LE(r4.gamma, 0.9527);
 }
 
@@ -147,7 +147,7 @@ TEST(HinfSynthesis, SameAnswerForEveryRealization) {
   ss["plant"] = {{"ss", {{"A", testing::JsonMatrix(gs.A)}, {"B", testing::JsonMatrix(gs.B)}, {"C", testing::JsonMatrix(gs.C)}, {"D", testing::JsonMatrix(gs.D)}}}};
   for (const auto& [label, doc] : std::vector<std::pair<std::string, json>>{{"zpk", z}, {"tf", t}, {"ss", ss}}) {
     const SynthesisResult r = Synth(doc);
-    ASSERT_TRUE(r.ok) << label << ": " << r.message;
+    ASSERT_TRUE(r.ok()) << label << ": " << r.message;
     // every basis meets the 0.9535 target and agrees to kRealizationSpread
     std::printf("realization %s: gamma %.7f (factors %.7f), gamma_min %.7f\n", label.c_str(), r.gamma, g0, r.gamma_min_lmi);
     EXPECT_LE(r.gamma, 0.9535) << label;
@@ -190,7 +190,7 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
     const io::Spec spec = io::ParseSpec(doc);
     const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
     const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
-    ASSERT_TRUE(r.ok) << "order " << order << ": " << r.message;
+    ASSERT_TRUE(r.ok()) << "order " << order << ": " << r.message;
     const double wd = lft::HinfNorm(spec.disturbance_weight.ss).value;
     EXPECT_LE(r.gamma, wd * (1 + 1e-9)) << "order " << order;
     EXPECT_LE(r.gamma_lower_bound, r.gamma * (1 + 1e-9)) << "order " << order;
@@ -228,7 +228,7 @@ TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
     GTEST_SKIP() << (testing::HaveCsdp() ? "CSDP solved neither LMI: nothing to compare" : "csdp not installed");
   std::printf("CSDP %.7f (%s)\n", csdp, which.c_str());
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_LE(r.gamma_min_lmi, csdp * (1 + 1e-4)) << "CSDP " << csdp;
   EXPECT_LE(r.gamma, csdp * (1 + spec.synthesis.backoff + 1e-4)) << "CSDP " << csdp;
 }
@@ -292,9 +292,9 @@ TEST(HinfSynthesis, ObserverAndChangeOfVariablesAgree) {
   const SynthesisResult obs = Synth(doc);
   doc["synthesis"]["formulation"] = "change_of_variables";
   const SynthesisResult cov = Synth(doc);
-  ASSERT_TRUE(est.ok) << est.message;
-  ASSERT_TRUE(obs.ok) << obs.message;
-  ASSERT_TRUE(cov.ok) << cov.message;
+  ASSERT_TRUE(est.ok()) << est.message;
+  ASSERT_TRUE(obs.ok()) << obs.message;
+  ASSERT_TRUE(cov.ok()) << cov.message;
   EXPECT_EQ(est.formulation, Formulation::kEstimator);  // what "auto" picks for a DOB problem
   EXPECT_EQ(obs.formulation, Formulation::kObserver);
   EXPECT_EQ(cov.formulation, Formulation::kChangeOfVariables);
@@ -328,7 +328,7 @@ TEST(HinfSynthesis, CsdpsObserverPointVerifiesAtItsGamma) {
   const io::Spec spec = io::ParseSpec(ExampleJson());
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message;
   for (const Formulation fm : {Formulation::kObserver, Formulation::kEstimator}) {
     const char* form = ToString(fm);
     const std::string file =
@@ -356,12 +356,12 @@ TEST(HinfSynthesis, LowerBoundHorizonOption) {
   json doc = ExampleJson();
   doc["synthesis"]["lower_bound_max_horizon"] = 0;
   const SynthesisResult off = Synth(doc);
-  ASSERT_TRUE(off.ok) << off.message;
+  ASSERT_TRUE(off.ok()) << off.message;
   EXPECT_LT(off.gamma_lower_bound, 0.0);
   EXPECT_FALSE(off.lower_bound.ok);
   doc["synthesis"]["lower_bound_max_horizon"] = 48;
   const SynthesisResult short_one = Synth(doc);
-  ASSERT_TRUE(short_one.ok) << short_one.message;
+  ASSERT_TRUE(short_one.ok()) << short_one.message;
   ASSERT_TRUE(short_one.lower_bound.ok) << short_one.lower_bound.why;
   EXPECT_EQ(short_one.lower_bound.horizon, 48);
   EXPECT_GT(short_one.gamma_lower_bound, 0.5);           // measured 0.76 at k = 50
@@ -376,7 +376,7 @@ TEST(HinfSynthesis, ClosedLoopFollowsTheOpenLoopOnTheCertificate) {
   const io::Spec spec = io::ParseSpec(ExampleJson());
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
   const SynthesisResult r = SynthesizeDob(gp, spec.synthesis);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message;
   const ZeroOutputBound& b = r.lower_bound;
   ASSERT_TRUE(b.ok) << b.why;
   lft::StateSpace noisy_dob = r.dob;  // another DOB: perturbed, not even stable-checked
@@ -405,7 +405,7 @@ TEST(HinfSynthesis, PartsReconstructTheConventionalDob) {
     json d = doc;
     d["synthesis"]["formulation"] = form;
     const SynthesisResult r = Synth(d);
-    ASSERT_TRUE(r.ok) << form << ": " << r.message;
+    ASSERT_TRUE(r.ok()) << form << ": " << r.message;
     const DobParts p = SplitDob(r.dob);
     // The estimator form's D1 (u_e -> d_hat through the observer's plant copy) is
     // strictly proper, so Gn^-1 = -D1^-1 D2 is improper: given as a frequency

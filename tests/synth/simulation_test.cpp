@@ -33,7 +33,7 @@ const Example& GetExample() {
     x.spec = io::ParseSpecFile(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
     x.m = x.spec.Models();
     const SynthesisResult r = SynthesizeDob(BuildGeneralizedPlant(x.m), x.spec.synthesis);
-    EXPECT_TRUE(r.ok) << r.message;
+    EXPECT_TRUE(r.ok()) << r.message;
     x.dob = r.dob;
     return x;
   }();
