@@ -9,9 +9,10 @@ namespace hinfdob::synth {
 
 using namespace internal;
 
-SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed,
+SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, const Channels& ch, double gamma_fixed,
                               bool bounded) {
-  const PlantParts s = Split(P, nw, nu, nz, ny);
+  const int nw = ch.nw, nu = ch.nu, nz = ch.nz, ny = ch.ny;
+  const PlantParts s = Split(P, ch);
   const int n = static_cast<int>(P.order());
   SynthesisLmi L;
   auto& lmi = L.problem;
@@ -104,9 +105,8 @@ Controller Reconstruct(const SynthesisLmi& L, const Eigen::VectorXd& x, const Pl
 
 FormulationSolver ChangeOfVariablesFormulation(const lft::StateSpace& P, const PlantParts& s,
                                          const lmi::IpoptSdpSolver& solver, const lmi::SdpSolverOptions& so) {
-  using Ch = PlantChannels;
   FormulationSolver f;
-  auto L0 = std::make_shared<SynthesisLmi>(BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny));
+  auto L0 = std::make_shared<SynthesisLmi>(BuildSynthesisLmi(P, kDobChannels));
   f.gamma_offset = L0->gamma.offset;
   f.solve_gamma = [L0, &solver, so](lmi::SdpProblem* sdp) {
     *sdp = L0->problem.ToSdp();
@@ -115,7 +115,7 @@ FormulationSolver ChangeOfVariablesFormulation(const lft::StateSpace& P, const P
   f.condition = [&P, s, &solver, so](double g, const Eigen::VectorXd& x1, lmi::SdpResult* solve) {
     Controller ctl;
     for (double kappa : kKappas) {
-      SynthesisLmi L = BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, g);
+      SynthesisLmi L = BuildSynthesisLmi(P, kDobChannels, g);
       auto& lmi = L.problem;
       const int n = static_cast<int>(P.order());
       const MatrixXd In = MatrixXd::Identity(n, n);

@@ -17,7 +17,7 @@ Coordinates Recoordinate(const Coordinates& c, const MatrixXd& Tr, const MatrixX
 
 ObserverLmi CoordinateLmi(const Coordinates& c, double gamma_fixed) {
   const ObserverPlant& op = c.plant;
-  return BuildObserverLmi(op.P, op.nw, op.nu, op.nz, op.ny, gamma_fixed, true, c.T);
+  return BuildObserverLmi(op.P, op.ch, gamma_fixed, true, c.T);
 }
 
 // x of an observer LMI in coordinates T, mapped to coordinates T Tr (same layout):

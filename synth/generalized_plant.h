@@ -10,6 +10,7 @@
 
 #include "lft/polynomial.h"
 #include "lft/state_space.h"
+#include "synth/channels.h"
 
 namespace hinfdob::synth {
 
@@ -27,6 +28,8 @@ struct PlantChannels {
   static constexpr int kZ = 0, kUe = 1, kYm = 2;                 // outputs
   static constexpr int nw = 2, nu = 1, nz = 1, ny = 2;
 };
+/// The DOB problem's layout (PlantChannels): w = [n', d'], u = d_hat, z, y = [u_e, y_m].
+inline constexpr Channels kDobChannels{PlantChannels::nw, PlantChannels::nu, PlantChannels::nz, PlantChannels::ny};
 
 /// Relative rank tolerance for the feedthrough blocks D12, D21 (singular values
 /// below kRankRelTol * max(1, ||D||) count as zero). The blocks are built from the

@@ -52,7 +52,6 @@ const char* ToString(SynthesisStatus s) {
 
 std::optional<Formulation> ChooseFormulation(const GeneralizedPlant& gp, const SynthesisOptions& options,
                                              std::string* why) {
-  using Ch = PlantChannels;
   const Formulation asked = options.formulation;
   std::string w;
   if (asked == Formulation::kChangeOfVariables) return Formulation::kChangeOfVariables;
@@ -63,7 +62,7 @@ std::optional<Formulation> ChooseFormulation(const GeneralizedPlant& gp, const S
       return std::nullopt;
     }
   }
-  const bool oe = IsOutputEstimation(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, &w);
+  const bool oe = IsOutputEstimation(gp.P, kDobChannels, &w);
   if (why) *why = w;
   if (oe) return Formulation::kObserver;
   if (asked == Formulation::kObserver) return std::nullopt;
@@ -71,7 +70,6 @@ std::optional<Formulation> ChooseFormulation(const GeneralizedPlant& gp, const S
 }
 
 lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, Formulation formulation, int* gamma_index, bool bounded) {
-  using Ch = PlantChannels;
   SynthesisOptions o;
   o.formulation = formulation;
   std::string why;
@@ -81,11 +79,11 @@ lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, Formulation formulation, in
   const lft::StateSpace& P = sc.gp.P;
   if (*f != Formulation::kChangeOfVariables) {
     const ObserverPlant op = ObserverPlantOf(sc.gp, *f);
-    ObserverLmi L = BuildObserverLmi(op.P, op.nw, op.nu, op.nz, op.ny, -1.0, bounded);
+    ObserverLmi L = BuildObserverLmi(op.P, op.ch, -1.0, bounded);
     if (gamma_index) *gamma_index = L.gamma.offset;
     return L.problem.ToSdp();
   }
-  SynthesisLmi L = BuildSynthesisLmi(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, -1.0, bounded);
+  SynthesisLmi L = BuildSynthesisLmi(P, kDobChannels, -1.0, bounded);
   if (gamma_index) *gamma_index = L.gamma.offset;
   return L.problem.ToSdp();
 }
@@ -102,7 +100,7 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   using Ch = PlantChannels;
   SynthesisResult res;
   const auto t0 = Clock::now();
-  const PlantParts s = Split(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+  const PlantParts s = Split(gp.P, kDobChannels);
   const lmi::IpoptSdpSolver solver;
   const lmi::SdpSolverOptions so = SolverOptions(options);
   const lft::StateSpace& P = gp.P;
@@ -140,12 +138,12 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     lbo.initial_horizon = std::min(lbo.initial_horizon, lbo.max_horizon);
     lower_bound = std::async(std::launch::async, [&P, lbo] {
       LowerBound b;
-      b.certificate = ZeroOutputLowerBound(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, lbo);
+      b.certificate = ZeroOutputLowerBound(P, kDobChannels, {Ch::kYm - Ch::nz}, lbo);
       if (b.certificate.ok) {
         b.gamma = b.certificate.gamma;
         b.method = "finite_horizon_zero_output";
       } else {
-        b.gamma = PointwiseLowerBound(P, Ch::nw, Ch::nu, Ch::nz, Ch::ny);
+        b.gamma = PointwiseLowerBound(P, kDobChannels);
         b.method = "pointwise_parrott";
       }
       return b;
@@ -258,12 +256,12 @@ PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::V
   PointVerification v;
   const ScaledPlant sc = ScaleSignals(gp);
   const ObserverPlant op = ObserverPlantOf(sc.gp, formulation);
-  const ObserverLmi L = BuildObserverLmi(op.P, op.nw, op.nu, op.nz, op.ny, -1.0, false);
+  const ObserverLmi L = BuildObserverLmi(op.P, op.ch, -1.0, false);
   if (x.size() != L.problem.num_scalars()) {
     v.why = "point has " + std::to_string(x.size()) + " entries, the LMI " + std::to_string(L.problem.num_scalars());
     return v;
   }
-  Controller c = ReconstructObserver(L, x, Split(op.P, op.nw, op.nu, op.nz, op.ny), gp.P.Ts, op.known_input);
+  Controller c = ReconstructObserver(L, x, Split(op.P, op.ch), gp.P.Ts, op.known_input);
   v.gamma_lmi = x[L.gamma.offset];
   v.conditioning = c.cond;
   if (!c.ok) {

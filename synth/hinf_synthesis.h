@@ -30,7 +30,7 @@ struct SynthesisLmi {
 /// PlantChannels, D22 ignored: the caller loop-shifts). With gamma_fixed < 0 the
 /// objective is gamma; otherwise gamma is the constant gamma_fixed.
 /// bounded = false leaves out the variable bounds (the LMI whose infimum is gamma_opt).
-SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed = -1.0,
+SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, const Channels& ch, double gamma_fixed = -1.0,
                               bool bounded = true);
 
 /// The observer-form LMI of an output-estimation problem (D12 square and
@@ -58,13 +58,13 @@ struct ObserverLmi {
   lmi::Variable P, W, M, gamma;
   bool gamma_is_variable = true;
 };
-ObserverLmi BuildObserverLmi(const lft::StateSpace& P, int nw, int nu, int nz, int ny, double gamma_fixed = -1.0,
+ObserverLmi BuildObserverLmi(const lft::StateSpace& P, const Channels& ch, double gamma_fixed = -1.0,
                              bool bounded = true, const Eigen::MatrixXd& T = Eigen::MatrixXd());
 
 /// Whether the plant is an output-estimation problem the observer LMI solves:
 /// nz == nu, D12 invertible (rcond > lft::kWellPosedRcond) and A - B2 D12^-1 C1
 /// Schur stable. `why` says which condition failed.
-bool IsOutputEstimation(const lft::StateSpace& P, int nw, int nu, int nz, int ny, std::string* why = nullptr);
+bool IsOutputEstimation(const lft::StateSpace& P, const Channels& ch, std::string* why = nullptr);
 
 /// True when GeneralizedPlant::estimation is usable (d_hat moves no state, u_e
 /// reaches no output directly); `why` otherwise.

@@ -173,10 +173,10 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
 
 }  // namespace
 
-ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
+ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, const Channels& ch,
                                        const std::vector<int>& zeroed, int k, ZeroOutputRoute route) {
+  const int nw = ch.nw, nz = ch.nz, ny = ch.ny;
   const auto t0 = std::chrono::steady_clock::now();
-  (void)nu;
   ZeroOutputBound b;
   b.horizon = k;
   const int nc = static_cast<int>(zeroed.size());
@@ -193,9 +193,9 @@ ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu,
     // The zero-dynamics route where it applies and its certificate checks out
     // (a residual above kZeroOutputResidualTol means cancellation in w_j), the
     // Householder route otherwise.
-    ZeroOutputBound z = ZeroOutputLowerBoundAt(P, nw, nu, nz, ny, zeroed, k, ZeroOutputRoute::kZeroDynamics);
+    ZeroOutputBound z = ZeroOutputLowerBoundAt(P, ch, zeroed, k, ZeroOutputRoute::kZeroDynamics);
     if (z.ok) return z;
-    return ZeroOutputLowerBoundAt(P, nw, nu, nz, ny, zeroed, k, ZeroOutputRoute::kHouseholder);
+    return ZeroOutputLowerBoundAt(P, ch, zeroed, k, ZeroOutputRoute::kHouseholder);
   }
   b.route = route == ZeroOutputRoute::kZeroDynamics ? "zero_dynamics" : "householder";
   const VectorXd g = route == ZeroOutputRoute::kZeroDynamics ? ZeroDynamicsDirection(P, nw, nz, Cy, Dy, k, &b.why)
@@ -238,13 +238,13 @@ ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu,
   return b;
 }
 
-ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
+ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, const Channels& ch,
                                      const std::vector<int>& zeroed, const ZeroOutputOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   ZeroOutputBound best;
   double previous = 0.0;
   for (int k = std::max(1, options.initial_horizon);; k = std::min(options.max_horizon, std::max(k + 1, 3 * k / 2))) {
-    ZeroOutputBound b = ZeroOutputLowerBoundAt(P, nw, nu, nz, ny, zeroed, k);
+    ZeroOutputBound b = ZeroOutputLowerBoundAt(P, ch, zeroed, k);
     if (!b.ok) {
       if (!best.ok) best = b;
       break;
@@ -271,7 +271,8 @@ int NumericalRank(const Eigen::VectorXd& sg) {
 }
 }  // namespace
 
-double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int points, double* peak_w) {
+double PointwiseLowerBound(const lft::StateSpace& P, const Channels& ch, int points, double* peak_w) {
+  const int nw = ch.nw, nu = ch.nu, nz = ch.nz, ny = ch.ny;
   const lft::FrequencyEvaluator ev(P);
   const double nyquist = 3.14159265358979323846 / P.Ts;
   double best = 0.0, best_w = 0.0;

@@ -31,6 +31,7 @@
 #include <Eigen/Dense>
 
 #include "lft/state_space.h"
+#include "synth/channels.h"
 
 namespace hinfdob::synth {
 
@@ -86,11 +87,11 @@ inline constexpr double kZeroOutputRankTol = 1e-12;
 /// on the horizon. Rows left out must vanish with them exactly (for the DOB:
 /// u_e = -C y_m once y_m = 0 and d_hat = 0), which the simulation checks: every
 /// one of the ny outputs enters `residual`.
-ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
+ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, const Channels& ch,
                                      const std::vector<int>& zeroed, const ZeroOutputOptions& options = {});
 
 /// The bound for one horizon k (no schedule). For tests and the schedule.
-ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu, int nz, int ny,
+ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, const Channels& ch,
                                        const std::vector<int>& zeroed, int k,
                                        ZeroOutputRoute route = ZeroOutputRoute::kAuto);
 
@@ -103,7 +104,7 @@ ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, int nw, int nu,
 /// Null spaces by SVD with singular values below kNullRankTol * sigma_max.
 /// Ignores causality, hence usually far below gamma_opt; it is what can be
 /// certified when the LMI's dual has no interior (docs/design/lower_bound.md).
-double PointwiseLowerBound(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int points = 4000,
+double PointwiseLowerBound(const lft::StateSpace& P, const Channels& ch, int points = 4000,
                            double* peak_w = nullptr);
 /// Relative singular-value threshold of PointwiseLowerBound: P21 of the DOB
 /// problem has sigma_2 / sigma_1 <= 1.3e-13 at every frequency (its normal rank

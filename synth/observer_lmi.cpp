@@ -11,9 +11,10 @@ namespace hinfdob::synth {
 
 using namespace internal;
 
-ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, int nw, int nu, int nz, int ny, double gamma_fixed,
+ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, const Channels& ch, double gamma_fixed,
                              bool bounded, const Eigen::MatrixXd& T) {
-  const PlantParts s = Split(Pl, nw, nu, nz, ny);
+  const int nw = ch.nw, nz = ch.nz, ny = ch.ny;
+  const PlantParts s = Split(Pl, ch);
   const int n = static_cast<int>(Pl.order());
   ObserverLmi L;
   auto& lmi = L.problem;
@@ -49,13 +50,14 @@ ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, int nw, int nu, int nz, 
   return L;
 }
 
-bool IsOutputEstimation(const lft::StateSpace& Pl, int nw, int nu, int nz, int ny, std::string* why) {
+bool IsOutputEstimation(const lft::StateSpace& Pl, const Channels& ch, std::string* why) {
+  const int nu = ch.nu, nz = ch.nz;
   auto fail = [&](const std::string& w) {
     if (why) *why = w;
     return false;
   };
   if (nz != nu) return fail("D12 is not square");
-  const PlantParts s = Split(Pl, nw, nu, nz, ny);
+  const PlantParts s = Split(Pl, ch);
   if (!(1.0 / Cond(s.D12) > lft::kWellPosedRcond)) return fail("D12 is singular");
   const MatrixXd Ar = s.A - s.B2 * s.D12.inverse() * s.C1;
   const double rho = Ar.eigenvalues().cwiseAbs().maxCoeff();
@@ -148,13 +150,13 @@ FormulationSolver ObserverFormulation(const ObserverPlant& plant, const lmi::Ipo
       c.why = "conditioning solve: " + Describe(*solve);
       return c;
     }
-    return ReconstructObserver(L, solve->x, Split(op.P, op.nw, op.nu, op.nz, op.ny), op.P.Ts, op.known_input,
+    return ReconstructObserver(L, solve->x, Split(op.P, op.ch), op.P.Ts, op.known_input,
                                coords->T);
   };
   f.at_min = [coords](const Eigen::VectorXd& x) {
     const ObserverPlant& op = coords->plant;
     const ObserverLmi L = CoordinateLmi(*coords);
-    return ReconstructObserver(L, x, Split(op.P, op.nw, op.nu, op.nz, op.ny), op.P.Ts, op.known_input, coords->T);
+    return ReconstructObserver(L, x, Split(op.P, op.ch), op.P.Ts, op.known_input, coords->T);
   };
   return f;
 }

@@ -24,7 +24,8 @@ void AddNormBound(lmi::LmiProblem& lmi, const Expr& G, double r, const std::stri
 }
 
 
-PlantParts Split(const lft::StateSpace& P, int nw, int nu, int nz, int ny) {
+PlantParts Split(const lft::StateSpace& P, const Channels& ch) {
+  const int nw = ch.nw, nu = ch.nu, nz = ch.nz, ny = ch.ny;
   PlantParts s;
   s.A = P.A;
   s.B1 = P.B.leftCols(nw);
@@ -125,13 +126,12 @@ void Unscale(const ScaledPlant& sc, lft::StateSpace& K) {
 // kEstimator: GeneralizedPlant::estimation without its u_e column (layout
 // nw = 2, nu = 1, nz = 1, ny = 1); otherwise P itself.
 ObserverPlant ObserverPlantOf(const GeneralizedPlant& gp, Formulation formulation) {
-  using Ch = PlantChannels;
   if (formulation == Formulation::kEstimator) {
     const auto& E = gp.estimation;
-    return {lft::StateSpace(E.A, E.B.leftCols(3), E.C, E.D.leftCols(3), E.Ts), 2, 1, 1, 1,
+    return {lft::StateSpace(E.A, E.B.leftCols(3), E.C, E.D.leftCols(3), E.Ts), {2, 1, 1, 1},
             E.B.col(GeneralizedPlant::kUeKnown)};
   }
-  return {gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, MatrixXd()};
+  return {gp.P, kDobChannels, MatrixXd()};
 }
 
 }  // namespace hinfdob::synth::internal

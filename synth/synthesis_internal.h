@@ -64,7 +64,7 @@ void AddNormBound(lmi::LmiProblem& lmi, const Expr& G, double r, const std::stri
 struct PlantParts {
   MatrixXd A, B1, B2, C1, C2, D11, D12, D21, D22;
 };
-PlantParts Split(const lft::StateSpace& P, int nw, int nu, int nz, int ny);
+PlantParts Split(const lft::StateSpace& P, const Channels& ch);
 /// sigma_max / sigma_min (+inf for a singular matrix).
 double Cond(const MatrixXd& m);
 
@@ -101,7 +101,7 @@ void Unscale(const ScaledPlant& sc, lft::StateSpace& K);
 // none for P).
 struct ObserverPlant {
   lft::StateSpace P;
-  int nw = 0, nu = 0, nz = 0, ny = 0;
+  Channels ch;
   MatrixXd known_input;
 };
 /// kEstimator: GeneralizedPlant::estimation without its u_e column (layout

@@ -24,10 +24,10 @@ namespace hinfdob::synth {
 /// on 7 of 8 random specs the solve stalls at the variable box, and its dual has
 /// no interior on the example either, so it certifies nothing there yet.
 /// Rows of [C2 D21] are normalized first (the null space does not change).
-lmi::SdpProblem FilteringSdp(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int* gamma_index);
-inline lmi::SdpProblem FilteringSdp(const lft::StateSpace& P, int nw, int nu, int nz, int ny, int* gamma_index) {
+inline lmi::SdpProblem FilteringSdp(const lft::StateSpace& P, const Channels& ch, int* gamma_index) {
+  const int nw = ch.nw, nz = ch.nz, ny = ch.ny;
   using namespace internal;
-  const PlantParts s = Split(P, nw, nu, nz, ny);
+  const PlantParts s = Split(P, ch);
   const int n = static_cast<int>(P.order());
   MatrixXd CD(ny, n + nw);
   CD << s.C2, s.D21;

@@ -94,7 +94,7 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
   {
     const io::Spec spec = io::ParseSpec(doc);
     const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
-    const lmi::SdpResult f = lmi::IpoptSdpSolver().Solve(FilteringSdp(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, nullptr));
+    const lmi::SdpResult f = lmi::IpoptSdpSolver().Solve(FilteringSdp(gp.P, kDobChannels, nullptr));
     ASSERT_TRUE(f.status == lmi::SdpStatus::kOptimal || f.status == lmi::SdpStatus::kInaccurate) << f.message;
     // both are upper estimates of gamma_opt from different LMIs: above the
     // certified lower bound, and within 1e-4 of each other
@@ -116,11 +116,11 @@ TEST(HinfSynthesis, PointwiseLowerBoundClosedForm) {
   // one decoupled state (the evaluator needs an A); it does not reach the outputs
   const lft::StateSpace P(Eigen::MatrixXd::Constant(1, 1, 0.5), Eigen::MatrixXd::Zero(1, 3),
                           Eigen::MatrixXd::Zero(3, 1), D, ts);
-  EXPECT_NEAR(PointwiseLowerBound(P, 2, 1, 1, 2), std::abs(a - b) / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(PointwiseLowerBound(P, {2, 1, 1, 2}), std::abs(a - b) / std::sqrt(2.0), 1e-12);
   Eigen::MatrixXd D2 = D;
   D2.block(1, 0, 2, 2).setIdentity();
   const lft::StateSpace P2(P.A, P.B, P.C, D2, ts);
-  EXPECT_EQ(PointwiseLowerBound(P2, 2, 1, 1, 2), 0.0);
+  EXPECT_EQ(PointwiseLowerBound(P2, {2, 1, 1, 2}), 0.0);
 }
 
 TEST(HinfSynthesis, SameAnswerForEveryRealization) {
@@ -257,8 +257,8 @@ TEST(HinfSynthesis, ObserverLmiInNewCoordinatesIsACongruence) {
   const Eigen::MatrixXd T = Eigen::MatrixXd::Identity(n, n) + 0.4 * rnd(n, n);
   const Eigen::MatrixXd Ti = T.inverse();
   const lft::StateSpace pt(Ti * pl.A * T, Ti * pl.B, pl.C * T, pl.D, pl.Ts);
-  const ObserverLmi L0 = BuildObserverLmi(pl, 2, 1, 1, 1);
-  const ObserverLmi L1 = BuildObserverLmi(pt, 2, 1, 1, 1, -1.0, true, T);
+  const ObserverLmi L0 = BuildObserverLmi(pl, {2, 1, 1, 1});
+  const ObserverLmi L1 = BuildObserverLmi(pt, {2, 1, 1, 1}, -1.0, true, T);
   const Eigen::MatrixXd S = rnd(n, n), P = S * S.transpose(), W = rnd(n, 1), M = rnd(1, 1);
   auto pack = [&](const ObserverLmi& L, const Eigen::MatrixXd& Pv, const Eigen::MatrixXd& Wv) {
     Eigen::VectorXd x = Eigen::VectorXd::Zero(L.problem.num_scalars());
@@ -308,15 +308,15 @@ TEST(HinfSynthesis, ObserverAndChangeOfVariablesAgree) {
   // the estimator's DOB has order(G) + order(Wn) + order(Wd): the baseline's states are not copied
   EXPECT_EQ(est.dob.order(), obs.dob.order() - 2);
   // "observer" on a plant that is not an output-estimation problem: a clear failure.
-  EXPECT_TRUE(IsOutputEstimation(BuildGeneralizedPlant(io::ParseSpec(doc).Models()).P, Ch::nw, Ch::nu, Ch::nz, Ch::ny));
+  EXPECT_TRUE(IsOutputEstimation(BuildGeneralizedPlant(io::ParseSpec(doc).Models()).P, kDobChannels));
   lft::StateSpace P(Eigen::MatrixXd::Constant(1, 1, 0.5), Eigen::MatrixXd::Ones(1, 3), Eigen::MatrixXd::Ones(3, 1),
                     Eigen::MatrixXd::Zero(3, 3), 0.01);
   std::string why;
-  EXPECT_FALSE(IsOutputEstimation(P, 2, 1, 1, 2, &why));
+  EXPECT_FALSE(IsOutputEstimation(P, {2, 1, 1, 2}, &why));
   EXPECT_EQ(why, "D12 is singular");
   P.D(0, 2) = -1.0;
   P.A(0, 0) = 0.5;  // A - B2 D12^-1 C1 = 0.5 + 1 = 1.5: P12 has the zero 1.5
-  EXPECT_FALSE(IsOutputEstimation(P, 2, 1, 1, 2, &why));
+  EXPECT_FALSE(IsOutputEstimation(P, {2, 1, 1, 2}, &why));
   EXPECT_NE(why.find("outside the open unit disk"), std::string::npos) << why;
 }
 

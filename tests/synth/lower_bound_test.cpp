@@ -26,7 +26,7 @@ TEST(ZeroOutputLowerBound, StaticFilteringClosedForm) {
         1, s, 0;
     const lft::StateSpace P(MatrixXd(0, 0), MatrixXd(0, 3), MatrixXd(2, 0), D, 0.01);
     for (int k : {1, 5, 40}) {
-      const ZeroOutputBound b = ZeroOutputLowerBoundAt(P, kNw, kNu, kNz, kNy, {0}, k);
+      const ZeroOutputBound b = ZeroOutputLowerBoundAt(P, {kNw, kNu, kNz, kNy}, {0}, k);
       ASSERT_TRUE(b.ok) << b.why;
       EXPECT_NEAR(b.gamma, s / std::sqrt(1 + s * s), 1e-13) << "s " << s << " k " << k;
       EXPECT_LE(b.residual, 1e-14);
@@ -46,20 +46,20 @@ TEST(ZeroOutputLowerBound, DelayIsCausalityTheLmiDualMisses) {
   D << 1, 0, -1,  //
       0, s, 0;
   const lft::StateSpace P(MatrixXd::Zero(1, 1), B, C, D, 0.01);
-  const ZeroOutputBound b = ZeroOutputLowerBound(P, kNw, kNu, kNz, kNy, {0});
+  const ZeroOutputBound b = ZeroOutputLowerBound(P, {kNw, kNu, kNz, kNy}, {0});
   ASSERT_TRUE(b.ok) << b.why;
   EXPECT_NEAR(b.gamma, 1.0, 1e-12);
   // the certificate: w1 at the last sample, nothing else
   const int k = b.horizon;
   EXPECT_NEAR(std::abs(b.disturbance(k - 1, 0)), 1.0, 1e-12);
   EXPECT_NEAR(b.disturbance.norm(), 1.0, 1e-12);
-  EXPECT_NEAR(PointwiseLowerBound(P, kNw, kNu, kNz, kNy), s / std::sqrt(1 + s * s), 1e-9);
+  EXPECT_NEAR(PointwiseLowerBound(P, {kNw, kNu, kNz, kNy}), s / std::sqrt(1 + s * s), 1e-9);
   // the schedule from a horizon of 1 (3k/2 = k there) still grows and ends
   ZeroOutputOptions o;
   o.initial_horizon = 1;
   o.max_horizon = 8;
   o.gain_tol = o.head_energy_tol = -1.0;  // never satisfied: only max_horizon ends it
-  const ZeroOutputBound b8 = ZeroOutputLowerBound(P, kNw, kNu, kNz, kNy, {0}, o);
+  const ZeroOutputBound b8 = ZeroOutputLowerBound(P, {kNw, kNu, kNz, kNy}, {0}, o);
   ASSERT_TRUE(b8.ok) << b8.why;
   EXPECT_NEAR(b8.gamma, 1.0, 1e-12);
   EXPECT_EQ(b8.horizon, 8);  // 1, 2, 3, 4, 6, 8: every horizon certifies 1, ties keep the later
@@ -80,17 +80,17 @@ TEST(ZeroOutputLowerBound, StationaryWorstCaseConvergesFromBelow) {
   D << 0, 0, -1,  //
       0, 0.3, 0;
   const lft::StateSpace P(A, B, C, D, 0.01);
-  const double pointwise = PointwiseLowerBound(P, kNw, kNu, kNz, kNy);
+  const double pointwise = PointwiseLowerBound(P, {kNw, kNu, kNz, kNy});
   double last = 0.0;
   for (int k : {2, 4, 8, 16, 32, 64, 128, 256}) {  // k = 1: z_0 = 0, nothing to certify
-    const ZeroOutputBound b = ZeroOutputLowerBoundAt(P, kNw, kNu, kNz, kNy, {0}, k);
+    const ZeroOutputBound b = ZeroOutputLowerBoundAt(P, {kNw, kNu, kNz, kNy}, {0}, k);
     ASSERT_TRUE(b.ok) << b.why;
     EXPECT_GE(b.gamma, last * (1 - 1e-12)) << k;
     EXPECT_LE(b.gamma, pointwise * (1 + 1e-9)) << k;
     std::printf("k %3d  bound %.9f  short of the pointwise bound by %.2e\n", k, b.gamma, 1 - b.gamma / pointwise);
     last = b.gamma;
   }
-  const ZeroOutputBound s = ZeroOutputLowerBound(P, kNw, kNu, kNz, kNy, {0});
+  const ZeroOutputBound s = ZeroOutputLowerBound(P, {kNw, kNu, kNz, kNy}, {0});
   ASSERT_TRUE(s.ok) << s.why;
   EXPECT_GT(s.head_energy, ZeroOutputOptions().head_energy_tol);  // spread over the window
   EXPECT_LT(s.gamma - s.gamma_shorter, ZeroOutputOptions().gain_tol * s.gamma);
@@ -104,22 +104,22 @@ TEST(ZeroOutputLowerBound, RefusesWhatItCannotCertify) {
       1, 1, 0, 0,    //
       2, 2, 0, 0;
   const lft::StateSpace P(MatrixXd(0, 0), MatrixXd(0, 4), MatrixXd(3, 0), D, 0.01);
-  ZeroOutputBound b = ZeroOutputLowerBoundAt(P, 3, 1, 1, 2, {0, 1}, 4);
+  ZeroOutputBound b = ZeroOutputLowerBoundAt(P, {3, 1, 1, 2}, {0, 1}, 4);
   EXPECT_FALSE(b.ok);
   EXPECT_NE(b.why.find("dependent"), std::string::npos) << b.why;
   // nulling y1 alone is fine (y2 vanishes with it, exactly)
-  b = ZeroOutputLowerBoundAt(P, 3, 1, 1, 2, {0}, 4);
+  b = ZeroOutputLowerBoundAt(P, {3, 1, 1, 2}, {0}, 4);
   EXPECT_TRUE(b.ok) << b.why;
   // y2 = y1 + w3: nulling y1 leaves y2 free, the residual check refuses
   MatrixXd D2 = D;
   D2(2, 2) = 1.0;
   D2(0, 2) = 1.0;  // and z = w1 + w3 - u, so the worst case uses w3
   const lft::StateSpace P2(MatrixXd(0, 0), MatrixXd(0, 4), MatrixXd(3, 0), D2, 0.01);
-  b = ZeroOutputLowerBoundAt(P2, 3, 1, 1, 2, {0}, 4);
+  b = ZeroOutputLowerBoundAt(P2, {3, 1, 1, 2}, {0}, 4);
   EXPECT_FALSE(b.ok);
   EXPECT_NE(b.why.find("not zero"), std::string::npos) << b.why;
   // as many zeroed outputs as disturbances: no null space
-  b = ZeroOutputLowerBoundAt(P, 3, 1, 1, 2, {0, 1, 1}, 4);
+  b = ZeroOutputLowerBoundAt(P, {3, 1, 1, 2}, {0, 1, 1}, 4);
   EXPECT_FALSE(b.ok);
 }
 
@@ -133,9 +133,9 @@ TEST(ZeroOutputLowerBound, ZeroDynamicsRouteAgreesWithHouseholder) {
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
   for (int k : {50, 200}) {
     const ZeroOutputBound h =
-        ZeroOutputLowerBoundAt(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, k, ZeroOutputRoute::kHouseholder);
+        ZeroOutputLowerBoundAt(gp.P, kDobChannels, {Ch::kYm - Ch::nz}, k, ZeroOutputRoute::kHouseholder);
     const ZeroOutputBound z =
-        ZeroOutputLowerBoundAt(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, k, ZeroOutputRoute::kZeroDynamics);
+        ZeroOutputLowerBoundAt(gp.P, kDobChannels, {Ch::kYm - Ch::nz}, k, ZeroOutputRoute::kZeroDynamics);
     ASSERT_TRUE(h.ok) << h.why;
     ASSERT_TRUE(z.ok) << z.why;
     EXPECT_EQ(h.route, "householder");
@@ -146,7 +146,7 @@ TEST(ZeroOutputLowerBound, ZeroDynamicsRouteAgreesWithHouseholder) {
     const double c = (z.disturbance.array() * h.disturbance.array()).sum() / (z.disturbance.norm() * h.disturbance.norm());
     EXPECT_NEAR(std::abs(c), 1.0, 1e-8) << "k " << k;
     // kAuto takes the zero-dynamics route here
-    EXPECT_EQ(ZeroOutputLowerBoundAt(gp.P, Ch::nw, Ch::nu, Ch::nz, Ch::ny, {Ch::kYm - Ch::nz}, k).route, "zero_dynamics");
+    EXPECT_EQ(ZeroOutputLowerBoundAt(gp.P, kDobChannels, {Ch::kYm - Ch::nz}, k).route, "zero_dynamics");
   }
   // inputs [w1, w2, w3, u], outputs [z, y]: x+ = 0.5 x + w1 - w3, z = x + w2 - u,
   // y = x + 0.2 w1 + w3 (pivot w3, two free channels)
@@ -157,8 +157,8 @@ TEST(ZeroOutputLowerBound, ZeroDynamicsRouteAgreesWithHouseholder) {
   D << 0, 1, 0, -1,  //
       0.2, 0, 1, 0;
   const lft::StateSpace P(A, B, C, D, 0.01);
-  const ZeroOutputBound h = ZeroOutputLowerBoundAt(P, 3, 1, 1, 1, {0}, 30, ZeroOutputRoute::kHouseholder);
-  const ZeroOutputBound z = ZeroOutputLowerBoundAt(P, 3, 1, 1, 1, {0}, 30, ZeroOutputRoute::kZeroDynamics);
+  const ZeroOutputBound h = ZeroOutputLowerBoundAt(P, {3, 1, 1, 1}, {0}, 30, ZeroOutputRoute::kHouseholder);
+  const ZeroOutputBound z = ZeroOutputLowerBoundAt(P, {3, 1, 1, 1}, {0}, 30, ZeroOutputRoute::kZeroDynamics);
   ASSERT_TRUE(h.ok && z.ok) << h.why << z.why;
   EXPECT_NEAR(z.gamma, h.gamma, 1e-12 * h.gamma);
   // two zeroed outputs: only the Householder route applies, and kAuto uses it
@@ -167,10 +167,10 @@ TEST(ZeroOutputLowerBound, ZeroDynamicsRouteAgreesWithHouseholder) {
       1, 1, 0, 0,     //
       0, 0, 1, 0;
   const lft::StateSpace P3(MatrixXd(0, 0), MatrixXd(0, 4), MatrixXd(3, 0), D3, 0.01);
-  const ZeroOutputBound z3 = ZeroOutputLowerBoundAt(P3, 3, 1, 1, 2, {0, 1}, 4, ZeroOutputRoute::kZeroDynamics);
+  const ZeroOutputBound z3 = ZeroOutputLowerBoundAt(P3, {3, 1, 1, 2}, {0, 1}, 4, ZeroOutputRoute::kZeroDynamics);
   EXPECT_FALSE(z3.ok);
   EXPECT_NE(z3.why.find("does not apply"), std::string::npos) << z3.why;
-  const ZeroOutputBound a3 = ZeroOutputLowerBoundAt(P3, 3, 1, 1, 2, {0, 1}, 4);
+  const ZeroOutputBound a3 = ZeroOutputLowerBoundAt(P3, {3, 1, 1, 2}, {0, 1}, 4);
   ASSERT_TRUE(a3.ok) << a3.why;
   EXPECT_EQ(a3.route, "householder");
 }
