@@ -131,7 +131,7 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   };
   std::future<LowerBound> lower_bound;
   if (options.lower_bound_max_horizon == 0) {
-    res.lower_bound.why = "not asked for (synthesis.lower_bound_max_horizon = 0)";  // gamma_lower_bound stays < 0
+    res.lower_bound.why = "not asked for (synthesis.lower_bound_max_horizon = 0)";  // gamma_lower_bound stays empty
   } else {
     ZeroOutputOptions lbo;
     lbo.max_horizon = options.lower_bound_max_horizon;
@@ -244,7 +244,7 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
   if (lower_bound.valid()) {
     LowerBound b = lower_bound.get();
     res.lower_bound = std::move(b.certificate);
-    res.gamma_lower_bound = b.gamma;
+    if (b.gamma > 0) res.gamma_lower_bound = b.gamma;
     res.gamma_lower_bound_method = b.method;
   }
   return res;

@@ -112,7 +112,7 @@ struct SynthesisResult {
   double gamma_lmi = 0.0;          ///< the LMI's gamma at the point the controller came from
   double gamma_min_lmi = 0.0;      ///< the gamma-minimizing solve's objective
   bool gamma_min_certified = false;  ///< its pair met the SDP solver's (inaccurate) accuracy
-  double gamma_lower_bound = -1.0; ///< a certified lower bound on gamma_opt; < 0 when none
+  std::optional<double> gamma_lower_bound;  ///< a certified (positive) lower bound on gamma_opt, when one was found
   /// "finite_horizon_zero_output" (lower_bound.h), or "pointwise_parrott"
   /// (PointwiseLowerBound) when that fails
   std::string gamma_lower_bound_method;

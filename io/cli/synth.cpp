@@ -77,13 +77,13 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
               gamma_baseline);
   std::printf("  gamma (LMI)          %.6f  (gamma_min %.6f, backoff %.3g)\n", r.gamma_lmi, r.gamma_min_lmi,
               r.conditioning.backoff);
-  if (r.lower_bound.ok)
+  if (r.lower_bound.ok && r.gamma_lower_bound)
     std::printf("  lower bound          %.7f  (every causal DOB: a %d-sample disturbance that keeps u_e, y_m at\n"
                 "                       zero, residual %.1e; within %.2g of gamma, in %s/lower_bound.csv)\n",
-                r.gamma_lower_bound, r.lower_bound.horizon, r.lower_bound.residual,
-                r.gamma / r.gamma_lower_bound - 1.0, out_dir.c_str());
-  else if (r.gamma_lower_bound > 0)
-    std::printf("  lower bound          %.6f  (pointwise bound only: %s)\n", r.gamma_lower_bound,
+                *r.gamma_lower_bound, r.lower_bound.horizon, r.lower_bound.residual,
+                r.gamma / *r.gamma_lower_bound - 1.0, out_dir.c_str());
+  else if (r.gamma_lower_bound)
+    std::printf("  lower bound          %.6f  (pointwise bound only: %s)\n", *r.gamma_lower_bound,
                 r.lower_bound.why.c_str());
   else
     std::printf("  lower bound          none certified\n");

@@ -52,11 +52,11 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
   j["gamma_lmi"] = r.gamma_lmi;
   j["gamma_min_lmi"] = r.gamma_min_lmi;
   j["gamma_min_certified"] = r.gamma_min_certified;
-  j["gamma_lower_bound"] = r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound) : json(nullptr);
-  j["gamma_lower_bound_method"] = r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound_method) : json(nullptr);
+  j["gamma_lower_bound"] = r.gamma_lower_bound ? json(*r.gamma_lower_bound) : json(nullptr);
+  j["gamma_lower_bound_method"] = r.gamma_lower_bound ? json(r.gamma_lower_bound_method) : json(nullptr);
   {
     const auto& b = r.lower_bound;
-    j["lower_bound"] = {{"method", r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound_method) : json(nullptr)},
+    j["lower_bound"] = {{"method", r.gamma_lower_bound ? json(r.gamma_lower_bound_method) : json(nullptr)},
                         {"certificate", b.ok ? json("lower_bound.csv") : json(nullptr)},
                         {"horizon", b.ok ? json(b.horizon) : json(nullptr)},
                         {"route", b.ok ? json(b.route) : json(nullptr)},

@@ -181,7 +181,7 @@ json RunPoint(const json& spec, const SweepGrid& grid, size_t index) {
     line["status"] = "ok";
     line["gamma"] = r.gamma;
     line["gamma_lmi"] = r.gamma_lmi;
-    line["gamma_lower_bound"] = r.gamma_lower_bound > 0 ? json(r.gamma_lower_bound) : json(nullptr);
+    line["gamma_lower_bound"] = r.gamma_lower_bound ? json(*r.gamma_lower_bound) : json(nullptr);
     line["closed_loop_spectral_radius"] = r.closed_loop_spectral_radius;
     line["d_to_dhat_3db_hz"] = FiniteOrNull(a.bandwidth.bw_3db_hz);
     line["d_to_dhat_band_high_hz"] = FiniteOrNull(a.bandwidth.band_high_hz);

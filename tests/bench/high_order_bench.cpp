@@ -56,7 +56,7 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     char buf[512];
     const int n = std::snprintf(buf, sizeof buf, "%d %.6f %.9g %.9g %.9g %.6f %d %s", r.ok() ? 1 : 0, s, r.gamma,
-                                r.gamma_min_lmi, r.gamma_lower_bound, r.gamma_solve.time_s, r.gamma_solve.iterations,
+                                r.gamma_min_lmi, r.gamma_lower_bound.value_or(0.0), r.gamma_solve.time_s, r.gamma_solve.iterations,
                                 r.ok() ? "verified" : r.message.substr(0, 300).c_str());
     if (write(fd[1], buf, n) < 0) _exit(2);
     _exit(0);

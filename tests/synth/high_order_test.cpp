@@ -30,9 +30,9 @@ TEST(HighOrder, Order24IsStableVerifiedAndRealizationIndependent) {
   EXPECT_LE(r.gamma, lft::HinfNorm(spec.disturbance_weight.ss).value);
   // The path's end: gamma_min within 1e-6 of the certified lower bound (the
   // balanced coordinates throughout ended 2.1e-6 above it: 0.9806260 vs 0.9806239).
-  ASSERT_GT(r.gamma_lower_bound, 0.0) << r.lower_bound.why;
-  EXPECT_LE(r.gamma_lower_bound, r.gamma_min_lmi);
-  EXPECT_LE(r.gamma_min_lmi, r.gamma_lower_bound * (1 + 1e-6));
+  ASSERT_TRUE(r.gamma_lower_bound.has_value()) << r.lower_bound.why;
+  EXPECT_LE(r.gamma_lower_bound.value(), r.gamma_min_lmi);
+  EXPECT_LE(r.gamma_min_lmi, r.gamma_lower_bound.value() * (1 + 1e-6));
   // the same plant as ss in a permuted basis with states scaled 1e-3 .. 1e3
   const lft::StateSpace g = spec.plant.ss;
   const int n = static_cast<int>(g.order());

@@ -84,8 +84,8 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
   // 0.9521504 against gamma_min 0.952175; the pointwise bound is 0.427).
   EXPECT_EQ(r.gamma_lower_bound_method, "finite_horizon_zero_output");
   ASSERT_TRUE(r.lower_bound.ok) << r.lower_bound.why;
-  EXPECT_LE(r.gamma_lower_bound, r.gamma_min_lmi);
-  EXPECT_GT(r.gamma_lower_bound, r.gamma_min_lmi * (1 - 1e-4));
+  EXPECT_LE(r.gamma_lower_bound.value(), r.gamma_min_lmi);
+  EXPECT_GT(r.gamma_lower_bound.value(), r.gamma_min_lmi * (1 - 1e-4));
   EXPECT_LT(r.lower_bound.head_energy, ZeroOutputOptions().head_energy_tol);
   EXPECT_LE(r.lower_bound.residual, kZeroOutputResidualTol);
   // The filtering LMI (a necessary condition: its optimum is <= gamma_opt) is
@@ -98,7 +98,7 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
     ASSERT_TRUE(f.status == lmi::SdpStatus::kOptimal || f.status == lmi::SdpStatus::kInaccurate) << f.message;
     // both are upper estimates of gamma_opt from different LMIs: above the
     // certified lower bound, and within 1e-4 of each other
-    EXPECT_GE(f.primal_objective, r.gamma_lower_bound * (1 - 1e-9));
+    EXPECT_GE(f.primal_objective, r.gamma_lower_bound.value() * (1 - 1e-9));
     EXPECT_NEAR(f.primal_objective, r.gamma_min_lmi, 1e-4 * r.gamma_min_lmi);
   }
   const SynthesisResult r4 = Synth(doc, 1e-4);
@@ -193,11 +193,11 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
     ASSERT_TRUE(r.ok()) << "order " << order << ": " << r.message;
     const double wd = lft::HinfNorm(spec.disturbance_weight.ss).value;
     EXPECT_LE(r.gamma, wd * (1 + 1e-9)) << "order " << order;
-    EXPECT_LE(r.gamma_lower_bound, r.gamma * (1 + 1e-9)) << "order " << order;
+    EXPECT_LE(r.gamma_lower_bound.value(), r.gamma * (1 + 1e-9)) << "order " << order;
     EXPECT_EQ(r.gamma_lower_bound_method, "finite_horizon_zero_output") << "order " << order << ": "
                                                                        << r.lower_bound.why;
     std::printf("order %d: lower bound %.7f (horizon %d, head energy %.1e), gamma_min %.7f\n", order,
-                r.gamma_lower_bound, r.lower_bound.horizon, r.lower_bound.head_energy, r.gamma_min_lmi);
+                r.gamma_lower_bound.value(), r.lower_bound.horizon, r.lower_bound.head_energy, r.gamma_min_lmi);
     EXPECT_TRUE(r.closed_loop_stable) << "order " << order;
     // at least as good as CSDP on the exported LMI, where CSDP solves it
     std::string which;
@@ -211,7 +211,7 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
                 which.c_str(), r.gamma);
     EXPECT_LE(r.gamma_min_lmi, csdp * (1 + 1e-4)) << "order " << order;
     if (which == "unbounded LMI") {  // its infimum is gamma_opt, so the bound is below it
-      EXPECT_LE(r.gamma_lower_bound, csdp * (1 + 1e-6)) << "order " << order;
+      EXPECT_LE(r.gamma_lower_bound.value(), csdp * (1 + 1e-6)) << "order " << order;
     }
     EXPECT_LE(r.gamma, csdp * (1 + spec.synthesis.backoff + 1e-4)) << "order " << order;
   }
@@ -344,9 +344,9 @@ TEST(HinfSynthesis, CsdpsObserverPointVerifiesAtItsGamma) {
     EXPECT_LE(r.gamma_min_lmi, v.gamma * (1 + 1e-4)) << form;
     // The best DOBs known (cond P 1e14) do not beat the lower bound, and are
     // within 1e-6 of it: both ends of gamma_opt, from two independent methods.
-    std::printf("lower bound %.9f, CSDP's DOB %.9f\n", r.gamma_lower_bound, v.gamma);
-    EXPECT_LE(r.gamma_lower_bound, v.gamma * (1 + 1e-9)) << form;
-    EXPECT_GT(r.gamma_lower_bound, v.gamma * (1 - 1e-6)) << form;
+    std::printf("lower bound %.9f, CSDP's DOB %.9f\n", r.gamma_lower_bound.value(), v.gamma);
+    EXPECT_LE(r.gamma_lower_bound.value(), v.gamma * (1 + 1e-9)) << form;
+    EXPECT_GT(r.gamma_lower_bound.value(), v.gamma * (1 - 1e-6)) << form;
   }
 }
 
@@ -357,15 +357,15 @@ TEST(HinfSynthesis, LowerBoundHorizonOption) {
   doc["synthesis"]["lower_bound_max_horizon"] = 0;
   const SynthesisResult off = Synth(doc);
   ASSERT_TRUE(off.ok()) << off.message;
-  EXPECT_LT(off.gamma_lower_bound, 0.0);
+  EXPECT_FALSE(off.gamma_lower_bound.has_value());
   EXPECT_FALSE(off.lower_bound.ok);
   doc["synthesis"]["lower_bound_max_horizon"] = 48;
   const SynthesisResult short_one = Synth(doc);
   ASSERT_TRUE(short_one.ok()) << short_one.message;
   ASSERT_TRUE(short_one.lower_bound.ok) << short_one.lower_bound.why;
   EXPECT_EQ(short_one.lower_bound.horizon, 48);
-  EXPECT_GT(short_one.gamma_lower_bound, 0.5);           // measured 0.76 at k = 50
-  EXPECT_LT(short_one.gamma_lower_bound, 0.952150);      // below the full-horizon bound
+  EXPECT_GT(short_one.gamma_lower_bound.value(), 0.5);           // measured 0.76 at k = 50
+  EXPECT_LT(short_one.gamma_lower_bound.value(), 0.952150);      // below the full-horizon bound
 }
 
 // The certificate's claim, checked on a real DOB: driven by the zero-output

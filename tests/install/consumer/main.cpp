@@ -12,6 +12,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", d.message.c_str());
     return 1;
   }
-  std::printf("%.17g %.17g\n", d.synthesis.gamma, d.synthesis.gamma_lower_bound);
+  std::printf("%.17g %.17g\n", d.synthesis.gamma, d.synthesis.gamma_lower_bound.value_or(-1.0));
   return 0;
 }
