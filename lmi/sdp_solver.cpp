@@ -67,8 +67,8 @@ constexpr double kDecrementTestDecrease = 1.0;
 // mu ~ 1e-10 the dual residual of ill-conditioned problems stops improving.
 constexpr int kStallStages = 3;
 // See objective_stall_tol: the predicted gap n mu may exceed the stall
-// tolerance by this factor (measured at order 34 of the DOB problem: the stage
-// that gained 6e-6 had n mu = 2.9e-5, the next ones gained 6e-10 in 111 iterations).
+// tolerance by this factor (the stage that still gains has n mu about 5x its
+// gain; the ones after it gain orders of magnitude less; docs/benchmarks.md).
 constexpr double kStallGapFactor = 10.0;
 
 
@@ -534,9 +534,8 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   bool certified = false, stopped_on_objective = false;
   // No objective (c = 0): a feasibility problem whose answer is the analytic
   // center. mu does not change the centering problem then, so the first
-  // centered stage is the answer; the stages after it used to re-center the same
-  // function at ever smaller mu (order 44 of the DOB problem: 54 of the
-  // conditioning solve's 58 Newton iterations, 10 s).
+  // centered stage is the answer: later stages would re-center the same
+  // function at ever smaller mu.
   const bool feasibility = p.c.isZero();
   bool centered_feasible = false;
   double centered_delta = 0.0;
@@ -581,8 +580,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       const double gap = (pobj - dobj) / (1.0 + std::abs(pobj) + std::abs(dobj));
       if (opt.verbose) {
         const Eigen::MatrixXd& H = oracle.Hessian();
-        // H is symmetric: its eigenvalues, not a Jacobi SVD (which took 90% of a
-        // traced order-44 synthesis: 260 s instead of 25 s).
+        // H is symmetric: its eigenvalues, far cheaper than a Jacobi SVD.
         const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H, Eigen::EigenvaluesOnly)
                                        .eigenvalues().cwiseAbs();
         std::fprintf(stderr, "stage %d its %d obj %.9g mu %.3e delta %.3e gap %.3e res %.3e cond(H) %.3e |x| %.3e lminZ %.3e\n",

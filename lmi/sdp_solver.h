@@ -20,9 +20,9 @@ struct SdpSolverOptions {
   /// pair above it but with gap below inaccurate_gap_tol is "inaccurate".
   double dimacs_tol = 1e-7;
   double inaccurate_gap_tol = 1e-4;
-  /// Barrier reduction mu <- mu_factor * mu per stage (long-step path). Measured
-  /// on SDPLIB: 0.1 left control2 and hinf1/2 at DIMACS 1e-7..2e-7; 0.02 reaches
-  /// 3.7e-8 on control2 (and 5e-8 on hinf1) for 40% more time in total.
+  /// Barrier reduction mu <- mu_factor * mu per stage (long-step path): 0.02
+  /// rather than 0.1 brings SDPLIB's control2 and hinf1 below DIMACS 1e-7, for
+  /// more time (docs/benchmarks.md).
   double mu_factor = 0.02;
   /// A stage is centered when the Newton decrement delta = sqrt(g^T H^-1 g) is
   /// below this; delta < 1 makes the Newton-corrected dual matrix positive definite.
@@ -46,9 +46,8 @@ struct SdpSolverOptions {
   int max_stages = -1;
   /// MUMPS's own scaling of the Newton matrix (ICNTL(8), recomputed at every
   /// factorization), on top of the Jacobi scaling of the variables. Off saves
-  /// ~7% per iteration where the problem is well scaled (synth's LMIs in path
-  /// coordinates); on SDPLIB's control2 it costs accuracy (DIMACS 3.6e-7
-  /// instead of 1.2e-8).
+  /// time where the problem is well scaled (synth's LMIs in path coordinates)
+  /// and costs accuracy where it is not (SDPLIB's control2).
   bool mumps_scaling = true;
   int max_iterations = 500;      ///< total Newton iterations over all stages
   int max_stage_iterations = 80; ///< Newton iterations in one centering problem

@@ -103,8 +103,7 @@ DobAnalysis Analyze(const DobLoops& l) {
   DobAnalysis a;
   // The DOB loop's margins (the largest system: plant, PID and DOB) on a second
   // thread while the baseline's and the bandwidth are computed here; pure
-  // functions of their inputs, the same numbers either way. Measured at order
-  // 34: 0.37 s -> 0.2 s.
+  // functions of their inputs, the same numbers either way.
   std::future<lft::LoopMargins> with_dob = std::async(std::launch::async, [&l] { return lft::Margins(l.L_dob); });
   a.baseline = lft::Margins(l.L0);
   a.bandwidth = Bandwidth(l);

@@ -14,9 +14,8 @@
 // Toeplitz maps w -> z, w -> y on [0, k)). By the Arveson distance formula
 // (Davis-Kahan-Weinberger for the staircase pattern), the largest such ratio
 // over k is the finite-horizon causal optimum, which increases to gamma_opt
-// as k grows: the bound is tight, not only valid. Measured: the example 0.9521504
-// at k = 400 (CSDP's optimum of the unbounded LMI 0.9521505), orders 14 and 44
-// 0.9831047 and 0.9760178 (CSDP 0.983105, 0.976018).
+// as k grows: the bound is tight, not only valid (docs/design/lower_bound.md has
+// the values reached against CSDP's optima).
 //
 // Why not the LMI's dual: on the DOB problem it has no interior (P21 has normal
 // rank 1 since u_e = -C y_m when d_hat = 0), so an approximate dual point cannot
@@ -38,7 +37,7 @@ namespace hinfdob::synth {
 /// Horizon schedule and stopping rule of ZeroOutputLowerBound.
 struct ZeroOutputOptions {
   int initial_horizon = 96;
-  int max_horizon = 768;  ///< the dense step costs O(k^3): 0.04-0.05 s at 486 by the zero-dynamics route (0.12-0.16 s by Householder)
+  int max_horizon = 768;  ///< the dense step costs O(k^3) (docs/benchmarks.md has its times)
   /// Stop when the certificate's energy in the first quarter of the window is
   /// below this fraction of its total: the worst-case disturbance then lives
   /// well inside the window and a longer one gains about as little. Measured on
@@ -56,8 +55,7 @@ struct ZeroOutputOptions {
 /// How the best certificate of a horizon is found (ZeroOutputLowerBoundAt):
 /// kHouseholder: an orthonormal basis of null(Ty) by QR (any number of zeroed
 /// outputs); kZeroDynamics: one zeroed output, through its output-zeroing
-/// system (a third of the flops; the example at k = 486: 0.05 s instead of
-/// 0.15 s); kAuto: kZeroDynamics where it applies and certifies, else kHouseholder.
+/// system (a third of the flops); kAuto: kZeroDynamics where it applies and certifies, else kHouseholder.
 enum class ZeroOutputRoute { kAuto, kHouseholder, kZeroDynamics };
 
 struct ZeroOutputBound {
