@@ -9,7 +9,7 @@ namespace hinfdob::synth {
 
 using namespace internal;
 
-SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, const Channels& ch, double gamma_fixed,
+SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, const Channels& ch, std::optional<double> gamma_fixed,
                               bool bounded) {
   const int nw = ch.nw, nu = ch.nu, nz = ch.nz, ny = ch.ny;
   const PlantParts s = Split(P, ch);
@@ -22,7 +22,7 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, const Channels& ch, dou
   L.Bh = lmi.Full(n, ny, "B_hat");
   L.Ch = lmi.Full(nu, n, "C_hat");
   L.Dh = lmi.Full(nu, ny, "D_hat");
-  L.gamma_is_variable = gamma_fixed < 0;
+  L.gamma_is_variable = !gamma_fixed;
   const MatrixXd In = MatrixXd::Identity(n, n);
   const Expr X(L.X), Y(L.Y), Ah(L.Ah), Bh(L.Bh), Ch(L.Ch), Dh(L.Dh);
   const Expr S = lmi::SymBlock({{Y, Expr(In)}, {Expr(), X}});

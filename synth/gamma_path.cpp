@@ -15,7 +15,7 @@ Coordinates Recoordinate(const Coordinates& c, const MatrixXd& Tr, const MatrixX
   return d;
 }
 
-ObserverLmi CoordinateLmi(const Coordinates& c, double gamma_fixed) {
+ObserverLmi CoordinateLmi(const Coordinates& c, std::optional<double> gamma_fixed) {
   const ObserverPlant& op = c.plant;
   return BuildObserverLmi(op.P, op.ch, gamma_fixed, true, c.T);
 }

@@ -79,11 +79,11 @@ lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, Formulation formulation, in
   const lft::StateSpace& P = sc.gp.P;
   if (*f != Formulation::kChangeOfVariables) {
     const ObserverPlant op = ObserverPlantOf(sc.gp, *f);
-    ObserverLmi L = BuildObserverLmi(op.P, op.ch, -1.0, bounded);
+    ObserverLmi L = BuildObserverLmi(op.P, op.ch, std::nullopt, bounded);
     if (gamma_index) *gamma_index = L.gamma.offset;
     return L.problem.ToSdp();
   }
-  SynthesisLmi L = BuildSynthesisLmi(P, kDobChannels, -1.0, bounded);
+  SynthesisLmi L = BuildSynthesisLmi(P, kDobChannels, std::nullopt, bounded);
   if (gamma_index) *gamma_index = L.gamma.offset;
   return L.problem.ToSdp();
 }
@@ -256,7 +256,7 @@ PointVerification VerifyObserverPoint(const GeneralizedPlant& gp, const Eigen::V
   PointVerification v;
   const ScaledPlant sc = ScaleSignals(gp);
   const ObserverPlant op = ObserverPlantOf(sc.gp, formulation);
-  const ObserverLmi L = BuildObserverLmi(op.P, op.ch, -1.0, false);
+  const ObserverLmi L = BuildObserverLmi(op.P, op.ch, std::nullopt, false);
   if (x.size() != L.problem.num_scalars()) {
     v.why = "point has " + std::to_string(x.size()) + " entries, the LMI " + std::to_string(L.problem.num_scalars());
     return v;

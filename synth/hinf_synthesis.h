@@ -18,7 +18,7 @@
 namespace hinfdob::synth {
 
 /// The LMI of the synthesis for a plant with D22 = 0, its variables, and the
-/// gamma it was built for (gamma_fixed < 0: gamma is a variable).
+/// gamma it was built for (no gamma_fixed: gamma is a variable).
 struct SynthesisLmi {
   lmi::LmiProblem problem;
   lmi::Variable X, Y, Ah, Bh, Ch, Dh, gamma;
@@ -27,10 +27,11 @@ struct SynthesisLmi {
 };
 
 /// The change-of-variables LMI (size 4n + nw + nz) of plant `P` (channels as in
-/// PlantChannels, D22 ignored: the caller loop-shifts). With gamma_fixed < 0 the
-/// objective is gamma; otherwise gamma is the constant gamma_fixed.
+/// PlantChannels, D22 ignored: the caller loop-shifts). Without gamma_fixed the
+/// objective is gamma; with it gamma is that constant.
 /// bounded = false leaves out the variable bounds (the LMI whose infimum is gamma_opt).
-SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, const Channels& ch, double gamma_fixed = -1.0,
+SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, const Channels& ch,
+                              std::optional<double> gamma_fixed = std::nullopt,
                               bool bounded = true);
 
 /// The observer-form LMI of an output-estimation problem (D12 square and
@@ -47,7 +48,7 @@ SynthesisLmi BuildSynthesisLmi(const lft::StateSpace& P, const Channels& ch, dou
 /// its infimum is gamma_opt of the DOB problem (the change-of-variables LMI's
 /// X-half is satisfied as X -> inf). Size 2n + nw + nz, n(n+1)/2 + n ny + nz ny
 /// (+1) variables instead of ~2n^2, and no I - XY to invert: the LMI's gamma is
-/// the closed loop's norm. gamma_fixed < 0: gamma is the variable to minimize.
+/// the closed loop's norm. No gamma_fixed: gamma is the variable to minimize.
 /// bounded: adds P <= R I, ||[W; M]|| <= R and W^T P^-1 W <= l2 I. T (optional):
 /// P is the plant in state coordinates x = T x~, and the first two bounds stay on
 /// the original coordinates' P = T^-T P~ T^-1 and W = T^-T W~, which makes the
@@ -58,7 +59,8 @@ struct ObserverLmi {
   lmi::Variable P, W, M, gamma;
   bool gamma_is_variable = true;
 };
-ObserverLmi BuildObserverLmi(const lft::StateSpace& P, const Channels& ch, double gamma_fixed = -1.0,
+ObserverLmi BuildObserverLmi(const lft::StateSpace& P, const Channels& ch,
+                             std::optional<double> gamma_fixed = std::nullopt,
                              bool bounded = true, const Eigen::MatrixXd& T = Eigen::MatrixXd());
 
 /// Whether the plant is an output-estimation problem the observer LMI solves:

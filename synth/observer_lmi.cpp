@@ -11,7 +11,7 @@ namespace hinfdob::synth {
 
 using namespace internal;
 
-ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, const Channels& ch, double gamma_fixed,
+ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, const Channels& ch, std::optional<double> gamma_fixed,
                              bool bounded, const Eigen::MatrixXd& T) {
   const int nw = ch.nw, nz = ch.nz, ny = ch.ny;
   const PlantParts s = Split(Pl, ch);
@@ -21,7 +21,7 @@ ObserverLmi BuildObserverLmi(const lft::StateSpace& Pl, const Channels& ch, doub
   L.P = lmi.Symmetric(n, "P");
   L.W = lmi.Full(n, ny, "W");
   L.M = lmi.Full(nz, ny, "M");
-  L.gamma_is_variable = gamma_fixed < 0;
+  L.gamma_is_variable = !gamma_fixed;
   const Expr P(L.P), W(L.W), M(L.M);
   const GammaBlocks g = MakeGammaBlocks(lmi, gamma_fixed, nw, nz, &L.gamma);
   const Expr &gw = g.w, &gz = g.z;

@@ -8,13 +8,14 @@
 
 namespace hinfdob::synth::internal {
 
-GammaBlocks MakeGammaBlocks(lmi::LmiProblem& lmi, double gamma_fixed, int nw, int nz, lmi::Variable* gamma) {
-  if (gamma_fixed < 0) {
+GammaBlocks MakeGammaBlocks(lmi::LmiProblem& lmi, std::optional<double> gamma_fixed, int nw, int nz,
+                            lmi::Variable* gamma) {
+  if (!gamma_fixed) {
     *gamma = lmi.Scalar("gamma");
     return {*gamma * MatrixXd::Identity(nw, nw), *gamma * MatrixXd::Identity(nz, nz)};
   }
-  return {Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nw, nw))),
-          Expr(MatrixXd(gamma_fixed * MatrixXd::Identity(nz, nz)))};
+  return {Expr(MatrixXd(*gamma_fixed * MatrixXd::Identity(nw, nw))),
+          Expr(MatrixXd(*gamma_fixed * MatrixXd::Identity(nz, nz)))};
 }
 
 Expr ScaledIdentity(double r, int n) { return Expr(MatrixXd(r * MatrixXd::Identity(n, n))); }

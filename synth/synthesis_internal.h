@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <Eigen/Dense>
@@ -52,11 +53,12 @@ inline constexpr int kMaxRetries = 3;
 inline constexpr double kRecoordinateGap = 1e-3;
 inline constexpr int kMaxRecoordinations = 12;
 
-// The gamma I blocks of a bounded-real LMI: gamma a new variable (gamma_fixed < 0) or the constant.
+// The gamma I blocks of a bounded-real LMI: gamma a new variable (no gamma_fixed) or the constant.
 struct GammaBlocks {
   Expr w, z;
 };
-GammaBlocks MakeGammaBlocks(lmi::LmiProblem& lmi, double gamma_fixed, int nw, int nz, lmi::Variable* gamma);
+GammaBlocks MakeGammaBlocks(lmi::LmiProblem& lmi, std::optional<double> gamma_fixed, int nw, int nz,
+                            lmi::Variable* gamma);
 Expr ScaledIdentity(double r, int n);
 /// ||G|| <= r as [r I, G; G^T, r I] >= 0.
 void AddNormBound(lmi::LmiProblem& lmi, const Expr& G, double r, const std::string& name);
@@ -140,7 +142,7 @@ struct Coordinates {
   MatrixXd T;
 };
 Coordinates Recoordinate(const Coordinates& c, const MatrixXd& Tr, const MatrixXd& Tr_inv);
-ObserverLmi CoordinateLmi(const Coordinates& c, double gamma_fixed = -1.0);
+ObserverLmi CoordinateLmi(const Coordinates& c, std::optional<double> gamma_fixed = std::nullopt);
 
 /// The gamma solve of an observer form on a path that changes state coordinates
 /// (kRecoordinateGap); result points are in the coordinates *final_coords.

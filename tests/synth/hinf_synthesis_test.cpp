@@ -258,7 +258,7 @@ TEST(HinfSynthesis, ObserverLmiInNewCoordinatesIsACongruence) {
   const Eigen::MatrixXd Ti = T.inverse();
   const lft::StateSpace pt(Ti * pl.A * T, Ti * pl.B, pl.C * T, pl.D, pl.Ts);
   const ObserverLmi L0 = BuildObserverLmi(pl, {2, 1, 1, 1});
-  const ObserverLmi L1 = BuildObserverLmi(pt, {2, 1, 1, 1}, -1.0, true, T);
+  const ObserverLmi L1 = BuildObserverLmi(pt, {2, 1, 1, 1}, std::nullopt, true, T);
   const Eigen::MatrixXd S = rnd(n, n), P = S * S.transpose(), W = rnd(n, 1), M = rnd(1, 1);
   auto pack = [&](const ObserverLmi& L, const Eigen::MatrixXd& Pv, const Eigen::MatrixXd& Wv) {
     Eigen::VectorXd x = Eigen::VectorXd::Zero(L.problem.num_scalars());
