@@ -271,7 +271,7 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
   CheckKeys(v, path,
             {"position_gain", "wind_amplitude", "noise_std", "seed", "constant_duration_s", "periodic_half_period_s",
              "periodic_cycles", "lead_in_s", "settle_s", "settle_band_m", "settle_hold_s",
-             "conventional_min_disk_alpha", "conventional_tau_s"},
+             "conventional_min_disk_alpha", "conventional_tau_s", "actuator_limit"},
             {});
   synth::SimulationOptions o;
   auto num = [&](const char* k, double& dst) {

@@ -178,6 +178,16 @@ std::vector<BadCase> Cases() {
        "[1, 100]"},
       {"simulation zero wind", [](json& j) { j["simulation"] = {{"wind_amplitude", 0}}; },
        "simulation.wind_amplitude", "nonzero"},
+      {"simulation negative actuator limit", [](json& j) { j["simulation"] = {{"actuator_limit", -1}}; },
+       "simulation.actuator_limit", ">= 0"},
+      {"export input limit zero", [](json& j) { j["export"] = {{"input_limit", 0}}; }, "export.input_limit",
+       "(0, 1e30]"},
+      {"export input limit object missing y_m", [](json& j) { j["export"] = {{"input_limit", {{"u", 2}}}}; },
+       "export.input_limit", "y_m"},
+      {"export input limit unknown key", [](json& j) { j["export"] = {{"input_limit", {{"u", 2}, {"y", 3}}}}; },
+       "export.input_limit", "unknown key 'y'"},
+      {"export source_file not a bool", [](json& j) { j["export"] = {{"source_file", 1}}; }, "export.source_file",
+       "true or false"},
   };
 }
 
@@ -193,6 +203,23 @@ TEST(Spec, ExampleParses) {
   json other = Example();
   other["sample_time"] = 0.0121;
   EXPECT_NE(ParseSpec(other).sha256, s.sha256);
+}
+
+// The header's and the simulation's options of issue 16 reach their structs.
+TEST(Spec, ExportAndSimulationOptionsParse) {
+  json j = Example();
+  j["export"] = {{"input_limit", {{"u", 1.5}, {"y_m", 30}}}, {"source_file", true}};
+  j["simulation"] = {{"actuator_limit", 1.0}};
+  const Spec s = ParseSpec(j);
+  EXPECT_EQ(s.export_options.input_limit_u, 1.5);
+  EXPECT_EQ(s.export_options.input_limit_y, 30.0);
+  EXPECT_TRUE(s.export_options.source_file);
+  EXPECT_EQ(s.simulation.actuator_limit, 1.0);
+  j["export"] = {{"input_limit", 7}};
+  const Spec t = ParseSpec(j);
+  EXPECT_EQ(t.export_options.input_limit_u, 7.0);
+  EXPECT_EQ(t.export_options.input_limit_y, 7.0);
+  EXPECT_EQ(ParseSpec(Example()).export_options.input_limit_u, ExportOptions::kDefaultInputLimit);
 }
 
 TEST(Spec, BadSpecsNameTheirPath) {
