@@ -40,15 +40,12 @@ struct ZeroOutputOptions {
   int max_horizon = 768;  ///< the dense step costs O(k^3) (docs/benchmarks.md has its times)
   /// Stop when the certificate's energy in the first quarter of the window is
   /// below this fraction of its total: the worst-case disturbance then lives
-  /// well inside the window and a longer one gains about as little. Measured on
-  /// the example: 7e-8 at k = 400 where the bound agrees with k = 800 to 1e-10.
+  /// well inside the window and a longer one gains about as little.
   double head_energy_tol = 1e-8;
   /// ... or when a horizon 1.5x longer raised the bound by less than this
   /// (relative): a worst case that is stationary rather than a transient (the
   /// norm peaks at a frequency the window must resolve) spreads over the whole
-  /// window and the bound converges slowly, from below (measured on a first-order
-  /// low-pass peaking at DC: 7.6e-5 short of the limit at k = 64, 5.7e-6 at 256,
-  /// about 1/k^2).
+  /// window and the bound converges slowly, from below (about 1/k^2).
   double gain_tol = 1e-6;
 };
 

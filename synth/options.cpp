@@ -38,9 +38,9 @@ void SynthesisOptions::Validate() const {
   if (!(time_limit_s > 0.0 && std::isfinite(time_limit_s))) bad("time_limit_s", "must be finite and > 0");
 }
 
-// Measured: with the example's models and no noise a unit wind force moves the
-// baseline 9.53 m at worst in the constant stage; 0.063 gives the paper's ~0.6 m,
-// negative so that the wind first pushes toward -x as in the paper's Fig. 14.
+// The wind force that moves the example's baseline about 0.6 m at worst in the
+// constant stage, as in the paper's tables (docs/benchmarks.md); negative so that
+// the wind first pushes toward -x as in the paper's Fig. 14.
 constexpr double kDefaultWindAmplitude = -0.063;
 
 SimulationOptions::SimulationOptions() : wind_amplitude(kDefaultWindAmplitude) {}
