@@ -22,6 +22,21 @@ include(CMakePackageConfigHelpers)
 
 set(HINFDOB_WARNINGS -Wall -Wextra)
 
+# make sanitize: every target with AddressSanitizer and UndefinedBehaviorSanitizer,
+# UB fatal (a report fails the test that triggered it).
+option(HINFDOB_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# make fuzz (clang): every target instrumented for libFuzzer, with ASan and UBSan;
+# tests/ then builds the harnesses tests/fuzz/fuzz_<name> as libFuzzer binaries.
+option(HINFDOB_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
+if(HINFDOB_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(HINFDOB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # lft/: discrete LTI models. Depends on Eigen only.
 add_library(hinfdob_lft STATIC
   lft/polynomial.cpp

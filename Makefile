@@ -12,7 +12,18 @@ BUILD := build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build demo test bench clean
+.PHONY: all deps build demo test bench fuzz sanitize clean
+
+# make fuzz: the libFuzzer harnesses of tests/fuzz/ (clang, ASan + UBSan), each
+# for FUZZ_SECONDS, from its regression corpus; a finding stops with its input
+# in build-fuzz/findings/ (add it to tests/fuzz/corpus/<harness>/ once fixed).
+FUZZ_SECONDS ?= 60
+FUZZ_HARNESSES := spec sdpa baseline result grid
+FUZZ_BUILD := build-fuzz
+# make sanitize: the whole test suite with ASan + UBSan, in Debug (Eigen's and the
+# library's assertions on) at -O1 (ASan's advice; -O0 Eigen makes the SDPLIB and
+# high-order tests 30x slower).
+SANITIZE_BUILD := build-sanitize
 
 all: build
 
@@ -45,5 +56,25 @@ bench: build
 	$(BUILD)/tests/hinfdob_bench --benchmark_min_time=0.2
 	$(BUILD)/tests/hinfdob_highorder_bench
 
+fuzz: deps
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+	  -DCMAKE_CXX_COMPILER=clang++ -DHINFDOB_FUZZ=ON
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_HARNESSES))
+	@mkdir -p $(FUZZ_BUILD)/findings
+	@for h in $(FUZZ_HARNESSES); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$h; \
+	  echo "fuzz_$$h: $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_BUILD)/tests/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	    -max_len=65536 -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/findings/$$h- \
+	    $(FUZZ_BUILD)/corpus/$$h tests/fuzz/corpus/$$h 2>$(FUZZ_BUILD)/fuzz_$$h.log \
+	    || { tail -40 $(FUZZ_BUILD)/fuzz_$$h.log; exit 1; }; \
+	  grep -E "stat::number_of_executed_units|stat::peak_rss_mb" $(FUZZ_BUILD)/fuzz_$$h.log; \
+	done
+
+sanitize: deps
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DHINFDOB_SANITIZE=ON
+	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
+	cd $(SANITIZE_BUILD) && UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
+
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(FUZZ_BUILD) $(SANITIZE_BUILD)

@@ -14,6 +14,7 @@ Roots Poles(const StateSpace& sys) {
   Roots r;
   const auto n = sys.order();
   if (n == 0) return r;
+  if (!sys.A.allFinite()) throw std::domain_error("Poles: A has a non-finite entry");
   Eigen::EigenSolver<MatrixXd> es(sys.A, false);
   if (es.info() != Eigen::Success) throw std::runtime_error("Poles: eigenvalue solver failed");
   for (Eigen::Index i = 0; i < n; ++i) r.push_back(es.eigenvalues()[i]);
@@ -96,6 +97,7 @@ StateSpace MinimalRealization(const StateSpace& sys, double rel_tol) {
 StateSpace Balance(const StateSpace& sys) {
   const auto n = sys.order();
   if (n == 0) return sys;
+  RequireFinite(sys, "Balance");
   MatrixXd A = sys.A, B = sys.B, C = sys.C;
   // Osborne iteration with power-of-2 factors (LAPACK dgebal's rule, with the
   // input and output coupling counted in the row and column norms).
@@ -105,6 +107,10 @@ StateSpace Balance(const StateSpace& sys) {
       const double c = A.col(i).cwiseAbs().sum() - std::abs(A(i, i)) + C.col(i).cwiseAbs().sum();
       const double r = A.row(i).cwiseAbs().sum() - std::abs(A(i, i)) + B.row(i).cwiseAbs().sum();
       if (c == 0.0 || r == 0.0) continue;
+      // Finite entries can still sum to inf; the scaling loops below would
+      // then never end.
+      if (!std::isfinite(c) || !std::isfinite(r))
+        throw std::domain_error("Balance: the row and column sums of the model overflow");
       double f = 1.0;
       double cc = c, rr = r;
       while (cc < rr / 2.0) {

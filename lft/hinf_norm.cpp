@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
 #include <limits>
 #include <vector>
 
@@ -13,9 +16,21 @@ namespace hinfdob::lft {
 namespace {
 using Eigen::MatrixXd;
 constexpr double kPi = 3.14159265358979323846;
+// QZ sweeps allowed per row of the pencil: LAPACK's dhgeqz allows 30 per
+// eigenvalue; Eigen's default (40 per row) is raised so a slow pencil converges
+// rather than falls back.
+constexpr Eigen::Index kQzIterationsPerRow = 60;
+// Shift of the fallback's shift-and-invert: |sigma| = 1.53, away from the unit
+// circle (the crossings) and from the real axis (the pencil's reciprocal pairs).
+constexpr double kShiftRe = 0.9, kShiftIm = 1.237;
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
 }  // namespace
 
-std::vector<double> SingularValueCrossings(const StateSpace& s, double gamma, double uc_tol) {
+std::vector<double> SingularValueCrossings(const StateSpace& s, double gamma, double uc_tol, CrossingMethod method) {
   const auto n = s.order(), m = s.inputs();
   const MatrixXd R = gamma * gamma * MatrixXd::Identity(m, m) - s.D.transpose() * s.D;
   Eigen::LLT<MatrixXd> llt(R);
@@ -29,16 +44,42 @@ std::vector<double> SingularValueCrossings(const StateSpace& s, double gamma, do
   F.topLeftCorner(n, n) = Ah;
   F.topRightCorner(n, n) = s.B * RiBt;
   F.bottomRightCorner(n, n) = -MatrixXd::Identity(n, n);
-  // F v = lambda E v
-  Eigen::GeneralizedEigenSolver<MatrixXd> ges(F, E, false);
+  if (!F.allFinite() || !E.allFinite())
+    throw std::domain_error("SingularValueCrossings: the level-set pencil is not finite at gamma " + Num(gamma));
   std::vector<double> th;
-  if (ges.info() != Eigen::Success) return th;
-  for (Eigen::Index i = 0; i < 2 * n; ++i) {
-    const Complex a = ges.alphas()[i];
-    const double b = ges.betas()[i];
-    if (b == 0.0) continue;
-    const Complex lam = a / b;
+  auto keep = [&](Complex lam) {
     if (std::abs(std::abs(lam) - 1.0) <= uc_tol) th.push_back(std::abs(std::arg(lam)));
+  };
+  // F v = lambda E v, by QZ.
+  Eigen::GeneralizedEigenSolver<MatrixXd> ges;
+  bool qz_ok = false;
+  if (method == CrossingMethod::kQz) {
+    ges.setMaxIterations(kQzIterationsPerRow * static_cast<Eigen::Index>(2 * n));
+    ges.compute(F, E, false);
+    qz_ok = ges.info() == Eigen::Success;
+  }
+  if (qz_ok) {
+    for (Eigen::Index i = 0; i < 2 * n; ++i) {
+      const double b = ges.betas()[i];
+      if (b != 0.0) keep(ges.alphas()[i] / b);  // b = 0: an eigenvalue at infinity
+    }
+  } else {
+    // QZ did not converge: the same eigenvalues by a shift-and-invert
+    // standard problem, (F - sigma E)^-1 E v = mu v with lambda = sigma + 1/mu
+    // (Francis QR on a different matrix). sigma is off the unit circle and
+    // off the real axis, where no crossing lies; the pencil is regular, so
+    // F - sigma E is invertible for all but 2n values of sigma.
+    const Complex sigma(kShiftRe, kShiftIm);
+    const Eigen::MatrixXcd Fs = F.cast<Complex>() - sigma * E.cast<Complex>();
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(Fs);
+    const Eigen::MatrixXcd S = lu.solve(E.cast<Complex>());
+    Eigen::ComplexEigenSolver<Eigen::MatrixXcd> ces(S, false);
+    if (ces.info() != Eigen::Success || !S.allFinite())
+      throw std::runtime_error("SingularValueCrossings: neither QZ nor the shifted QR converged at gamma " + Num(gamma));
+    for (Eigen::Index i = 0; i < 2 * n; ++i) {
+      const Complex mu = ces.eigenvalues()[i];
+      if (std::abs(mu) > 0.0) keep(sigma + 1.0 / mu);  // mu = 0: lambda at infinity
+    }
   }
   std::sort(th.begin(), th.end());
   return th;

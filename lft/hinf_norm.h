@@ -41,12 +41,22 @@ struct HinfNormResult {
 /// crossing frequencies give the next lower bound (quadratic convergence); a
 /// golden-section search polishes the peak. For an unstable model the value is
 /// the L-infinity norm (the supremum on the unit circle) and `stable` is false.
+/// Throws (never underestimates) when the crossings cannot be computed, and
+/// std::domain_error on a model with a non-finite entry.
 HinfNormResult HinfNorm(const StateSpace& sys, const HinfNormOptions& options = {});
 
 /// The frequencies theta in [0, pi] (rad/sample, sorted) where gamma is a singular
 /// value of G(e^{j theta}): the generalized eigenvalues of the pencil above with
 /// ||lambda| - 1| <= uc_tol. Requires gamma > sigma_max(D). Eigenvalue accuracy
 /// only: callers that need a crossing to rounding polish it on G itself.
-std::vector<double> SingularValueCrossings(const StateSpace& s, double gamma, double uc_tol);
+///
+/// The eigenvalues come from QZ; when QZ does not converge, from Francis QR on
+/// the shift-and-inverted pencil (F - sigma E)^-1 E; when neither converges it
+/// throws std::runtime_error (a crossing is never dropped silently: a missed
+/// crossing would make HinfNorm stop below the norm). Non-finite data throw
+/// std::domain_error. kShiftInvert skips QZ (to test the fallback).
+enum class CrossingMethod { kQz, kShiftInvert };
+std::vector<double> SingularValueCrossings(const StateSpace& s, double gamma, double uc_tol,
+                                           CrossingMethod method = CrossingMethod::kQz);
 
 }  // namespace hinfdob::lft

@@ -32,14 +32,19 @@ StateSpace Append(const StateSpace& a, const StateSpace& b) {
   MatrixXd B = MatrixXd::Zero(na + nb, a.inputs() + b.inputs());
   MatrixXd C = MatrixXd::Zero(a.outputs() + b.outputs(), na + nb);
   MatrixXd D = MatrixXd::Zero(a.outputs() + b.outputs(), a.inputs() + b.inputs());
-  A.topLeftCorner(na, na) = a.A;
-  A.bottomRightCorner(nb, nb) = b.A;
-  B.topLeftCorner(na, a.inputs()) = a.B;
-  B.bottomRightCorner(nb, b.inputs()) = b.B;
-  C.topLeftCorner(a.outputs(), na) = a.C;
-  C.bottomRightCorner(b.outputs(), nb) = b.C;
-  D.topLeftCorner(a.outputs(), a.inputs()) = a.D;
-  D.bottomRightCorner(b.outputs(), b.inputs()) = b.D;
+  // Empty blocks are skipped: a block of a matrix with no storage would offset
+  // its null data pointer (undefined behaviour, flagged by UBSan).
+  auto put = [](MatrixXd& m, Eigen::Index r, Eigen::Index c, const MatrixXd& x) {
+    if (x.size() > 0) m.block(r, c, x.rows(), x.cols()) = x;
+  };
+  put(A, 0, 0, a.A);
+  put(A, na, na, b.A);
+  put(B, 0, 0, a.B);
+  put(B, na, a.inputs(), b.B);
+  put(C, 0, 0, a.C);
+  put(C, a.outputs(), na, b.C);
+  put(D, 0, 0, a.D);
+  put(D, a.outputs(), a.inputs(), b.D);
   return StateSpace(A, B, C, D, a.Ts);
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace hinfdob::lft {
 
@@ -30,6 +31,12 @@ void StateSpace::Validate() const {
     os << "StateSpace: sample time must be finite and > 0, got " << Ts;
     throw std::invalid_argument(os.str());
   }
+}
+
+bool StateSpace::IsFinite() const { return A.allFinite() && B.allFinite() && C.allFinite() && D.allFinite(); }
+
+void RequireFinite(const StateSpace& sys, const char* where) {
+  if (!sys.IsFinite()) throw std::domain_error(std::string(where) + ": the model has a non-finite entry");
 }
 
 StateSpace SimilarityTransform(const StateSpace& sys, const Eigen::MatrixXd& T) {

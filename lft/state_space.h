@@ -25,7 +25,14 @@ struct StateSpace {
 
   /// Throws std::invalid_argument naming the offending sizes.
   void Validate() const;
+  /// Every entry of A, B, C, D is finite.
+  bool IsFinite() const;
 };
+
+/// Throws std::domain_error("<where>: the model has a non-finite entry") unless
+/// sys.IsFinite(): the iterative algorithms of lft/ check this first, so none
+/// of them can spin on inf or NaN.
+void RequireFinite(const StateSpace& sys, const char* where);
 
 /// The state transformation x = T x~: (T^-1 A T, T^-1 B, C T, D).
 StateSpace SimilarityTransform(const StateSpace& sys, const Eigen::MatrixXd& T);

@@ -2,15 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 namespace hinfdob::lmi {
 
 int SdpProblem::TotalDim() const {
-  int n = 0;
+  long long n = 0;  // summed in 64 bits: a problem from a file may not fit an int
   for (int b = 0; b < num_blocks(); ++b) n += BlockDim(b);
-  return n;
+  if (n > std::numeric_limits<int>::max())
+    throw std::invalid_argument("SdpProblem: total block dimension " + std::to_string(n) + " does not fit an int");
+  return static_cast<int>(n);
 }
 
 void SdpProblem::Validate() {
@@ -19,8 +22,12 @@ void SdpProblem::Validate() {
     os << "SdpProblem: " << F.size() << " constraint matrices for " << num_vars() << " variables (need m + 1)";
     throw std::invalid_argument(os.str());
   }
-  for (int b = 0; b < num_blocks(); ++b)
+  for (int b = 0; b < num_blocks(); ++b) {
     if (block_sizes[b] == 0) throw std::invalid_argument("SdpProblem: block of size 0");
+    if (block_sizes[b] == std::numeric_limits<int>::min())
+      throw std::invalid_argument("SdpProblem: block size out of range");
+  }
+  (void)TotalDim();
   for (size_t i = 0; i < F.size(); ++i) {
     auto& e = F[i];
     for (auto& t : e) {

@@ -39,11 +39,57 @@ void SdpSolverOptions::Validate() const {
   if (!(time_limit_s > 0)) bad("time_limit_s", "must be > 0");
   if (!(initial_mu >= 0 && std::isfinite(initial_mu))) bad("initial_mu", "must be >= 0 and finite");
   if (max_stages < -1) bad("max_stages", "must be >= -1");
+  if (!(memory_limit_bytes > 0)) bad("memory_limit_bytes", "must be > 0");
+}
+
+double EstimateSolverBytes(const SdpProblem& p) {
+  double entries = 0, structure = 0;
+  for (const auto& f : p.F) entries += static_cast<double>(f.size());
+  for (const auto& bs : p.structure) {
+    for (const auto& t : bs.terms) structure += static_cast<double>(t.L.size() + t.R.size());
+    for (const auto& sc : bs.scalars) structure += static_cast<double>(sc.M.size());
+  }
+  return EstimateSolverBytes(p.num_vars(), p.block_sizes, entries) + 8 * structure;
+}
+
+double EstimateSolverBytes(double num_vars, const std::vector<int>& block_sizes, double entries) {
+  // Per entry of the m x m Newton matrix: 4 dense copies of 8 bytes (ours, the
+  // scaled one, the two factorizations), Ipopt's triplets and KKT copies and
+  // MUMPS's dense factor with its workspace: 80 bytes, the measured peak per
+  // entry rounded up (docs/benchmarks.md, "Memory estimate").
+  constexpr double kNewtonBytesPerEntry = 80;
+  constexpr double kBlockCopies = 10;
+  constexpr double kBytesPerSparseEntry = 2 * sizeof(SdpEntry);  // the problem and its boxed copy
+  const double m = num_vars + 1.0;  // + phase I's t
+  double blocks = 0;
+  for (int b : block_sizes) {
+    const double n = std::abs(static_cast<double>(b));
+    blocks += b < 0 ? n : n * n;
+  }
+  return kNewtonBytesPerEntry * m * m + kBlockCopies * 8 * blocks + kBytesPerSparseEntry * entries;
+}
+
+std::string FormatBytes(double bytes) {
+  char b[64];
+  if (bytes >= 1024.0 * 1024 * 1024)
+    std::snprintf(b, sizeof b, "%.1f GiB", bytes / (1024.0 * 1024 * 1024));
+  else
+    std::snprintf(b, sizeof b, "%.1f MiB", bytes / (1024.0 * 1024));
+  return b;
 }
 
 SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options,
                            const Eigen::VectorXd& x0) const {
   options.Validate();
+  const double need = EstimateSolverBytes(problem);
+  if (need > options.memory_limit_bytes) {
+    SdpResult r;
+    r.status = SdpStatus::kFailed;
+    r.message = "problem too large: its dense storage needs about " + FormatBytes(need) + " (m = " +
+                std::to_string(problem.num_vars()) + "), above the memory limit of " +
+                FormatBytes(options.memory_limit_bytes);
+    return r;
+  }
   SdpProblem p = problem;
   p.Validate();
   if (x0.size() != 0 && x0.size() != p.num_vars())

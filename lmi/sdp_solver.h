@@ -53,6 +53,10 @@ struct SdpSolverOptions {
   int max_stage_iterations = 80; ///< Newton iterations in one centering problem
   double time_limit_s = 300.0;
   int ipopt_print_level = 0;
+  /// Solve refuses (status "failed", nothing allocated) a problem whose
+  /// EstimateSolverBytes is above this: 2 GiB, what one solve may take on a
+  /// shared 2-core build machine or a laptop.
+  double memory_limit_bytes = 2.0 * 1024 * 1024 * 1024;
   bool verbose = false;  ///< one line per barrier stage on stderr
   /// Throws std::invalid_argument("<field>: <reason>").
   void Validate() const;
@@ -84,6 +88,19 @@ struct SdpResult {
   BlockMatrix infeasibility_certificate;
   Eigen::VectorXd direction;
 };
+
+/// An upper estimate of the bytes IpoptSdpSolver allocates for p: the dense
+/// Newton matrix of the m variables in its copies (ours, the scaled one, the
+/// Cholesky and LDL^T factors, Ipopt's triplets and MUMPS's factor), ten dense
+/// copies of each block (slack, inverse, step, dual and work matrices) and the
+/// sparse entries. Exact for no input; it is what decides before any
+/// allocation whether a problem is refused (docs/design/sdp_solver.md).
+double EstimateSolverBytes(const SdpProblem& p);
+/// The same for a problem known by its shape only: m variables, the block
+/// sizes (SDPA's sign convention) and the number of sparse entries.
+double EstimateSolverBytes(double m, const std::vector<int>& block_sizes, double entries);
+/// "1.3 GiB", "96.5 MiB": for messages.
+std::string FormatBytes(double bytes);
 
 /// The interface another backend could implement (Drake's solver_base idea).
 class SdpSolver {

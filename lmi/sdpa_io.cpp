@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -76,13 +77,17 @@ std::vector<double> ReadNumbers(Lines& L, size_t count, const char* what, bool p
   return out;
 }
 
-long ReadCount(Lines& L, const char* what) {
+long ReadCount(Lines& L, const char* what, long limit) {
   while (L.next < L.text.size() && Tokens(L.text[L.next], false).empty()) ++L.next;
   if (L.next >= L.text.size()) L.Fail(L.text.size() ? L.text.size() - 1 : 0, std::string("missing ") + what);
   const size_t ln = L.next++;
   const auto t = Tokens(L.text[ln], true);
+  // A line of separators only ("," or "{") has no token once they are blanked.
+  if (t.empty()) L.Fail(ln, std::string("expected ") + what + ", got only separators");
   long v;
   if (!ToInt(t[0], v) || v < 1) L.Fail(ln, std::string(what) + " must be a positive integer, got '" + t[0] + "'");
+  if (v > limit)
+    L.Fail(ln, std::string(what) + " " + std::to_string(v) + " is above the limit " + std::to_string(limit));
   // anything after the count must be an annotation (SDPA writes "2 =nBLOCK")
   for (size_t k = 1; k < t.size(); ++k) {
     double d;
@@ -94,6 +99,8 @@ long ReadCount(Lines& L, const char* what) {
 }  // namespace
 
 SdpProblem ParseSdpa(const std::string& text, const std::string& source) {
+  if (text.size() > kMaxSdpaBytes)
+    throw SdpaFormatError(source + ":0: larger than the limit of " + std::to_string(kMaxSdpaBytes) + " bytes");
   Lines L;
   L.source = source;
   {
@@ -114,22 +121,33 @@ SdpProblem ParseSdpa(const std::string& text, const std::string& source) {
     break;
   }
   SdpProblem pr;
-  const long m = ReadCount(L, "number of constraint matrices (m)");
-  const long nb = ReadCount(L, "number of blocks");
+  const long m = ReadCount(L, "number of constraint matrices (m)", kMaxSdpaVars);
+  const long nb = ReadCount(L, "number of blocks", kMaxSdpaBlocks);
   const size_t bs_line = L.next;
   const std::vector<double> bs = ReadNumbers(L, nb, "block sizes", true);
+  long long total_dim = 0;
   for (double b : bs) {
-    if (b != std::floor(b) || b == 0 || std::abs(b) > 1e7) L.Fail(bs_line, "block sizes must be nonzero integers");
+    if (b != std::floor(b) || b == 0) L.Fail(bs_line, "block sizes must be nonzero integers");
+    if (std::abs(b) > kMaxSdpaBlockDim)
+      L.Fail(bs_line, "block size " + std::to_string(static_cast<long long>(b)) + " is above the limit " +
+                          std::to_string(kMaxSdpaBlockDim));
+    total_dim += static_cast<long long>(std::abs(b));
     pr.block_sizes.push_back(static_cast<int>(b));
   }
+  if (total_dim > kMaxSdpaTotalDim)
+    L.Fail(bs_line, "total block dimension " + std::to_string(total_dim) + " is above the limit " +
+                        std::to_string(kMaxSdpaTotalDim));
   const std::vector<double> c = ReadNumbers(L, m, "objective vector c", true);
   pr.c = Eigen::Map<const Eigen::VectorXd>(c.data(), m);
   pr.F.assign(m + 1, {});
   std::set<std::tuple<long, long, long, long>> seen;
+  long entries = 0;
   for (size_t ln = L.next; ln < L.text.size(); ++ln) {
     const auto t = Tokens(L.text[ln], false);
     if (t.empty()) continue;
     if (t.size() != 5) L.Fail(ln, "expected 5 fields 'matno blkno i j value', got " + std::to_string(t.size()));
+    if (++entries > kMaxSdpaEntries)
+      L.Fail(ln, "more than " + std::to_string(kMaxSdpaEntries) + " entries (the limit)");
     long mat, blk, i, j;
     double v;
     if (!ToInt(t[0], mat) || !ToInt(t[1], blk) || !ToInt(t[2], i) || !ToInt(t[3], j))
@@ -154,11 +172,17 @@ SdpProblem ParseSdpa(const std::string& text, const std::string& source) {
 }
 
 SdpProblem ReadSdpaFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw SdpaFormatError(path + ":0: is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SdpaFormatError(path + ":0: cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ParseSdpa(ss.str(), path);
+  std::string text;
+  char chunk[1 << 16];
+  while (text.size() <= kMaxSdpaBytes && in.read(chunk, sizeof chunk).gcount() > 0)
+    text.append(chunk, static_cast<size_t>(in.gcount()));
+  if (text.size() > kMaxSdpaBytes)
+    throw SdpaFormatError(path + ":0: larger than the limit of " + std::to_string(kMaxSdpaBytes) + " bytes");
+  return ParseSdpa(text, path);
 }
 
 std::string FormatSdpa(const SdpProblem& p, const std::string& comment) {

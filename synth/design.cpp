@@ -23,6 +23,7 @@ const char* ToString(DesignStatus s) {
     case DesignStatus::kNotDetectable: return "not_detectable";
     case DesignStatus::kSynthesisFailed: return "synthesis_failed";
     case DesignStatus::kFloat32Rejected: return "float32_rejected";
+    case DesignStatus::kTooLarge: return "too_large";
   }
   return "unknown";
 }
@@ -39,6 +40,11 @@ DobDesign DesignDob(const DobModels& models, const SynthesisOptions& options, co
     return d;
   }
   d.synthesis = SynthesizeDob(d.gp, options);
+  if (d.synthesis.status == SynthesisStatus::kTooLarge) {
+    d.status = DesignStatus::kTooLarge;
+    d.message = d.synthesis.message;
+    return d;
+  }
   if (!d.synthesis.ok()) {
     d.status = DesignStatus::kSynthesisFailed;
     d.message = "synthesis failed: " + d.synthesis.message;

@@ -26,6 +26,7 @@ enum class DesignStatus {
   kNotDetectable,    ///< ... or not detectable from [u_e, y_m]
   kSynthesisFailed,  ///< SynthesizeDob gave no verified DOB (message: its reason)
   kFloat32Rejected,  ///< the float32-rounded DOB fails Float32Check::Accepted
+  kTooLarge,         ///< the SDP would not fit in synthesis.memory_limit_mib: nothing was solved
 };
 
 /// "ok", "not_stabilizable", ...: for reports.

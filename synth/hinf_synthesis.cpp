@@ -46,6 +46,7 @@ const char* ToString(SynthesisStatus s) {
     case SynthesisStatus::kReconstructionFailed: return "reconstruction_failed";
     case SynthesisStatus::kClosedLoopUnstable: return "closed_loop_unstable";
     case SynthesisStatus::kVerificationFailed: return "verification_failed";
+    case SynthesisStatus::kTooLarge: return "too_large";
   }
   return "unknown";
 }
@@ -67,6 +68,30 @@ std::optional<Formulation> ChooseFormulation(const GeneralizedPlant& gp, const S
   if (oe) return Formulation::kObserver;
   if (asked == Formulation::kObserver) return std::nullopt;
   return Formulation::kChangeOfVariables;
+}
+
+std::optional<double> EstimateSynthesisBytes(const GeneralizedPlant& gp, const SynthesisOptions& options) {
+  const std::optional<Formulation> f = ChooseFormulation(gp, options, nullptr);
+  if (!f) return std::nullopt;
+  // The shapes of the bounded gamma LMIs (BuildObserverLmi, BuildSynthesisLmi):
+  // their variables and dense blocks; the sparse entries are about 4n per
+  // variable (a scalar of P enters a row and a column of P A and of P).
+  double m = 0;
+  std::vector<int> blocks;
+  int n = 0;
+  if (*f != Formulation::kChangeOfVariables) {
+    const ObserverPlant op = ObserverPlantOf(gp, *f);
+    n = static_cast<int>(op.P.order());
+    const Channels& c = op.ch;
+    m = n * (n + 1) / 2.0 + n * c.ny + c.nz * c.ny + 1;
+    blocks = {2 * n + c.nw + c.nz, n, n + c.nz + c.ny, n + c.ny};
+  } else {
+    n = static_cast<int>(gp.P.order());
+    const Channels& c = kDobChannels;
+    m = n * (n + 1.0) + double(n) * n + n * c.ny + c.nu * n + c.nu * c.ny + 1;
+    blocks = {4 * n + c.nw + c.nz, n, n, 2 * n + c.nu + c.ny};
+  }
+  return lmi::EstimateSolverBytes(m, blocks, 4.0 * n * m);
 }
 
 lmi::SdpProblem GammaSdp(const GeneralizedPlant& gp, Formulation formulation, int* gamma_index, bool bounded) {
@@ -112,6 +137,16 @@ SynthesisResult SynthesizeScaled(const GeneralizedPlant& gp, const SynthesisOpti
     return res;
   }
   res.formulation = *chosen;
+  // The size check comes before anything is built for the solves.
+  const double need = *EstimateSynthesisBytes(gp, options);
+  if (need > so.memory_limit_bytes) {
+    res.status = SynthesisStatus::kTooLarge;
+    res.message = std::string("the ") + ToString(res.formulation) + " LMI of a generalized plant of order " +
+                  std::to_string(P.order()) + " needs about " + lmi::FormatBytes(need) +
+                  " for its SDP, above the limit of " + lmi::FormatBytes(so.memory_limit_bytes) +
+                  " (synthesis.memory_limit_mib)";
+    return res;
+  }
   const FormulationSolver f = res.formulation == Formulation::kChangeOfVariables
                             ? ChangeOfVariablesFormulation(P, s, solver, so)
                             : ObserverFormulation(ObserverPlantOf(gp, res.formulation), solver, so);

@@ -99,9 +99,16 @@ enum class SynthesisStatus {
   kReconstructionFailed,    ///< no controller could be rebuilt from the LMI's point
   kClosedLoopUnstable,      ///< the rebuilt DOB destabilizes the loop (after every retry)
   kVerificationFailed,      ///< its verified norm exceeds the LMI's gamma (after every retry)
+  kTooLarge,                ///< the SDP would need more than memory_limit_mib: nothing was solved
 };
 /// "not_run", "verified", ...: for reports.
 const char* ToString(SynthesisStatus s);
+
+/// Bytes the SDP solver would allocate for the gamma solve of gp in the
+/// formulation the options choose (lmi::EstimateSolverBytes of its shape,
+/// computed from the dimensions without building the LMI), or nullopt when no
+/// formulation applies.
+std::optional<double> EstimateSynthesisBytes(const GeneralizedPlant& gp, const SynthesisOptions& options);
 
 struct SynthesisResult {
   SynthesisStatus status = SynthesisStatus::kNotRun;

@@ -1,5 +1,6 @@
 #include "synth/options.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -36,6 +37,7 @@ void SynthesisOptions::Validate() const {
     bad("lower_bound_max_horizon", "must be 0 (no lower bound) or between 16 and 4096");
   if (max_iterations < 1 || max_iterations > 100000) bad("max_iterations", "must be in [1, 100000]");
   if (!(time_limit_s > 0.0 && std::isfinite(time_limit_s))) bad("time_limit_s", "must be finite and > 0");
+  if (!(memory_limit_mib >= 16 && memory_limit_mib <= 1048576)) bad("memory_limit_mib", "must be in [16, 1048576]");
 }
 
 // The wind force that moves the example's baseline about 0.6 m at worst in the
@@ -44,6 +46,11 @@ void SynthesisOptions::Validate() const {
 constexpr double kDefaultWindAmplitude = -0.063;
 
 SimulationOptions::SimulationOptions() : wind_amplitude(kDefaultWindAmplitude) {}
+
+double SimulationOptions::StageSamples(double ts) const {
+  const double periodic = (2.0 * periodic_cycles - 1.0) * periodic_half_period_s;
+  return (lead_in_s + std::max(constant_duration_s, periodic) + settle_s) / ts + 1.0;
+}
 
 void SimulationOptions::Validate() const {
   auto bad = [](const std::string& key, const std::string& why) {

@@ -37,6 +37,11 @@ struct SynthesisOptions {
   /// Solver limits.
   int max_iterations = 500;
   double time_limit_s = 300.0;
+  /// Synthesis refuses, before building its LMI, a plant whose SDP's dense
+  /// storage (EstimateSynthesisBytes) is above this many MiB. 2048: a shared
+  /// 2-core build machine or a laptop; the example needs ~1 MiB, generalized
+  /// order 44 about 100.
+  double memory_limit_mib = 2048.0;
   /// One line per barrier stage of every SDP solve on stderr. Not a spec key:
   /// the command line sets it (`synth --trace-sdp`, or HINFDOB_SDP_TRACE=1).
   bool trace = false;
@@ -82,6 +87,13 @@ struct SimulationOptions {
 
   SimulationOptions();
   void Validate() const;  ///< throws std::invalid_argument("<key>: <reason>")
+  /// Samples of the longer of the two stages (lead-in, wind, settling) at
+  /// sample time ts.
+  double StageSamples(double ts) const;
+  /// The most samples a stage may have: every sample keeps about 30 doubles
+  /// (inputs and the three loops' signals), so 2e6 is ~0.5 GB (6.7 hours of
+  /// flight at the example's 83 Hz).
+  static constexpr double kMaxStageSamples = 2e6;
 };
 
 }  // namespace hinfdob::synth

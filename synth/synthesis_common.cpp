@@ -59,6 +59,7 @@ lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   // One line per barrier stage on stderr (docs/design/synthesis.md, "Tracing the SDP solves").
   so.verbose = o.trace;
   so.max_iterations = o.max_iterations;
+  so.memory_limit_bytes = o.memory_limit_mib * 1024.0 * 1024.0;
   so.time_limit_s = o.time_limit_s;
   // The LMI variables grow without bound as gamma approaches its infimum
   // (docs/design/problem.md); the bound is far above what a usable DOB needs.

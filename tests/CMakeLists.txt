@@ -25,11 +25,27 @@ hinfdob_test(lft_tests hinfdob::lft
   lft/analysis_test.cpp
   lft/hinf_norm_test.cpp
   lft/margins_test.cpp)
-hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp)
+hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp io/hostile_input_test.cpp)
 add_dependencies(io_tests hinfdob)
 hinfdob_test(lmi_tests "hinfdob::lmi;hinfdob::lft" lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp lmi/barrier_oracle_test.cpp)
 hinfdob_test(synth_tests hinfdob::io synth/generalized_plant_test.cpp synth/hinf_synthesis_test.cpp synth/dob_analysis_test.cpp synth/simulation_test.cpp
   synth/high_order_test.cpp synth/lower_bound_test.cpp synth/design_test.cpp)
+
+# Fuzz harnesses (tests/fuzz/fuzz_<name>.cpp). With HINFDOB_FUZZ (clang) each is
+# a libFuzzer binary for `make fuzz`; otherwise each is linked with a plain
+# driver and runs its regression corpus (tests/fuzz/corpus/<name>/) in ctest.
+foreach(h spec sdpa baseline result grid)
+  if(HINFDOB_FUZZ)
+    add_executable(fuzz_${h} fuzz/fuzz_${h}.cpp)
+    target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(fuzz_${h} fuzz/fuzz_${h}.cpp fuzz/regression_main.cpp)
+    add_test(NAME Fuzz.${h}CorpusRunsClean COMMAND fuzz_${h} ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus/${h})
+  endif()
+  target_link_libraries(fuzz_${h} PRIVATE hinfdob_io)
+  target_include_directories(fuzz_${h} PRIVATE ${CMAKE_SOURCE_DIR}/tests/fuzz)
+  target_compile_options(fuzz_${h} PRIVATE ${HINFDOB_WARNINGS})
+endforeach()
 
 find_package(benchmark REQUIRED)
 add_executable(hinfdob_bench bench/sdp_bench.cpp)

@@ -18,13 +18,13 @@ struct CmdResult {
   std::string out, err;
 };
 
-/// Runs `hinfdob ARGS`; stderr goes through a file named per process and call
+/// Runs a shell command; stderr goes through a file named per process and call
 /// (ctest runs the tests of one file in parallel processes).
-inline CmdResult Exec(const std::string& args) {
+inline CmdResult ExecCommand(const std::string& command) {
   static int calls = 0;
   const std::string err_file = ::testing::TempDir() + "/hinfdob_err_" + std::to_string(::getpid()) + "_" +
                                std::to_string(calls++) + ".txt";
-  const std::string cmd = std::string(HINFDOB_BINARY) + " " + args + " 2>" + err_file;
+  const std::string cmd = "{ " + command + "; } 2>" + err_file;
   CmdResult r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -37,6 +37,9 @@ inline CmdResult Exec(const std::string& args) {
   r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
   return r;
 }
+
+/// Runs `hinfdob ARGS`.
+inline CmdResult Exec(const std::string& args) { return ExecCommand(std::string(HINFDOB_BINARY) + " " + args); }
 
 /// The whole file as bytes ("" if missing).
 inline std::string Slurp(const std::string& path) {

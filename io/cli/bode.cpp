@@ -15,11 +15,11 @@ namespace hinfdob::cli {
 int RunBode(const std::string& result_path, const std::string& out_dir, bool as_json) {
   using namespace hinfdob;
   const LoadedResult l = LoadResult(result_path);
+  io::StagedDir out(out_dir);
   const synth::DobModels models = l.spec.Models();
   const synth::DobLoops loops = synth::BuildDobLoops(models, l.dob);
   const synth::DobAnalysis an = synth::Analyze(loops);
   const nlohmann::json aj = io::AnalysisJson(an);
-  io::StagedDir out(out_dir);
   const auto files = io::WriteBode(out, ".", loops, l.dob);
   out.WriteText("analysis.json", aj.dump(2) + "\n");
   out.Commit();

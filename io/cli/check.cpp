@@ -9,23 +9,24 @@
 #include <vector>
 
 #include "io/format/json_path.h"
+#include "io/format/staged_dir.h"
 #include "io/report/check.h"
 
 namespace hinfdob::cli {
 
 int RunCheck(const std::string& result_path, const std::string& baseline, const std::string& write_baseline) {
   using namespace hinfdob;
+  if (!write_baseline.empty()) io::CheckOutputFile(write_baseline, "--write-baseline");
   const nlohmann::json result = io::ParseJsonFile(result_path);
   if (!write_baseline.empty()) {
-    const nlohmann::json b = io::WriteBaselineJson(result);
-    io::ParseBaseline(b, write_baseline);  // what we write must read back
-    const std::string tmp = write_baseline + ".tmp";
-    {
-      std::ofstream f(tmp);
-      f << b.dump(2) << "\n";
-      if (!f) throw std::runtime_error("cannot write " + write_baseline);
+    nlohmann::json b;
+    try {
+      b = io::WriteBaselineJson(result);
+    } catch (const io::InputError& e) {
+      throw io::InputError(result_path + ": " + e.what());
     }
-    std::filesystem::rename(tmp, write_baseline);
+    io::ParseBaseline(b, write_baseline);  // what we write must read back
+    io::WriteFileAtomically(write_baseline, b.dump(2) + "\n");
     std::printf("wrote %s (%zu metrics)\n", write_baseline.c_str(), b["metrics"].size());
     if (baseline.empty()) return kExitOk;
   }

@@ -46,7 +46,7 @@ LoadedResult LoadResult(const std::string& path) {
   } catch (const io::InputError& e) {
     throw io::InputError(path + ": spec." + e.what());
   }
-  l.dob = io::DobFromResult(l.doc, path);
+  l.dob = io::DobFromResult(l.doc, path, l.spec.sample_time);
   return l;
 }
 

@@ -9,6 +9,7 @@
 
 #include "io/format/json_path.h"
 #include "io/format/spec.h"
+#include "io/format/staged_dir.h"
 #include "io/report/report.h"
 #include "lmi/sdp_solver.h"
 #include "lmi/sdpa_io.h"
@@ -26,8 +27,14 @@ int RunSdp(const std::string& path, bool as_json) {
   } catch (const std::invalid_argument& e) {
     throw hinfdob::io::InputError(path + ": " + e.what());
   }
+  const hinfdob::lmi::SdpSolverOptions options;
+  const double need = hinfdob::lmi::EstimateSolverBytes(p);
+  if (need > options.memory_limit_bytes)
+    throw hinfdob::io::InputError(path + ": problem too large: the solver's dense storage needs about " +
+                                  hinfdob::lmi::FormatBytes(need) + " (m = " + std::to_string(p.num_vars()) +
+                                  "), above the limit of " + hinfdob::lmi::FormatBytes(options.memory_limit_bytes));
   const hinfdob::lmi::IpoptSdpSolver solver;
-  const hinfdob::lmi::SdpResult r = solver.Solve(p);
+  const hinfdob::lmi::SdpResult r = solver.Solve(p, options);
   const nlohmann::json j = hinfdob::io::SdpReportJson(p, r, solver.name());
   if (as_json)
     std::cout << j.dump(2) << "\n";
@@ -37,6 +44,7 @@ int RunSdp(const std::string& path, bool as_json) {
 }
 int RunExportSdpa(const std::string& spec_path, const std::string& out_file) {
   using namespace hinfdob;
+  io::CheckOutputFile(out_file, "--out");
   const io::Spec spec = io::ParseSpecFile(spec_path);
   const auto gp = synth::BuildGeneralizedPlant(spec.Models());
   int gi = -1;
@@ -48,6 +56,10 @@ int RunExportSdpa(const std::string& spec_path, const std::string& out_file) {
     return kExitUnsolved;
   }
   const synth::Formulation f = *chosen;
+  const double need = *synth::EstimateSynthesisBytes(gp, spec.synthesis);
+  if (need > spec.synthesis.memory_limit_mib * 1024.0 * 1024.0)
+    throw io::InputError(spec_path + ": the LMI's SDP would need about " + lmi::FormatBytes(need) +
+                         " to solve, above synthesis.memory_limit_mib; not exported");
   const lmi::SdpProblem p = synth::GammaSdp(gp, f, &gi);
   const std::string comment =
       "hinfdob " HINFDOB_VERSION ": gamma-minimizing LMI of spec '" + spec.name + "' (sha256 " + spec.sha256 +
@@ -56,9 +68,7 @@ int RunExportSdpa(const std::string& spec_path, const std::string& out_file) {
       (f == synth::Formulation::kEstimator  ? "P, W = P L, M of the estimation plant (states of G, Wn, Wd)"
        : f == synth::Formulation::kObserver ? "P, W = P L, M"
                                    : "X, Y, A_hat, B_hat, C_hat, D_hat");
-  const std::string tmp = out_file + ".tmp";
-  lmi::WriteSdpaFile(p, tmp, comment);
-  std::filesystem::rename(tmp, out_file);
+  io::WriteFileAtomically(out_file, lmi::FormatSdpa(p, comment));
   std::printf("wrote %s (m = %d, block sizes", out_file.c_str(), p.num_vars());
   for (int b : p.block_sizes) std::printf(" %d", b);
   std::printf("; gamma is x_%d)\n", gi + 1);

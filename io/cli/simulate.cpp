@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "io/format/json_path.h"
@@ -21,8 +22,11 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
   const synth::DobModels models = spec.Models();
   lft::StateSpace dob;
   std::string source;
-  if (!result_path.empty()) {
-    const LoadedResult l = LoadResult(result_path);
+  std::optional<LoadedResult> loaded;
+  if (!result_path.empty()) loaded = LoadResult(result_path);
+  io::StagedDir out(out_dir);
+  if (loaded) {
+    const LoadedResult& l = *loaded;
     for (const char* k : {"sample_time", "plant", "baseline", "weights"})
       if (l.doc["spec"][k] != spec.json[k])
         throw io::InputError(result_path + ": spec." + k + ": differs from " + spec_path +
@@ -31,6 +35,7 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
     source = result_path;
   } else {
     const synth::DobDesign d = synth::DesignDob(models, spec.synthesis, {/*analyze=*/false});
+    if (d.status == synth::DesignStatus::kTooLarge) throw io::InputError(spec_path + ": " + d.message);
     if (!d.ok()) {
       std::cerr << "hinfdob: " << d.message << "\n";
       return kExitUnsolved;
@@ -47,7 +52,6 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
     std::cerr << "hinfdob: simulation failed: " << e.what() << "\n";
     return kExitUnsolved;
   }
-  io::StagedDir out(out_dir);
   io::WriteSimulation(out, sim, spec.simulation);
   out.Commit();
   if (as_json) {

@@ -27,6 +27,7 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
   } catch (const io::InputError& e) {
     throw io::InputError(grid_path + ": " + e.what());
   }
+  io::StagedDir out(out_dir);
   io::SweepOptions o;
   o.threads = threads;
   if (!shard.empty()) {
@@ -50,7 +51,6 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
   std::string jsonl;
   for (const auto& l : lines) jsonl += l.dump() + "\n";
   const std::vector<size_t> front = io::ParetoFront(lines);
-  io::StagedDir out(out_dir);
   out.WriteText("sweep.jsonl", jsonl);
   const int ok = io::WriteParetoSvg(lines, front, out.File("pareto.svg").string());
   out.Commit();

@@ -22,6 +22,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   io::Timing timing;
   io::Spec spec = io::ParseSpecFile(spec_path);
   spec.synthesis.trace = trace;
+  io::StagedDir out(out_dir);  // the folder is checked and locked before any work
   timing.parse_s = Since(t0);
   const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis);
   const synth::SynthesisResult& r = d.synthesis;
@@ -30,6 +31,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   timing.verify_s = r.time_verify_s;
   timing.lower_bound_s = r.lower_bound.time_s;
   timing.analysis_s = d.analysis_s;
+  if (d.status == synth::DesignStatus::kTooLarge) throw io::InputError(spec_path + ": " + d.message);
   if (!d.ok()) {
     const bool plant = d.status == synth::DesignStatus::kNotStabilizable || d.status == synth::DesignStatus::kNotDetectable;
     std::cerr << "hinfdob: " << (plant ? spec_path + ": " : std::string()) << d.message << "\n";
@@ -57,7 +59,6 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   j["margins"] = {{"baseline", aj["baseline"]}, {"dob", aj["dob"]}};
   j["bandwidth"] = aj["bandwidth"];
   j["spec"] = spec.json;  // result.json is self-contained: bode, check and simulate need the models
-  io::StagedDir out(out_dir);
   io::WriteBode(out, "plots", loops, r.dob);
   out.WriteText("result.json", j.dump(2) + "\n");
   if (r.lower_bound.ok) out.WriteText("lower_bound.csv", io::LowerBoundCsv(r.lower_bound));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -117,12 +118,27 @@ std::string GetString(const json& v, const std::string& path) {
   return v.get<std::string>();
 }
 
+namespace {
+struct TooDeep {};
+}  // namespace
+
 json ParseJsonText(const std::string& text, const std::string& source) {
+  if (text.size() > kMaxJsonBytes)
+    throw InputError(source + ": " + std::to_string(text.size()) + " bytes, above the limit of " +
+                     std::to_string(kMaxJsonBytes) + " for a JSON input");
   // Track the keys of each open object to reject duplicates.
   std::vector<std::set<std::string>> open;
   std::vector<std::string> path;  // key path for the message
   std::string dup;
-  auto cb = [&](int /*depth*/, json::parse_event_t ev, json& parsed) {
+  bool too_deep = false;
+  auto cb = [&](int depth, json::parse_event_t ev, json& parsed) {
+    // Copying, dumping and comparing a json value recurse once per level: the
+    // depth is bounded while parsing, before any of that happens. Throwing
+    // from here leaves nlohmann's parser in a consistent state.
+    if (depth > kMaxJsonDepth && !too_deep) {
+      too_deep = true;
+      throw TooDeep{};
+    }
     switch (ev) {
       case json::parse_event_t::object_start: open.emplace_back(); break;
       case json::parse_event_t::object_end:
@@ -141,6 +157,9 @@ json ParseJsonText(const std::string& text, const std::string& source) {
   json j;
   try {
     j = json::parse(text, cb, /*allow_exceptions=*/true, /*ignore_comments=*/false);
+  } catch (const TooDeep&) {
+    throw InputError(source + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                     " levels (the limit; a spec needs 6)");
   } catch (const json::parse_error& e) {
     size_t line = 1, col = 1;
     const size_t end = std::min<size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
@@ -170,11 +189,18 @@ json ParseJsonText(const std::string& text, const std::string& source) {
 }
 
 json ParseJsonFile(const std::string& path, std::string* raw_text) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a JSON file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  // Read at most one byte past the limit: a huge file (or /dev/zero) is refused
+  // without being read whole.
+  std::string text;
+  char chunk[1 << 16];
+  while (text.size() <= kMaxJsonBytes && in.read(chunk, sizeof chunk).gcount() > 0)
+    text.append(chunk, static_cast<size_t>(in.gcount()));
+  if (text.size() > kMaxJsonBytes)
+    throw InputError(path + ": larger than the limit of " + std::to_string(kMaxJsonBytes) + " bytes for a JSON input");
   if (raw_text) *raw_text = text;
   return ParseJsonText(text, path);
 }

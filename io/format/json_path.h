@@ -45,6 +45,13 @@ nlohmann::json FiniteOrNull(double v);
 /// A JSON type name for messages ("number", "string", "array", ...).
 std::string TypeName(const nlohmann::json& v);
 
+/// Limits of every JSON input, checked while parsing. A spec is 6 levels deep
+/// and a result.json 8; 64 leaves room and keeps every later recursive copy
+/// or dump shallow. 64 MiB is far above any spec or result (the example's
+/// result.json is ~40 KB) and below what would strain memory as a DOM.
+constexpr int kMaxJsonDepth = 64;
+constexpr size_t kMaxJsonBytes = 64u << 20;
+
 /// Parses text strictly: syntax errors become "<source>:<line>:<col>: <what>",
 /// duplicate keys in an object are errors (nlohmann would keep the last silently).
 nlohmann::json ParseJsonText(const std::string& text, const std::string& source);

@@ -114,29 +114,44 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
   return j;
 }
 
-lft::StateSpace DobFromResult(const json& result, const std::string& source) {
+lft::StateSpace DobFromResult(const json& result, const std::string& source, double sample_time) {
   try {
-    const json& d = GetObject(result.at("dob"), "dob");
-    auto mat = [&](const char* k) {
-      const json& a = GetArray(d.at(k), std::string("dob.") + k);
-      const size_t r = a.size(), c = r ? a[0].size() : 0;
-      Eigen::MatrixXd m(r, c);
-      for (size_t i = 0; i < r; ++i) {
-        if (a[i].size() != c) Fail(IndexPath(std::string("dob.") + k, i), "ragged matrix");
-        for (size_t jj = 0; jj < c; ++jj) m(i, jj) = GetNumber(a[i][jj], IndexPath(IndexPath(std::string("dob.") + k, i), jj));
+    if (!result.is_object() || !result.contains("dob")) Fail("dob", "missing (not a result.json of hinfdob synth?)");
+    const json& d = GetObject(result["dob"], "dob");
+    for (const char* k : {"A", "B", "C", "D", "sample_time"})
+      if (!d.contains(k)) Fail("dob", std::string("missing required key '") + k + "'");
+    const double ts = GetNumber(d["sample_time"], "dob.sample_time");
+    if (std::abs(ts - sample_time) > 1e-12 * sample_time)
+      Fail("dob.sample_time", "is " + json(ts).dump() + " s, the spec's sample_time is " + json(sample_time).dump() +
+                                  " s");
+    auto mat = [&](const char* k, long rows, long cols) {
+      const std::string kp = std::string("dob.") + k;
+      const json& a = GetArray(d[k], kp);
+      if (rows >= 0 && static_cast<long>(a.size()) != rows)
+        Fail(kp, "expected " + std::to_string(rows) + " rows, got " + std::to_string(a.size()));
+      const long r = static_cast<long>(a.size());
+      Eigen::MatrixXd m(r, cols);
+      for (long i = 0; i < r; ++i) {
+        const std::string rp = IndexPath(kp, static_cast<size_t>(i));
+        const json& row = GetArray(a[static_cast<size_t>(i)], rp);
+        if (static_cast<long>(row.size()) != cols)
+          Fail(rp, "expected " + std::to_string(cols) + " entries, got " + std::to_string(row.size()));
+        for (long jj = 0; jj < cols; ++jj) {
+          const std::string ep = IndexPath(rp, static_cast<size_t>(jj));
+          m(i, jj) = GetNumber(row[static_cast<size_t>(jj)], ep);
+          if (std::abs(m(i, jj)) > kMaxDobEntry)
+            Fail(ep, "magnitude " + json(m(i, jj)).dump() + " is above the limit 1e100 of a DOB's entries");
+        }
       }
       return m;
     };
-    const double ts = GetNumber(d.at("sample_time"), "dob.sample_time");
-    Eigen::MatrixXd A = mat("A"), B = mat("B"), C = mat("C"), D = mat("D");
-    const auto n = A.rows();
-    if (n == 0) {
-      B.resize(0, D.cols());
-      C.resize(D.rows(), 0);
-    }
+    const long n = static_cast<long>(GetArray(d["A"], "dob.A").size());
+    if (n > kMaxDobOrder)
+      Fail("dob.A", "order " + std::to_string(n) + " is above the limit " + std::to_string(kMaxDobOrder));
+    Eigen::MatrixXd A = mat("A", n, n), B = mat("B", n, 2), C = mat("C", 1, n), D = mat("D", 1, 2);
     return lft::StateSpace(A, B, C, D, ts);
-  } catch (const json::out_of_range& e) {
-    throw InputError(source + ": missing key in result: " + std::string(e.what()));
+  } catch (const InputError& e) {
+    throw InputError(source + ": " + e.what());
   } catch (const std::invalid_argument& e) {
     throw InputError(source + ": dob: " + e.what());
   }

@@ -1,6 +1,7 @@
 // result.json of `hinfdob synth`: the keys users and tests rely on.
 #pragma once
 
+#include "io/format/spec.h"
 #include <nlohmann/json.hpp>
 
 #include "io/format/spec.h"
@@ -26,7 +27,16 @@ std::string LowerBoundCsv(const synth::ZeroOutputBound& b);
 /// Model description: num/den (descending z), zeros, poles, gain, stable, proper.
 nlohmann::json SisoJson(const synth::SisoPart& p);
 
-/// The DOB state space back from result.json["dob"] (for bode/check/simulate).
-lft::StateSpace DobFromResult(const nlohmann::json& result, const std::string& source);
+/// The DOB state space back from result.json["dob"] (for bode/check/simulate),
+/// checked as input: two inputs (u_e, y_m), one output, A n x n with n at most
+/// kMaxDobOrder, every entry finite and at most kMaxDobEntry in magnitude, and
+/// the sample time equal to `sample_time` (the spec's). Errors are InputError
+/// "<source>: dob...: <what>".
+lft::StateSpace DobFromResult(const nlohmann::json& result, const std::string& source, double sample_time);
+/// The generalized plant's largest order (four models at the spec's limit) and
+/// a magnitude far above any synthesized DOB's entries (the example's largest
+/// is ~30) that keeps every sum and product of the analysis finite.
+constexpr int kMaxDobOrder = 4 * kMaxModelOrder;
+constexpr double kMaxDobEntry = 1e100;
 
 }  // namespace hinfdob::io

@@ -33,6 +33,8 @@ std::string Num(double v) {
 Eigen::VectorXd ParsePoly(const json& v, const std::string& path) {
   GetArray(v, path);
   if (v.empty()) Fail(path, "empty polynomial");
+  if (v.size() > static_cast<size_t>(kMaxModelOrder) + 1)
+    Fail(path, "degree " + std::to_string(v.size() - 1) + " is above the limit " + std::to_string(kMaxModelOrder));
   Eigen::VectorXd p(v.size());
   for (size_t i = 0; i < v.size(); ++i) p[i] = GetNumber(v[i], IndexPath(path, i));
   if (p.cwiseAbs().maxCoeff() == 0.0) Fail(path, "all-zero polynomial");
@@ -51,6 +53,8 @@ lft::Complex ParseRoot(const json& v, const std::string& path) {
 
 lft::Roots ParseRoots(const json& v, const std::string& path) {
   GetArray(v, path);
+  if (v.size() > static_cast<size_t>(kMaxModelOrder))
+    Fail(path, std::to_string(v.size()) + " roots, above the limit " + std::to_string(kMaxModelOrder));
   lft::Roots r;
   for (size_t i = 0; i < v.size(); ++i) r.push_back(ParseRoot(v[i], IndexPath(path, i)));
   // Each complex root needs its conjugate; report the first that has none.
@@ -105,12 +109,20 @@ lft::Zpk ParseFactors(const json& v, const std::string& path, double ts) {
   for (const char* side : {"num", "den"}) {
     const std::string sp = JoinPath(path, side);
     const json& list = GetArray(v[side], sp);
+    size_t degree = 0;
     for (size_t i = 0; i < list.size(); ++i) {
-      const Eigen::VectorXd p = ParsePoly(list[i], IndexPath(sp, i));
+      const std::string ip = IndexPath(sp, i);
+      if (list[i].is_array()) degree += list[i].size() > 0 ? list[i].size() - 1 : 0;
+      if (degree > static_cast<size_t>(kMaxModelOrder))
+        Fail(ip, "total degree " + std::to_string(degree) + " is above the limit " + std::to_string(kMaxModelOrder));
+      const Eigen::VectorXd p = ParsePoly(list[i], ip);
       const lft::Roots r = lft::PolyRoots(p);
       lft::Roots& dst = side[0] == 'n' ? z.zeros : z.poles;
       dst.insert(dst.end(), r.begin(), r.end());
       z.gain = side[0] == 'n' ? z.gain * p[0] : z.gain / p[0];
+      // Each literal is finite; their product need not be.
+      if (!std::isfinite(z.gain) || z.gain == 0.0)
+        Fail(ip, "the gain times the leading coefficients " + std::string(z.gain == 0.0 ? "underflows to 0" : "overflows"));
     }
   }
   lft::SortRoots(z.zeros);
@@ -142,6 +154,7 @@ lft::StateSpace ParseSs(const json& v, const std::string& path, double ts) {
   CheckKeys(v, path, {"A", "B", "C", "D"}, {"A", "B", "C", "D"});
   const std::string pa = JoinPath(path, "A");
   const Eigen::Index n = static_cast<Eigen::Index>(GetArray(v["A"], pa).size());
+  if (n > kMaxModelOrder) Fail(pa, "order " + std::to_string(n) + " is above the limit " + std::to_string(kMaxModelOrder));
   const std::string shape = "A is " + std::to_string(n) + "x" + std::to_string(n);
   Eigen::MatrixXd A = ParseMatrix(v["A"], pa, n, n, "A must be square");
   Eigen::MatrixXd B = ParseMatrix(v["B"], JoinPath(path, "B"), n, 1, shape + ", one input");
@@ -168,6 +181,8 @@ lft::Pid ParsePid(const json& v, const std::string& path, double ts) {
 }
 
 enum class Role { kPlant, kBaseline, kWeight };
+void BuildModel(const json& body, const std::string& fp, double ts, SpecModel& m);
+void RoleChecks(const SpecModel& m, const std::string& fp, Role role);
 
 SpecModel ParseModel(const json& v, const std::string& path, double ts, Role role) {
   std::vector<std::string> forms{"tf", "zpk", "factors", "ss"};
@@ -183,6 +198,27 @@ SpecModel ParseModel(const json& v, const std::string& path, double ts, Role rol
   m.form = v.begin().key();
   const std::string fp = JoinPath(path, m.form);
   const json& body = v.begin().value();
+  try {
+    BuildModel(body, fp, ts, m);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {  // lft's checks of what it was given
+    Fail(fp, std::string("cannot be realized: ") + e.what());
+  }
+  if (m.ss.order() > kMaxModelOrder)
+    Fail(fp, "order " + std::to_string(m.ss.order()) + " is above the limit " + std::to_string(kMaxModelOrder));
+  const double big = std::max({m.ss.A.size() ? m.ss.A.cwiseAbs().maxCoeff() : 0.0,
+                               m.ss.B.size() ? m.ss.B.cwiseAbs().maxCoeff() : 0.0,
+                               m.ss.C.size() ? m.ss.C.cwiseAbs().maxCoeff() : 0.0, m.ss.D.cwiseAbs().maxCoeff()});
+  if (!(big <= kMaxCoefficient))
+    Fail(fp, "its realization has a coefficient of magnitude " + Num(big) + ", above the limit " +
+                 Num(kMaxCoefficient) + " (rescale the signal units)");
+  // Role-specific checks.
+  RoleChecks(m, fp, role);
+  return m;
+}
+
+void BuildModel(const json& body, const std::string& fp, double ts, SpecModel& m) {
   if (m.form == "ss") {
     m.ss = ParseSs(body, fp, ts);
   } else if (m.form == "pid") {
@@ -197,7 +233,9 @@ SpecModel ParseModel(const json& v, const std::string& path, double ts, Role rol
     m.has_zpk = true;
     m.ss = lft::ZpkToSs(m.zpk);
   }
-  // Role-specific checks.
+}
+
+void RoleChecks(const SpecModel& m, const std::string& fp, Role role) {
   if (role == Role::kPlant) {
     const bool strictly_proper =
         m.has_zpk ? m.zpk.zeros.size() < m.zpk.poles.size() : m.ss.D(0, 0) == 0.0;
@@ -214,7 +252,6 @@ SpecModel ParseModel(const json& v, const std::string& path, double ts, Role rol
     if (lft::MinimalRealization(m.ss).order() == 0 && m.ss.D(0, 0) == 0.0)
       Fail(fp, "the weight is identically zero");
   }
-  return m;
 }
 
 const std::set<std::string>& CKeywords() {
@@ -247,7 +284,7 @@ void ApplyValidate(const Options& o, const std::string& path) {
 synth::SynthesisOptions ParseSynthesis(const json& v, const std::string& path) {
   CheckKeys(v, path,
             {"tolerance", "backoff", "verify_tolerance", "formulation", "lower_bound_max_horizon", "max_iterations",
-             "time_limit_s"},
+             "time_limit_s", "memory_limit_mib"},
             {});
   synth::SynthesisOptions o;
   if (v.contains("tolerance")) o.tolerance = GetNumber(v["tolerance"], JoinPath(path, "tolerance"));
@@ -263,6 +300,8 @@ synth::SynthesisOptions ParseSynthesis(const json& v, const std::string& path) {
     o.lower_bound_max_horizon = GetInt(v["lower_bound_max_horizon"], JoinPath(path, "lower_bound_max_horizon"));
   if (v.contains("max_iterations")) o.max_iterations = GetInt(v["max_iterations"], JoinPath(path, "max_iterations"));
   if (v.contains("time_limit_s")) o.time_limit_s = GetNumber(v["time_limit_s"], JoinPath(path, "time_limit_s"));
+  if (v.contains("memory_limit_mib"))
+    o.memory_limit_mib = GetNumber(v["memory_limit_mib"], JoinPath(path, "memory_limit_mib"));
   ApplyValidate(o, path);
   return o;
 }
@@ -368,7 +407,9 @@ Spec ParseSpec(const json& doc) {
   if (s.name.rfind("__", 0) == 0 || (s.name.size() > 1 && s.name[0] == '_' && std::isupper(s.name[1])))
     Fail("name", "'" + s.name + "' is reserved in C (leading __ or _ and a capital)");
   s.sample_time = GetNumber(doc["sample_time"], "sample_time");
-  if (!(s.sample_time > 0.0)) Fail("sample_time", "must be > 0 seconds, got " + Num(s.sample_time));
+  if (!(s.sample_time >= kMinSampleTime && s.sample_time <= kMaxSampleTime))
+    Fail("sample_time", "must be in [" + Num(kMinSampleTime) + ", " + Num(kMaxSampleTime) + "] seconds, got " +
+                            Num(s.sample_time));
   const double ts = s.sample_time;
   s.plant = ParseModel(doc["plant"], "plant", ts, Role::kPlant);
   s.baseline = ParseModel(doc["baseline"], "baseline", ts, Role::kBaseline);
@@ -379,9 +420,18 @@ Spec ParseSpec(const json& doc) {
   if (doc.contains("synthesis")) s.synthesis = ParseSynthesis(doc["synthesis"], "synthesis");
   if (doc.contains("export")) s.export_options = ParseExport(doc["export"], "export");
   if (doc.contains("simulation")) s.simulation = ParseSimulation(doc["simulation"], "simulation");
+  const double samples = s.simulation.StageSamples(ts);
+  if (samples > synth::SimulationOptions::kMaxStageSamples)
+    Fail("simulation", "a stage of " + Num(samples) + " samples at sample_time " + Num(ts) + " s is above the limit " +
+                           Num(synth::SimulationOptions::kMaxStageSamples) + " (shorten the durations)");
 
   // The baseline loop (G, C) must be stable.
-  const lft::StateSpace loop = synth::BaselineLoop(s.Models());
+  lft::StateSpace loop;
+  try {
+    loop = synth::BaselineLoop(s.Models());
+  } catch (const std::exception& e) {
+    Fail("baseline", std::string("the loop of plant and baseline cannot be formed: ") + e.what());
+  }
   double worst = 0.0;
   lft::Complex worst_p = 0.0;
   for (const auto& p : lft::Poles(loop))

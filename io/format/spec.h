@@ -28,6 +28,20 @@ struct ExportOptions {
   void Validate() const;          ///< throws std::invalid_argument("<key>: <reason>")
 };
 
+/// Size and range limits of a spec, checked while parsing, before anything is
+/// allocated from a size (docs/spec.md). A model of order 64 is far above an
+/// identified airframe's (the example's plant is of order 5); the generalized
+/// plant is then at most of order 256, and synth's memory estimate decides
+/// whether its SDP fits.
+constexpr int kMaxModelOrder = 64;
+/// The largest |coefficient| of a model's balanced realization: a gain of 1e9
+/// in the units of a flight loop is a unit error; beyond it the loop's
+/// interconnections lose every digit against the other models' O(1) entries.
+constexpr double kMaxCoefficient = 1e9;
+/// 1 microsecond (1 MHz) to 60 s: a PID's derivative term kd / Ts and the
+/// weights' poles near z = 1 lose their digits below the first.
+constexpr double kMinSampleTime = 1e-6, kMaxSampleTime = 60.0;
+
 /// One model of the spec as the user wrote it and as a state space.
 struct SpecModel {
   std::string form;      ///< "tf", "zpk", "factors", "ss" or "pid"

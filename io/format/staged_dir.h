@@ -1,6 +1,16 @@
-// Output folders that appear whole or not at all: files are written into a
-// temporary sibling folder and moved into place by Commit(); a StagedDir
-// destroyed without Commit() removes its temporary folder.
+// Output folders that appear whole or not at all, holding only one run's files.
+//
+// A StagedDir checks the folder (CheckOutputDir), takes its lock, removes what
+// killed runs left, and stages every file in a hidden sibling folder. Commit()
+// swaps the staged folder into place in one rename (renameat2 RENAME_EXCHANGE),
+// so DIR is at every instant either the previous run's folder or this run's,
+// never a mix; the previous folder is then deleted. A StagedDir destroyed
+// without Commit() removes its staging folder and leaves DIR as it was.
+//
+// Siblings of DIR, all hidden: .DIR.lock (flock, held for the StagedDir's
+// lifetime: a second run into DIR fails at once), .DIR.tmp.PID (staging),
+// .DIR.old.PID (the previous folder, only on file systems without
+// RENAME_EXCHANGE, between its two renames).
 #pragma once
 
 #include <filesystem>
@@ -8,21 +18,42 @@
 
 namespace hinfdob::io {
 
+/// The marker file of an output folder: DIR may be replaced whole only if it
+/// holds this file (or is empty, or is an output of an earlier hinfdob).
+constexpr const char* kOutputMarker = ".hinfdob-output";
+
+/// Throws InputError("--out DIR: <why>") unless DIR can be an output folder:
+/// not empty text, not an existing non-folder, not the current folder or one
+/// of its ancestors, and if it exists, empty or an hinfdob output folder.
+void CheckOutputDir(const std::filesystem::path& dir);
+
+/// Throws InputError("<option> FILE: <why>") unless FILE can be written in
+/// place as one file (not empty text, not an existing folder).
+void CheckOutputFile(const std::filesystem::path& file, const std::string& option);
+
+/// Writes `text` to `file` through a sibling temporary file and a rename: the
+/// file is either its old content or the new one.
+void WriteFileAtomically(const std::filesystem::path& file, const std::string& text);
+
 class StagedDir {
  public:
+  /// Throws InputError for a folder CheckOutputDir refuses or whose lock another
+  /// run holds.
   explicit StagedDir(const std::filesystem::path& final_dir);
   ~StagedDir();
   StagedDir(const StagedDir&) = delete;
   StagedDir& operator=(const StagedDir&) = delete;
 
-  /// Where to write: a path inside the temporary folder.
+  /// Where to write: a path inside the staging folder.
   std::filesystem::path File(const std::string& name) const { return tmp_ / name; }
   void WriteText(const std::string& name, const std::string& text) const;
-  /// Creates the final folder if needed and moves every staged file into it.
+  /// Puts the staged folder in place of DIR (see the file comment).
   void Commit();
 
  private:
-  std::filesystem::path final_, tmp_;
+  std::filesystem::path final_, tmp_, parent_;
+  std::string name_;
+  int lock_fd_ = -1;
   bool committed_ = false;
 };
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "io/format/json_path.h"
 
@@ -159,7 +160,13 @@ json WriteBaselineJson(const json& result) {
   auto put = [&](const std::string& path, json bound) {
     const json* v = Lookup(result, path);
     if (!v || !v->is_number()) return;
-    for (auto& [k, b] : bound.items()) b = std::stod(G(b.get<double>()));  // 6 digits: a file people edit
+    // 6 digits: a file people edit. strtod, not std::stod: the latter throws on
+    // a subnormal (ERANGE) that strtod returns correctly rounded.
+    for (auto& [k, b] : bound.items()) {
+      const double x = b.get<double>();
+      if (!std::isfinite(x)) Fail(path, "value " + G(v->get<double>()) + " gives a non-finite " + k + " bound");
+      b = std::strtod(G(x).c_str(), nullptr);
+    }
     metrics[path] = bound;
   };
   auto val = [&](const std::string& path) { return Lookup(result, path)->get<double>(); };

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cctype>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
@@ -29,8 +31,13 @@ using nlohmann::json;
 json::json_pointer Pointer(const std::string& path, const std::string& where) {
   std::string ptr;
   std::string tok;
+  // Spec keys are identifiers: a token with any other character ('~' and '/'
+  // are JSON pointer syntax) names nothing in a spec.
   auto flush = [&] {
     if (tok.empty()) Fail(where, "malformed path '" + path + "'");
+    for (char ch : tok)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'))
+        Fail(where, "malformed path '" + path + "': a key has the character '" + std::string(1, ch) + "'");
     ptr += "/" + tok;
     tok.clear();
   };
@@ -44,6 +51,8 @@ json::json_pointer Pointer(const std::string& path, const std::string& where) {
       if (close == std::string::npos || close == i + 1) Fail(where, "malformed index in '" + path + "'");
       const std::string idx = path.substr(i + 1, close - i - 1);
       if (idx.find_first_not_of("0123456789") != std::string::npos) Fail(where, "malformed index in '" + path + "'");
+      if (idx.size() > 6 || (idx.size() > 1 && idx[0] == '0'))
+        Fail(where, "index [" + idx + "] in '" + path + "' is not an index of a spec array");
       ptr += "/" + idx;
       i = close;
       if (i + 1 < path.size() && path[i + 1] == '.') ++i;
@@ -83,9 +92,14 @@ json ParamsJson(const SweepGrid& grid, size_t index) {
 }  // namespace
 
 size_t SweepGrid::size() const {
-  size_t n = 1;
-  for (const auto& p : parameters) n *= p.values.size();
-  return n;
+  // Counted in 64 bits and saturated: 16 parameters of 16 values would wrap to 0.
+  uint64_t n = 1;
+  for (const auto& p : parameters) {
+    const uint64_t k = p.values.size();
+    if (k != 0 && n > UINT64_MAX / k) return SIZE_MAX;
+    n *= k;
+  }
+  return n > SIZE_MAX ? SIZE_MAX : static_cast<size_t>(n);
 }
 
 std::vector<double> SweepGrid::Point(size_t index) const {
@@ -102,6 +116,7 @@ SweepGrid ParseGrid(const json& grid, const json& spec) {
   CheckKeys(grid, "", {"parameters", "comment"}, {"parameters"});
   const json& ps = GetArray(grid["parameters"], "parameters");
   if (ps.empty()) Fail("parameters", "no parameters to sweep");
+  if (ps.size() > 64) Fail("parameters", std::to_string(ps.size()) + " parameters, above the limit 64");
   SweepGrid g;
   for (size_t i = 0; i < ps.size(); ++i) {
     const std::string at = IndexPath("parameters", i);
@@ -125,7 +140,13 @@ SweepGrid ParseGrid(const json& grid, const json& spec) {
       ++kinds, p.values = Range(ps[i]["linear_range"], JoinPath(at, "linear_range"), false);
     if (kinds != 1) Fail(at, "needs exactly one of values, log_range, linear_range");
     const json::json_pointer ptr = Pointer(p.path, JoinPath(at, "path"));
-    if (!spec.contains(ptr)) Fail(JoinPath(at, "path"), "'" + p.path + "' is not in the spec");
+    bool present = false;
+    try {
+      present = spec.contains(ptr);
+    } catch (const json::exception&) {
+      present = false;  // e.g. an index into an object
+    }
+    if (!present) Fail(JoinPath(at, "path"), "'" + p.path + "' is not in the spec");
     const json& target = spec.at(ptr);
     const bool numbers = target.is_number() || (p.scale && target.is_array() && !target.empty() &&
                                                 std::all_of(target.begin(), target.end(),
@@ -135,7 +156,8 @@ SweepGrid ParseGrid(const json& grid, const json& spec) {
                                      (p.scale ? ", not a number or an array of numbers" : ", not a number"));
     g.parameters.push_back(p);
   }
-  if (g.size() > 1000000) Fail("parameters", "more than 10^6 grid points");
+  if (g.size() > kMaxSweepPoints)
+    Fail("parameters", "more than " + std::to_string(kMaxSweepPoints) + " grid points (the limit)");
   return g;
 }
 
@@ -171,7 +193,7 @@ json RunPoint(const json& spec, const SweepGrid& grid, size_t index) {
   try {
     const synth::DobDesign d = synth::DesignDob(sp.Models(), sp.synthesis);
     if (!d.ok()) {
-      line["status"] = "failed";
+      line["status"] = d.status == synth::DesignStatus::kTooLarge ? "bad_spec" : "failed";
       line["reason"] = d.message;
       line["time_s"] = elapsed();
       return line;

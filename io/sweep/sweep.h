@@ -26,8 +26,12 @@ struct SweepParameter {
   std::vector<double> values;
 };
 
+/// The most points a grid may have (each is a synthesis of ~1 s).
+constexpr size_t kMaxSweepPoints = 1000000;
+
 struct SweepGrid {
   std::vector<SweepParameter> parameters;
+  /// The number of points, the product of the parameters' counts (saturates at SIZE_MAX).
   size_t size() const;
   /// The parameter values of point `index` (one per parameter).
   std::vector<double> Point(size_t index) const;

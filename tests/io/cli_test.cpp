@@ -52,7 +52,7 @@ TEST(Cli, BadSpecExitsTwoWithOneLine) {
   std::ofstream(bad) << R"({"name": "x", "sample_time": -1, "plant": {}, "baseline": {}, "weights": {}})";
   const CmdResult r = Exec("plant " + bad);
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("sample_time: must be > 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sample_time: must be in [1e-06, 60] seconds"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_TRUE(r.out.empty());
 }

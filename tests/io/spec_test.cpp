@@ -56,8 +56,9 @@ std::vector<BadCase> Cases() {
       {"name too long", [](json& j) { j["name"] = std::string(65, 'a'); }, "name", "C identifier"},
       {"name keyword", [](json& j) { j["name"] = "static"; }, "name", "keyword"},
       {"name reserved", [](json& j) { j["name"] = "__x"; }, "name", "reserved"},
-      {"sample time zero", [](json& j) { j["sample_time"] = 0; }, "sample_time", "> 0"},
-      {"sample time negative", [](json& j) { j["sample_time"] = -0.01; }, "sample_time", "> 0"},
+      {"sample time zero", [](json& j) { j["sample_time"] = 0; }, "sample_time", "[1e-06, 60] seconds"},
+      {"sample time negative", [](json& j) { j["sample_time"] = -0.01; }, "sample_time", "[1e-06, 60] seconds"},
+      {"sample time 1 ns", [](json& j) { j["sample_time"] = 1e-9; }, "sample_time", "[1e-06, 60] seconds"},
       {"sample time string", [](json& j) { j["sample_time"] = "0.012"; }, "sample_time", "expected a number"},
       {"sample time infinite", [](json& j) { j["sample_time"] = 1e308 * 10; }, "sample_time", "not finite"},
       {"plant no form", [](json& j) { j["plant"] = json::object(); }, "plant", "exactly one of"},
@@ -186,6 +187,45 @@ std::vector<BadCase> Cases() {
        "export.input_limit", "y_m"},
       {"export input limit unknown key", [](json& j) { j["export"] = {{"input_limit", {{"u", 2}, {"y", 3}}}}; },
        "export.input_limit", "unknown key 'y'"},
+      // Issue 20: the stated limits (checked before allocating) and finite products.
+      {"polynomial degree above the limit",
+       [](json& j) {
+         std::vector<double> den(3001, 0.0);
+         den[0] = 1;
+         den[3000] = 0.5;
+         j["plant"] = {{"tf", {{"num", {1e-3}}, {"den", den}}}};
+       },
+       "plant.tf.den", "degree 3000 is above the limit 64"},
+      {"zpk roots above the limit",
+       [](json& j) {
+         j["plant"] = {{"zpk", {{"zeros", json::array()}, {"poles", std::vector<double>(65, 0.5)}, {"gain", 1}}}};
+       },
+       "plant.zpk.poles", "65 roots, above the limit 64"},
+      {"factors total degree above the limit",
+       [](json& j) {
+         for (int k = 0; k < 70; ++k) j["plant"]["factors"]["den"].push_back({1, -0.1});
+       },
+       "plant.factors.den[63]", "total degree 65 is above the limit 64"},
+      {"ss order above the limit",
+       [](json& j) {
+         j["plant"] = {{"ss", {{"A", json::array()}, {"B", json::array()}, {"C", {json::array()}}, {"D", {{0}}}}}};
+         for (int k = 0; k < 65; ++k) j["plant"]["ss"]["A"].push_back(std::vector<double>(65, 0.0));
+       },
+       "plant.ss.A", "order 65 is above the limit 64"},
+      {"factors gain product overflows",
+       [](json& j) {
+         j["plant"] = {{"factors", {{"gain", 1e308}, {"num", {{10}}}, {"den", {{1, 0.5}, {1, -0.5}}}}}};
+       },
+       "plant.factors.num[0]", "overflows"},
+      {"pid gain beyond the coefficient limit", [](json& j) { j["baseline"]["pid"]["kp"] = 1e308; }, "baseline.pid",
+       "above the limit 1e+09"},
+      {"noise weight beyond the coefficient limit",
+       [](json& j) { j["weights"]["noise"] = {{"tf", {{"num", {1e308}}, {"den", {1}}}}}; }, "weights.noise.tf",
+       "above the limit 1e+09"},
+      {"baseline loop cannot be formed", [](json& j) { j["baseline"]["pid"]["kp"] = 1e8; }, "baseline",
+       "cannot be formed"},
+      {"synthesis memory limit too small", [](json& j) { j["synthesis"] = {{"memory_limit_mib", 1}}; },
+       "synthesis.memory_limit_mib", "[16, 1048576]"},
       {"export source_file not a bool", [](json& j) { j["export"] = {{"source_file", 1}}; }, "export.source_file",
        "true or false"},
   };

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
+#include "lft/analysis.h"
 #include "lft/freq_response.h"
 #include "test_util.h"
 
@@ -113,4 +115,52 @@ TEST(HinfNorm, RandomStableSystemsMatchDenseSweep) {
 }
 
 }  // namespace
+// The fallback of SingularValueCrossings (Francis QR on the shift-and-inverted
+// pencil, used when QZ does not converge) finds the crossings QZ finds, on
+// random models and on the lightly damped resonance.
+TEST(HinfNorm, ShiftInvertFallbackFindsTheCrossingsQzFinds) {
+  std::mt19937 rng(7);
+  std::vector<StateSpace> models;
+  for (int k = 0; k < 20; ++k) models.push_back(testing::RandomStable(2 + k % 6, 1 + k % 2, 1 + k % 3, rng));
+  {
+    const double r = 0.999, w0 = 0.7;
+    Eigen::MatrixXd A(2, 2), B(2, 1), C(1, 2), D = Eigen::MatrixXd::Zero(1, 1);
+    A << r * std::cos(w0), r * std::sin(w0), -r * std::sin(w0), r * std::cos(w0);
+    B << 0, 1;
+    C << 1, 0;
+    models.push_back(StateSpace(A, B, C, D, 0.01));
+  }
+  int compared = 0;
+  for (const StateSpace& s : models) {
+    const double g = 0.7 * HinfNorm(s).value;  // a level with crossings
+    if (!(g > MaxSingularValue(s.D.cast<Complex>()))) continue;
+    const auto qz = SingularValueCrossings(s, g, 1e-5, CrossingMethod::kQz);
+    const auto si = SingularValueCrossings(s, g, 1e-5, CrossingMethod::kShiftInvert);
+    ASSERT_EQ(qz.size(), si.size());
+    if (qz.empty()) continue;  // sigma_max stays above the level (a flat response)
+    for (size_t i = 0; i < qz.size(); ++i) EXPECT_NEAR(qz[i], si[i], 1e-6);
+    ++compared;
+  }
+  EXPECT_GE(compared, 10);
+}
+
+// No loop of lft/ spins on a non-finite model: the norm, the poles and the
+// balancing refuse it (std::domain_error), including a model whose entries are
+// finite but whose row sums overflow.
+TEST(HinfNorm, NonFiniteModelsAreRefusedNotIterated) {
+  Eigen::MatrixXd A(2, 2), B(2, 1), C(1, 2), D = Eigen::MatrixXd::Zero(1, 1);
+  A << 0.5, 0, 0, 0.2;
+  B << 1, 1;
+  C << 1, 1;
+  StateSpace s(A, B, C, D, 0.01);
+  s.A(0, 1) = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(HinfNorm(s), std::domain_error);
+  EXPECT_THROW(Poles(s), std::domain_error);
+  s.A(0, 1) = std::nan("");
+  EXPECT_THROW(Balance(s), std::domain_error);
+  s.A(0, 1) = 1e308;
+  s.B(0, 0) = 1e308;
+  EXPECT_THROW(Balance(s), std::domain_error);
+}
+
 }  // namespace hinfdob::lft

@@ -7,6 +7,7 @@
 #include "io/format/spec.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
+#include "lmi/sdp_solver.h"
 #include "synth/hinf_synthesis.h"
 
 namespace hinfdob::synth {
@@ -47,6 +48,35 @@ TEST(HighOrder, Order24IsStableVerifiedAndRealizationIndependent) {
   std::printf("order 24: gamma %.7f (factors), %.7f (ss, permuted and scaled); %.1f s + %.1f s\n", r.gamma, r2.gamma,
               r.time_solve_s, r2.time_solve_s);
   EXPECT_NEAR(r2.gamma, r.gamma, kRealizationSpread * r.gamma);
+}
+
+// Synthesis refuses a plant whose SDP would not fit before building it: the
+// estimate from the dimensions alone matches the solver's estimate of the LMI
+// actually built (within 10 %), for each formulation and several orders.
+TEST(HighOrder, MemoryEstimateMatchesTheBuiltLmi) {
+  for (int order : {9, 14, 24}) {
+    const io::Spec spec = io::ParseSpec(testing::FlexibleSpec(order));
+    const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
+    for (Formulation f : {Formulation::kEstimator, Formulation::kObserver, Formulation::kChangeOfVariables}) {
+      SynthesisOptions o = spec.synthesis;
+      o.formulation = f;
+      const std::optional<double> est = EstimateSynthesisBytes(gp, o);
+      if (!est) continue;  // the formulation does not apply
+      const double built = lmi::EstimateSolverBytes(GammaSdp(gp, f, nullptr, /*bounded=*/true));
+      EXPECT_NEAR(*est, built, 0.1 * built) << "order " << order << ", " << ToString(f);
+    }
+  }
+  // Under a limit below its estimate the order-44 plant is refused, with a message.
+  const io::Spec spec = io::ParseSpec(testing::FlexibleSpec(44));
+  const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
+  SynthesisOptions o = spec.synthesis;
+  const double est_mib = *EstimateSynthesisBytes(gp, o) / (1024.0 * 1024.0);
+  std::printf("order 44: estimated %.1f MiB\n", est_mib);
+  ASSERT_GT(est_mib, 16.0);
+  o.memory_limit_mib = 16;
+  const SynthesisResult r = SynthesizeDob(gp, o);
+  EXPECT_EQ(r.status, SynthesisStatus::kTooLarge);
+  EXPECT_NE(r.message.find("above the limit of 16.0 MiB"), std::string::npos) << r.message;
 }
 
 }  // namespace
