@@ -19,8 +19,23 @@ struct Lines {
   std::vector<std::string> text;
   size_t next = 0;
   std::string source;
+  // One printable line: tokens quoted from the file may hold control bytes.
   [[noreturn]] void Fail(size_t line, const std::string& what) const {
-    throw SdpaFormatError(source + ":" + std::to_string(line + 1) + ": " + what);
+    std::string msg;
+    for (unsigned char c : source + ":" + std::to_string(line + 1) + ": " + what) {
+      if (msg.size() >= 400) {
+        msg += "...";
+        break;
+      }
+      if (c < 0x20 || c == 0x7f) {
+        char b[8];
+        std::snprintf(b, sizeof b, "\\x%02x", c);
+        msg += b;
+      } else {
+        msg += static_cast<char>(c);
+      }
+    }
+    throw SdpaFormatError(msg);
   }
 };
 
@@ -128,9 +143,12 @@ SdpProblem ParseSdpa(const std::string& text, const std::string& source) {
   long long total_dim = 0;
   for (double b : bs) {
     if (b != std::floor(b) || b == 0) L.Fail(bs_line, "block sizes must be nonzero integers");
-    if (std::abs(b) > kMaxSdpaBlockDim)
-      L.Fail(bs_line, "block size " + std::to_string(static_cast<long long>(b)) + " is above the limit " +
+    if (std::abs(b) > kMaxSdpaBlockDim) {
+      char v[32];
+      std::snprintf(v, sizeof v, "%.10g", std::abs(b));
+      L.Fail(bs_line, std::string("block size ") + (b < 0 ? "-" : "") + v + " is above the limit " +
                           std::to_string(kMaxSdpaBlockDim));
+    }
     total_dim += static_cast<long long>(std::abs(b));
     pr.block_sizes.push_back(static_cast<int>(b));
   }

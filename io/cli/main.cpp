@@ -2,6 +2,7 @@
 // command line: one subcommand per io/cli/<command>.cpp, wired here.
 #include <cstdlib>
 #include <iostream>
+#include <new>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -101,8 +102,19 @@ int main(int argc, char** argv) {
   } catch (const hinfdob::io::InputError& e) {
     std::cerr << "hinfdob: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const nlohmann::json::exception& e) {
+    // Every JSON the commands read is input; an access the checks did not
+    // foresee is still bad input, reported in one line without nlohmann's tag.
+    std::string what = e.what();
+    const auto p = what.find("] ");
+    std::cerr << "hinfdob: " << hinfdob::io::OneLine("invalid input: " + (p == std::string::npos ? what : what.substr(p + 2)))
+              << "\n";
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "hinfdob: error: out of memory (docs/spec.md, \"Limits\", gives the sizes that fit in 2 GiB)\n";
+    return kExitUnsolved;
   } catch (const std::exception& e) {
-    std::cerr << "hinfdob: error: " << e.what() << "\n";
+    std::cerr << "hinfdob: error: " << hinfdob::io::OneLine(e.what()) << "\n";
     return kExitUnsolved;
   }
   return kExitBadInput;

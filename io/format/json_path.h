@@ -10,10 +10,16 @@
 
 namespace hinfdob::io {
 
+/// `text` as one printable line: control characters escaped (\n, \t, \xHH),
+/// at most kMaxMessageChars characters (then "..."). Keys, paths and file names
+/// come from the user and may hold anything.
+std::string OneLine(const std::string& text);
+constexpr size_t kMaxMessageChars = 400;
+
 /// Bad input: one line, "<path>: <what is wrong>". Commands exit with status 2.
 class InputError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit InputError(const std::string& what) : std::runtime_error(OneLine(what)) {}
 };
 
 /// "plant.zpk" + "poles" -> "plant.zpk.poles"; + index 3 -> "plant.zpk.poles[3]".

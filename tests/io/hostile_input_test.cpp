@@ -79,6 +79,8 @@ TEST(HostileInput, SpecReproducersExitTwoNamingTheirPath) {
            {"degree 3000", "plant " + s + "polynomial_degree_3000.json", "plant.tf.den: degree 3000 is above"},
            {"order 200", "plant " + s + "plant_order_200.json", "plant.zpk.poles: 200 roots, above the limit 64"},
            {"kp 1e8", "plant " + s + "pid_kp_1e8_ill_posed.json", "baseline: the loop of plant and baseline"},
+           // found by fuzzing: a key with a newline is quoted escaped, on one line
+           {"key with newline", "plant " + s + "unknown_key_with_newline.json", "unknown key 'pla\\nt'"},
        })
     ExpectBadInput(c);
 }
@@ -119,6 +121,7 @@ TEST(HostileInput, SdpaReproducersExitTwoNamingTheLine) {
            {"paren", "sdp " + s + "fuzzer_blocks_line_paren.dat-s", "fuzzer_blocks_line_paren.dat-s:2:"},
            {"300 blocks of 1e7", "sdp " + s + "300_blocks_of_1e7.dat-s", ":3: block size 10000000 is above the limit"},
            {"m 30000", "sdp " + s + "m_30000.dat-s", "problem too large"},
+           {"block size 2e123 (fuzzing)", "sdp " + s + "block_size_2e123.dat-s", ":4: block size 2.111111111e+123 is above"},
        })
     ExpectBadInput(c);
 }
@@ -159,6 +162,8 @@ TEST(HostileInput, CheckAndGridEdgeCases) {
             "is not an index of a spec array"},
            {"16 x 16", "sweep " + kExample + " --grid " + g + "16x16_points_wrap.json --out " + out,
             "more than 1000000 grid points"},
+           {"path with newline (fuzzing)", "sweep " + kExample + " --grid " + g + "path_with_newline.json --out " + out,
+            "a key has the character '\\n'"},
        })
     ExpectBadInput(c);
   EXPECT_FALSE(fs::exists(out));
