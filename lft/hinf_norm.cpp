@@ -34,6 +34,8 @@ std::vector<double> SingularValueCrossings(const StateSpace& s, double gamma, do
   const auto n = s.order(), m = s.inputs();
   const MatrixXd R = gamma * gamma * MatrixXd::Identity(m, m) - s.D.transpose() * s.D;
   Eigen::LLT<MatrixXd> llt(R);
+  if (llt.info() != Eigen::Success)
+    throw std::domain_error("SingularValueCrossings: gamma " + Num(gamma) + " is not above sigma_max(D)");
   const MatrixXd RiDtC = llt.solve(s.D.transpose() * s.C);
   const MatrixXd RiBt = llt.solve(s.B.transpose());
   const MatrixXd Ah = s.A + s.B * RiDtC;

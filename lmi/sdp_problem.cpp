@@ -117,6 +117,8 @@ double MinEigenvalue(const SdpProblem& p, const BlockMatrix& Y) {
       lo = std::min(lo, Y[b].minCoeff());
     } else {
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Y[b], Eigen::EigenvaluesOnly);
+      // Not converged (or not finite): no eigenvalue is known, so none is trusted to be >= 0.
+      if (es.info() != Eigen::Success) return -std::numeric_limits<double>::infinity();
       lo = std::min(lo, es.eigenvalues()(0));
     }
   }

@@ -54,6 +54,7 @@ VectorXd TopEigenvector(const MatrixXd& M) {
       if (i < j) T(i, i + 1) = T(i + 1, i) = beta[i];
     }
     const Eigen::SelfAdjointEigenSolver<MatrixXd> es(T);
+    if (es.info() != Eigen::Success) break;  // keep the last Ritz vector; the bound is re-verified by simulation
     const double top = es.eigenvalues()[j];
     best = V.leftCols(j + 1) * es.eigenvectors().col(j);
     const bool settled = j > 0 && std::abs(top - ritz) <= kLanczosTol * top;

@@ -60,7 +60,9 @@ bool IsOutputEstimation(const lft::StateSpace& Pl, const Channels& ch, std::stri
   const PlantParts s = Split(Pl, ch);
   if (!(1.0 / Cond(s.D12) > lft::kWellPosedRcond)) return fail("D12 is singular");
   const MatrixXd Ar = s.A - s.B2 * s.D12.inverse() * s.C1;
-  const double rho = Ar.eigenvalues().cwiseAbs().maxCoeff();
+  Eigen::EigenSolver<MatrixXd> es(Ar, false);
+  if (es.info() != Eigen::Success) return fail("the eigenvalues of A - B2 D12^-1 C1 did not converge");
+  const double rho = Ar.rows() ? es.eigenvalues().cwiseAbs().maxCoeff() : 0.0;
   if (!(rho < 1.0)) {
     char buf[128];
     std::snprintf(buf, sizeof buf, "P12 has a zero outside the open unit disk (|z| = %.6g)", rho);

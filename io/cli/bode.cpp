@@ -15,7 +15,7 @@ namespace hinfdob::cli {
 int RunBode(const std::string& result_path, const std::string& out_dir, bool as_json) {
   using namespace hinfdob;
   const LoadedResult l = LoadResult(result_path);
-  io::StagedDir out(out_dir);
+  io::StagedDir out(out_dir, {result_path});
   const synth::DobModels models = l.spec.Models();
   const synth::DobLoops loops = synth::BuildDobLoops(models, l.dob);
   const synth::DobAnalysis an = synth::Analyze(loops);

@@ -24,7 +24,7 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
   std::string source;
   std::optional<LoadedResult> loaded;
   if (!result_path.empty()) loaded = LoadResult(result_path);
-  io::StagedDir out(out_dir);
+  io::StagedDir out(out_dir, {spec_path, result_path});
   if (loaded) {
     const LoadedResult& l = *loaded;
     for (const char* k : {"sample_time", "plant", "baseline", "weights"})

@@ -27,7 +27,7 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
   } catch (const io::InputError& e) {
     throw io::InputError(grid_path + ": " + e.what());
   }
-  io::StagedDir out(out_dir);
+  io::StagedDir out(out_dir, {spec_path, grid_path});
   io::SweepOptions o;
   o.threads = threads;
   if (!shard.empty()) {

@@ -22,7 +22,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   io::Timing timing;
   io::Spec spec = io::ParseSpecFile(spec_path);
   spec.synthesis.trace = trace;
-  io::StagedDir out(out_dir);  // the folder is checked and locked before any work
+  io::StagedDir out(out_dir, {spec_path});  // the folder is checked and locked before any work
   timing.parse_s = Since(t0);
   const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis);
   const synth::SynthesisResult& r = d.synthesis;

@@ -56,7 +56,7 @@ void RemoveQuietly(const fs::path& p) {
 
 }  // namespace
 
-void CheckOutputDir(const fs::path& dir) {
+void CheckOutputDir(const fs::path& dir, const std::vector<fs::path>& inputs) {
   const std::string opt = "--out";
   if (dir.empty()) Refuse(opt, dir, "empty path");
   const fs::path c = Canonical(dir);
@@ -65,6 +65,9 @@ void CheckOutputDir(const fs::path& dir) {
   if (!ec && IsPrefix(c, Canonical(cwd)))
     Refuse(opt, dir, "is the current folder or contains it; name a folder for the outputs");
   if (c == c.root_path()) Refuse(opt, dir, "is a root folder");
+  for (const fs::path& in : inputs)
+    if (!in.empty() && IsPrefix(c, Canonical(in)))
+      Refuse(opt, dir, "holds the input " + in.string() + ", and the folder is replaced whole; name another folder");
   const fs::file_status st = fs::status(dir, ec);
   if (!fs::exists(st)) return;
   if (!fs::is_directory(st)) Refuse(opt, dir, "exists and is not a folder");
@@ -104,8 +107,8 @@ void WriteFileAtomically(const fs::path& file, const std::string& text) {
   }
 }
 
-StagedDir::StagedDir(const fs::path& final_dir) {
-  CheckOutputDir(final_dir);
+StagedDir::StagedDir(const fs::path& final_dir, const std::vector<fs::path>& inputs) {
+  CheckOutputDir(final_dir, inputs);
   final_ = fs::absolute(final_dir).lexically_normal();
   if (final_.filename().empty()) final_ = final_.parent_path();  // "out/" -> "out"
   parent_ = final_.parent_path();

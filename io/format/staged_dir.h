@@ -15,6 +15,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace hinfdob::io {
 
@@ -24,8 +25,9 @@ constexpr const char* kOutputMarker = ".hinfdob-output";
 
 /// Throws InputError("--out DIR: <why>") unless DIR can be an output folder:
 /// not empty text, not an existing non-folder, not the current folder or one
-/// of its ancestors, and if it exists, empty or an hinfdob output folder.
-void CheckOutputDir(const std::filesystem::path& dir);
+/// of its ancestors, and if it exists, empty or an hinfdob output folder; and
+/// none of `inputs` (the files the run reads) inside it, since it is replaced whole.
+void CheckOutputDir(const std::filesystem::path& dir, const std::vector<std::filesystem::path>& inputs = {});
 
 /// Throws InputError("<option> FILE: <why>") unless FILE can be written in
 /// place as one file (not empty text, not an existing folder).
@@ -37,9 +39,9 @@ void WriteFileAtomically(const std::filesystem::path& file, const std::string& t
 
 class StagedDir {
  public:
-  /// Throws InputError for a folder CheckOutputDir refuses or whose lock another
-  /// run holds.
-  explicit StagedDir(const std::filesystem::path& final_dir);
+  /// Throws InputError for a folder CheckOutputDir refuses (with `inputs`) or
+  /// whose lock another run holds.
+  explicit StagedDir(const std::filesystem::path& final_dir, const std::vector<std::filesystem::path>& inputs = {});
   ~StagedDir();
   StagedDir(const StagedDir&) = delete;
   StagedDir& operator=(const StagedDir&) = delete;

@@ -172,12 +172,14 @@ TEST(HostileInput, CheckAndGridEdgeCases) {
 TEST(HostileInput, OutputProblemsAreFoundBeforeAnyWork) {
   const std::string d = Scratch("out");
   const std::string file = Write(d + "/a_file", "x");
+  ASSERT_EQ(RunCli("synth " + kExample + " --out " + d + "/r").status, 0);
   for (const Case& c : std::vector<Case>{
            {"--out is a file", "synth " + kExample + " --out " + file, "exists and is not a folder"},
            {"--out empty", "synth " + kExample + " --out \"\"", "--out \"\": empty path"},
            {"--out is the current folder", "synth " + kExample + " --out .", "is the current folder"},
            {"--out holds other files", "synth " + kExample + " --out " + d, "is not an hinfdob output folder"},
            {"export-sdpa into a folder", "export-sdpa " + kExample + " --out " + d, "is a folder"},
+           {"--out holds the input", "bode " + d + "/r/result.json --out " + d + "/r", "holds the input"},
        }) {
     const auto t0 = std::chrono::steady_clock::now();
     ExpectBadInput(c);
