@@ -49,6 +49,7 @@ add_library(hinfdob_lft STATIC
   lft/margins.cpp
   lft/sos.cpp
   lft/modal_form.cpp
+  lft/robustness.cpp
   lft/pid.cpp)
 target_include_directories(hinfdob_lft PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hinfdob>)

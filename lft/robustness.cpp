@@ -1,0 +1,132 @@
+#include "lft/robustness.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "lft/analysis.h"
+#include "lft/freq_response.h"
+#include "lft/interconnect.h"
+#include "lft/margins.h"
+
+namespace hinfdob::lft {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+// Two candidate gains closer than this (relative) are one boundary.
+constexpr double kSameGainRelTol = 1e-9;
+// A theta grid of the real-axis crossings' sign changes (as Margins' sweep).
+constexpr int kRealAxisGridPoints = 4000;
+
+void RequireSiso(const StateSpace& s, const char* what) {
+  if (s.inputs() != 1 || s.outputs() != 1) throw std::invalid_argument(std::string(what) + ": model is not SISO");
+}
+
+// theta in [0, pi] where Im L(e^{j theta}) changes sign on a dense log grid and
+// at both ends, refined by bisection to rounding.
+std::vector<double> RealAxisThetas(const StateSpace& L) {
+  const FrequencyEvaluator ev(L);
+  auto im = [&](double th) {
+    const Complex l = ev(std::polar(1.0, th))(0, 0);
+    return l.imag() / std::max(std::abs(l), 1e-300);
+  };
+  std::vector<double> grid{0.0};
+  for (int i = 0; i <= kRealAxisGridPoints; ++i)
+    grid.push_back(kPi * std::pow(10.0, -6.0 * (1.0 - static_cast<double>(i) / kRealAxisGridPoints)));
+  std::vector<double> th{0.0, kPi};
+  for (size_t i = 1; i + 1 < grid.size(); ++i) {
+    double a = grid[i], b = grid[i + 1], fa = im(a), fb = im(b);
+    if (!(fa * fb < 0)) continue;
+    for (int k = 0; k < 100 && b - a > 1e-15; ++k) {
+      const double c = 0.5 * (a + b), fc = im(c);
+      if (fa * fc <= 0) b = c, fb = fc; else a = c, fa = fc;
+    }
+    th.push_back(0.5 * (a + b));
+  }
+  return th;
+}
+}  // namespace
+
+double ClosedLoopSpectralRadius(const StateSpace& L, double k) {
+  RequireSiso(L, "ClosedLoopSpectralRadius");
+  const double den = 1.0 + k * L.D(0, 0);
+  if (den == 0.0 || !std::isfinite(den)) return kInf;
+  if (L.order() == 0) return 0.0;
+  const Eigen::MatrixXd Acl = L.A - (k / den) * L.B * L.C;
+  return SpectralRadius(StateSpace(Acl, L.B, L.C, L.D, L.Ts));
+}
+
+GainRange StableGainRange(const StateSpace& L) {
+  RequireSiso(L, "StableGainRange");
+  RequireFinite(L, "StableGainRange");
+  GainRange g;
+  if (!(ClosedLoopSpectralRadius(L, 1.0) < 1.0)) return g;
+  g.stable = true;
+  const FrequencyEvaluator ev(L);
+  std::vector<double> cand;
+  for (double th : RealAxisThetas(L)) {
+    const Complex l = ev(std::polar(1.0, th))(0, 0);
+    if (!std::isfinite(l.real()) || std::abs(l.imag()) > 1e-6 * std::abs(l) || l.real() == 0.0) continue;
+    cand.push_back(-1.0 / l.real());
+  }
+  if (L.D(0, 0) != 0.0) cand.push_back(-1.0 / L.D(0, 0));
+  std::sort(cand.begin(), cand.end());
+  std::vector<double> k;
+  for (double c : cand)
+    if (k.empty() || std::abs(c - k.back()) > kSameGainRelTol * std::max(1.0, std::abs(c))) k.push_back(c);
+  auto stable = [&](double kk) { return ClosedLoopSpectralRadius(L, kk) < 1.0; };
+  // Walk up from 1: each next interval (k_i, k_{i+1}) is tested at its midpoint.
+  auto above = std::upper_bound(k.begin(), k.end(), 1.0);
+  g.high = kInf;
+  for (auto it = above; it != k.end(); ++it) {
+    const double next = (it + 1 != k.end()) ? 0.5 * (*it + *(it + 1)) : 2.0 * std::abs(*it) + 1.0;
+    if (!stable(next)) {
+      g.high = *it;
+      break;
+    }
+  }
+  g.low = -kInf;
+  for (auto it = std::make_reverse_iterator(above); it != k.rend(); ++it) {
+    const double next = (it + 1 != k.rend()) ? 0.5 * (*it + *(it + 1)) : -2.0 * std::abs(*it) - 1.0;
+    if (!stable(next)) {
+      g.low = *it;
+      break;
+    }
+  }
+  return g;
+}
+
+StateSpace WithDelay(const StateSpace& L, int d) {
+  if (d < 0) throw std::invalid_argument("WithDelay: negative delay");
+  if (d == 0) return L;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(d, d), B = Eigen::MatrixXd::Zero(d, 1), C = Eigen::MatrixXd::Zero(1, d);
+  for (int i = 1; i < d; ++i) A(i, i - 1) = 1.0;
+  B(0, 0) = 1.0;
+  C(0, d - 1) = 1.0;
+  return Series(StateSpace(A, B, C, Eigen::MatrixXd::Zero(1, 1), L.Ts), L);
+}
+
+int DelayMarginFromCrossovers(const StateSpace& L) {
+  int cand = std::numeric_limits<int>::max();
+  for (const GainCrossover& c : Margins(L).gain_crossovers) {
+    const double theta = c.w * L.Ts;
+    if (!(theta > 0) || c.phase_margin_deg < 0) continue;
+    const double e = c.phase_margin_deg * kPi / 180.0 / theta;  // delay (samples) that reaches -1
+    cand = std::min<double>(cand, std::ceil(e) - 1.0);
+  }
+  return cand;
+}
+
+int DelayMarginSamples(const StateSpace& L, int max_samples) {
+  RequireSiso(L, "DelayMarginSamples");
+  if (!(ClosedLoopSpectralRadius(L, 1.0) < 1.0)) return -1;
+  // The poles decide: every delay up to the answer is stable, the next is not.
+  for (int e = 1; e <= max_samples; ++e)
+    if (!(ClosedLoopSpectralRadius(WithDelay(L, e), 1.0) < 1.0)) return e - 1;
+  return max_samples;
+}
+
+}  // namespace hinfdob::lft
