@@ -81,6 +81,7 @@ add_library(hinfdob_synth STATIC
   synth/dob_parts.cpp
   synth/dob_analysis.cpp
   synth/simulation.cpp
+  synth/robustness.cpp
   synth/float32_check.cpp
   synth/design.cpp)
 target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi Threads::Threads)

@@ -1,0 +1,67 @@
+// The DOB against a family of plants (issue 18): for a controller in its loop
+// (the baseline alone, or with a DOB), broken at the plant input,
+//
+//   L = (C + D2) G / (1 + D1)   (L = C G without a DOB),
+//
+// the stable range of a gain in series with G, the extra delay in whole samples
+// it tolerates, the robust-stability margin 1 / ||W_m T||_inf against a
+// multiplicative uncertainty G (1 + W_m Delta) (T = L / (1 + L); exact for SISO:
+// the loop is stable for every ||Delta||_inf < margin), and a map of flexible
+// modes M(f, zeta) in series with G, each decided by the closed loop's poles.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lft/robustness.h"
+#include "lft/state_space.h"
+
+namespace hinfdob::synth {
+
+struct FlexibleMode {
+  double freq_hz = 0.0, damping = 0.0;
+};
+
+/// The plant family (the spec's "uncertainty" object).
+struct Uncertainty {
+  double gain_low = 0.5, gain_high = 2.0;  ///< gain_scale: G -> k G
+  int extra_delay_samples = 3;             ///< G -> z^-e G, e = 0..this
+  std::vector<FlexibleMode> modes;         ///< G -> M(f, zeta) G
+  std::optional<lft::StateSpace> multiplicative;  ///< W_m
+  /// The defaults at sample time ts: gain 0.5-2, 3 samples, modes from 2 Hz to
+  /// 0.95 Nyquist (12 log-spaced frequencies) x damping 0.005-0.2 (6 log-spaced).
+  static Uncertainty Default(double ts);
+};
+
+/// A unit-DC-gain flexible mode omega^2 / (s^2 + 2 zeta omega s + omega^2),
+/// omega = 2 pi f, discretized with a zero-order hold (exact at the samples).
+lft::StateSpace FlexibleModeModel(double freq_hz, double damping, double ts);
+
+struct ModePoint {
+  FlexibleMode mode;
+  double spectral_radius = 0.0;  ///< of the closed loop with M G
+  bool stable = false;
+};
+
+struct LoopRobustness {
+  bool nominal_stable = false;
+  lft::GainRange gain_range;         ///< gains k of k G that keep the loop stable
+  int delay_margin_samples = -1;     ///< largest extra delay (all up to it stable)
+  double delay_margin_s = 0.0;
+  std::optional<double> multiplicative_margin;  ///< 1 / ||W_m T||_inf
+  double multiplicative_w = 0.0;                ///< rad/s where |W_m T| peaks
+  std::vector<ModePoint> modes;
+  double modes_stable_fraction = 1.0;
+  /// Stable on the whole family: the gain range covers [gain_low, gain_high],
+  /// every delay up to extra_delay_samples, every mode, margin >= 1. What fails, else.
+  bool family_stable = false;
+  std::vector<std::string> violations;
+};
+
+/// G the plant, C the controller (u = -C y_m), dob nullptr or [D1 D2]
+/// (inputs [u_e, y_m]).
+LoopRobustness AnalyzeLoopRobustness(const lft::StateSpace& G, const lft::StateSpace& C, const lft::StateSpace* dob,
+                                     const Uncertainty& u);
+
+}  // namespace hinfdob::synth
