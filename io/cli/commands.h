@@ -27,6 +27,8 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
                 bool as_json);
 int RunSweep(const std::string& spec_path, const std::string& grid_path, const std::string& out_dir, int threads,
              const std::string& shard);
+int RunRobust(const std::string& result_path, const std::string& uncertainty_path, const std::string& out_dir,
+              bool as_json);
 int RunCheck(const std::string& result_path, const std::string& baseline, const std::string& write_baseline);
 
 /// Seconds since t.

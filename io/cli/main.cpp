@@ -67,6 +67,15 @@ int main(int argc, char** argv) {
   simulate->add_option("--out", sim_out, "output folder")->required();
   simulate->add_flag("--json", sim_json, "print simulation.json to stdout");
 
+  std::string rb_result, rb_unc, rb_out;
+  bool rb_json = false;
+  CLI::App* robust = app.add_subcommand(
+      "robust", "Baseline, conventional DOB [18] and H-inf DOB on a plant family: gain range, delay, modes");
+  robust->add_option("RESULT", rb_result, "result.json written by synth")->required();
+  robust->add_option("--uncertainty", rb_unc, "plant family (JSON; default: the spec's \"uncertainty\" or the defaults)");
+  robust->add_option("--out", rb_out, "output folder")->required();
+  robust->add_flag("--json", rb_json, "print robust.json to stdout");
+
   std::string sw_spec, sw_grid, sw_out, sw_shard;
   int sw_threads = 0;
   CLI::App* sweep = app.add_subcommand("sweep", "Synthesize over a grid of spec values in parallel: sweep.jsonl, pareto.svg");
@@ -98,6 +107,7 @@ int main(int argc, char** argv) {
     if (*bode) return RunBode(bode_result, bode_out, bode_json);
     if (*check) return RunCheck(check_result, check_base, check_write);
     if (*simulate) return RunSimulate(sim_spec, sim_result, sim_out, sim_json);
+    if (*robust) return RunRobust(rb_result, rb_unc, rb_out, rb_json);
     if (*sweep) return RunSweep(sw_spec, sw_grid, sw_out, sw_threads, sw_shard);
   } catch (const hinfdob::io::InputError& e) {
     std::cerr << "hinfdob: " << e.what() << "\n";

@@ -369,6 +369,64 @@ ExportOptions ParseExport(const json& v, const std::string& path) {
 
 }  // namespace
 
+synth::Uncertainty ParseUncertainty(const json& v, const std::string& path, double ts) {
+  CheckKeys(v, path, {"gain_scale", "extra_delay_samples", "flexible_modes", "multiplicative", "comment"}, {});
+  synth::Uncertainty u = synth::Uncertainty::Default(ts);
+  const double nyquist = 0.5 / ts;
+  if (v.contains("gain_scale")) {
+    const std::string gp = JoinPath(path, "gain_scale");
+    const json& g = GetArray(v["gain_scale"], gp);
+    if (g.size() != 2) Fail(gp, "expected [low, high]");
+    u.gain_low = GetNumber(g[0], IndexPath(gp, 0));
+    u.gain_high = GetNumber(g[1], IndexPath(gp, 1));
+    if (!(u.gain_low > 0 && u.gain_low <= 1 && u.gain_high >= 1 && u.gain_high <= 1e6))
+      Fail(gp, "needs 0 < low <= 1 <= high <= 1e6 (the nominal gain 1 inside)");
+  }
+  if (v.contains("extra_delay_samples")) {
+    const std::string dp = JoinPath(path, "extra_delay_samples");
+    u.extra_delay_samples = GetInt(v["extra_delay_samples"], dp);
+    if (u.extra_delay_samples < 0 || u.extra_delay_samples > 1000) Fail(dp, "must be in [0, 1000]");
+  }
+  if (v.contains("flexible_modes")) {
+    const std::string mp = JoinPath(path, "flexible_modes");
+    const json& m = v["flexible_modes"];
+    u.modes.clear();
+    auto mode = [&](double f, double z, const std::string& at) {
+      if (!(f > 0 && f < nyquist)) Fail(at, "freq_hz must be in (0, Nyquist = " + Num(nyquist) + " Hz)");
+      if (!(z > 0 && z < 1)) Fail(at, "damping must be in (0, 1)");
+      u.modes.push_back({f, z});
+    };
+    if (m.is_array()) {
+      if (m.size() > kMaxUncertaintyModes) Fail(mp, "more than " + std::to_string(kMaxUncertaintyModes) + " modes");
+      for (size_t i = 0; i < m.size(); ++i) {
+        const std::string ip = IndexPath(mp, i);
+        CheckKeys(m[i], ip, {"freq_hz", "damping"}, {"freq_hz", "damping"});
+        mode(GetNumber(m[i]["freq_hz"], JoinPath(ip, "freq_hz")), GetNumber(m[i]["damping"], JoinPath(ip, "damping")), ip);
+      }
+    } else {
+      CheckKeys(m, mp, {"freq_hz", "damping"}, {"freq_hz", "damping"});
+      auto range = [&](const char* k) {
+        const std::string rp = JoinPath(mp, k);
+        const json& r = GetArray(m[k], rp);
+        if (r.size() != 3) Fail(rp, "expected [low, high, count] (log-spaced)");
+        const double lo = GetNumber(r[0], IndexPath(rp, 0)), hi = GetNumber(r[1], IndexPath(rp, 1));
+        const int n = GetInt(r[2], IndexPath(rp, 2));
+        if (n < 1 || n > 100) Fail(IndexPath(rp, 2), "count must be in [1, 100]");
+        if (!(lo > 0 && hi >= lo)) Fail(rp, "needs 0 < low <= high");
+        std::vector<double> out;
+        for (int i = 0; i < n; ++i) out.push_back(n == 1 ? lo : lo * std::pow(hi / lo, static_cast<double>(i) / (n - 1)));
+        return out;
+      };
+      const std::vector<double> fs = range("freq_hz"), zs = range("damping");
+      for (double f : fs)
+        for (double z : zs) mode(f, z, mp);
+    }
+  }
+  if (v.contains("multiplicative"))
+    u.multiplicative = ParseModel(v["multiplicative"], JoinPath(path, "multiplicative"), ts, Role::kWeight).ss;
+  return u;
+}
+
 void ExportOptions::Validate() const {
   if (self_test_samples < 1 || self_test_samples > 4096)
     throw std::invalid_argument("self_test_samples: must be in [1, 4096]");
@@ -394,7 +452,8 @@ synth::DobModels Spec::Models() const {
 }
 
 Spec ParseSpec(const json& doc) {
-  CheckKeys(doc, "", {"name", "sample_time", "plant", "baseline", "weights", "synthesis", "export", "simulation"},
+  CheckKeys(doc, "",
+            {"name", "sample_time", "plant", "baseline", "weights", "synthesis", "export", "simulation", "uncertainty"},
             {"name", "sample_time", "plant", "baseline", "weights"});
   Spec s;
   s.json = doc;
@@ -420,6 +479,8 @@ Spec ParseSpec(const json& doc) {
   if (doc.contains("synthesis")) s.synthesis = ParseSynthesis(doc["synthesis"], "synthesis");
   if (doc.contains("export")) s.export_options = ParseExport(doc["export"], "export");
   if (doc.contains("simulation")) s.simulation = ParseSimulation(doc["simulation"], "simulation");
+  s.uncertainty =
+      doc.contains("uncertainty") ? ParseUncertainty(doc["uncertainty"], "uncertainty", ts) : synth::Uncertainty::Default(ts);
   const double samples = s.simulation.StageSamples(ts);
   if (samples > synth::SimulationOptions::kMaxStageSamples)
     Fail("simulation", "a stage of " + Num(samples) + " samples at sample_time " + Num(ts) + " s is above the limit " +

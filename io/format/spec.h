@@ -9,6 +9,7 @@
 #include "lft/transfer_function.h"
 #include "synth/generalized_plant.h"
 #include "synth/options.h"
+#include "synth/robustness.h"
 
 namespace hinfdob::io {
 
@@ -57,11 +58,20 @@ struct Spec {
   synth::SynthesisOptions synthesis;
   synth::SimulationOptions simulation;
   ExportOptions export_options;
+  synth::Uncertainty uncertainty;  ///< the plant family of `hinfdob robust` (defaults when absent)
   nlohmann::json json;   ///< the parsed document
   std::string sha256;    ///< SHA-256 of the canonical (sorted-key, compact) JSON text
 
   synth::DobModels Models() const;
 };
+
+/// The "uncertainty" object (also a file of its own for `robust --uncertainty`):
+/// gain_scale [lo, hi], extra_delay_samples, flexible_modes (a list of
+/// {"freq_hz", "damping"} or a log grid {"freq_hz": [lo, hi, n], "damping":
+/// [lo, hi, n]}), multiplicative MODEL (a stable weight W_m). Missing keys keep
+/// synth::Uncertainty::Default(ts).
+synth::Uncertainty ParseUncertainty(const nlohmann::json& v, const std::string& path, double ts);
+constexpr size_t kMaxUncertaintyModes = 10000;
 
 /// Parses and validates a spec document; errors are InputError "<path>: <what>".
 Spec ParseSpec(const nlohmann::json& doc);
