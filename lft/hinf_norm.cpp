@@ -52,18 +52,38 @@ std::vector<double> SingularValueCrossings(const StateSpace& s, double gamma, do
   auto keep = [&](Complex lam) {
     if (std::abs(std::abs(lam) - 1.0) <= uc_tol) th.push_back(std::abs(std::arg(lam)));
   };
-  // F v = lambda E v, by QZ.
-  Eigen::GeneralizedEigenSolver<MatrixXd> ges;
+  // F v = lambda E v, by QZ. RealQZ itself, not GeneralizedEigenSolver: the
+  // latter's info() asserts (Debug builds) when QZ did not converge, so its
+  // failure could not be checked. The eigenvalues come from the generalized
+  // Schur form S, T as GeneralizedEigenSolver takes them: 1x1 blocks S_ii / T_ii,
+  // 2x2 blocks (with T's block diagonal) a conjugate pair.
+  Eigen::RealQZ<MatrixXd> qz(F.rows());
   bool qz_ok = false;
   if (method == CrossingMethod::kQz) {
-    ges.setMaxIterations(kQzIterationsPerRow * static_cast<Eigen::Index>(2 * n));
-    ges.compute(F, E, false);
-    qz_ok = ges.info() == Eigen::Success;
+    qz.setMaxIterations(kQzIterationsPerRow * static_cast<Eigen::Index>(2 * n));
+    qz.compute(F, E, false);
+    qz_ok = qz.info() == Eigen::Success;
   }
   if (qz_ok) {
-    for (Eigen::Index i = 0; i < 2 * n; ++i) {
-      const double b = ges.betas()[i];
-      if (b != 0.0) keep(ges.alphas()[i] / b);  // b = 0: an eigenvalue at infinity
+    const MatrixXd& S = qz.matrixS();
+    const MatrixXd& T = qz.matrixT();
+    const Eigen::Index N = S.rows();
+    for (Eigen::Index i = 0; i < N;) {
+      if (i == N - 1 || S(i + 1, i) == 0.0) {
+        if (T(i, i) != 0.0) keep(Complex(S(i, i) / T(i, i), 0.0));  // T_ii = 0: an eigenvalue at infinity
+        ++i;
+        continue;
+      }
+      const double a = T(i, i), b = T(i + 1, i + 1), beta = a * b;
+      Eigen::Matrix2d S2 = S.block<2, 2>(i, i) * Eigen::Vector2d(b, a).asDiagonal();
+      const double p = 0.5 * (S2(0, 0) - S2(1, 1));
+      const double z = std::sqrt(std::abs(p * p + S2(1, 0) * S2(0, 1)));
+      const Complex alpha(S2(1, 1) + p, beta > 0 ? z : -z);
+      if (beta != 0.0) {
+        keep(alpha / beta);
+        keep(std::conj(alpha) / beta);
+      }
+      i += 2;
     }
   } else {
     // QZ did not converge: the same eigenvalues by a shift-and-invert

@@ -65,4 +65,5 @@ target_compile_options(hinfdob_highorder_bench PRIVATE ${HINFDOB_WARNINGS})
 
 # The installed package, used by a separate project (find_package(hinfdob CONFIG)).
 add_test(NAME Install.ConsumerFindsThePackageAndDesignsTheExample
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/run.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/run.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                 "$<$<BOOL:${HINFDOB_SANITIZE}>:-fsanitize=address,undefined>")
