@@ -153,6 +153,16 @@ std::vector<double> MagnitudeCrossings(const StateSpace& G, double level) {
   return th;
 }
 
+std::vector<double> RealAxisCrossings(const StateSpace& L) {
+  RequireSiso(L, "RealAxisCrossings");
+  const FrequencyEvaluator ev(L);
+  const Fn f = [&](double th) {
+    const Complex l = ev(std::polar(1.0, th))(0, 0);
+    return l.imag() / std::abs(l);
+  };
+  return FindRoots(f, 1e-6 * kPi, kPi, PhaseCandidates(L));
+}
+
 LoopMargins Margins(const StateSpace& L) {
   RequireSiso(L, "Margins");
   LoopMargins m;
@@ -185,11 +195,7 @@ LoopMargins Margins(const StateSpace& L) {
   }
   // phase crossovers: sin(angle L) = 0 with Re L < 0; theta = pi (and 0) are
   // crossings whenever L is real negative there.
-  const Fn f = [&](double th) {
-    const Complex l = Lof(th);
-    return l.imag() / std::abs(l);
-  };
-  std::vector<double> th = FindRoots(f, 1e-6 * kPi, kPi, PhaseCandidates(L));
+  std::vector<double> th = RealAxisCrossings(L);
   const Complex l_pi = Lof(kPi);
   if (std::isfinite(l_pi.real()) && l_pi.real() < 0 && (th.empty() || th.back() < kPi * (1 - kSameRootTol)))
     th.push_back(kPi);

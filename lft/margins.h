@@ -65,6 +65,10 @@ struct LoopMargins {
 /// Margins of the SISO loop gain L (throws std::invalid_argument if not SISO).
 LoopMargins Margins(const StateSpace& L);
 
+/// theta in (0, pi) (rad/sample, sorted) where L(e^{j theta}) is real (Im L = 0),
+/// of either sign, for SISO L, found and refined as described above.
+std::vector<double> RealAxisCrossings(const StateSpace& L);
+
 /// All frequencies (rad/s, sorted, in (0, pi/Ts]) where |G(e^{j w Ts})| = level,
 /// for SISO G, found and refined as described above.
 std::vector<double> MagnitudeCrossings(const StateSpace& G, double level);

@@ -18,36 +18,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
 // Two candidate gains closer than this (relative) are one boundary.
 constexpr double kSameGainRelTol = 1e-9;
-// A theta grid of the real-axis crossings' sign changes (as Margins' sweep).
-constexpr int kRealAxisGridPoints = 4000;
 
 void RequireSiso(const StateSpace& s, const char* what) {
   if (s.inputs() != 1 || s.outputs() != 1) throw std::invalid_argument(std::string(what) + ": model is not SISO");
 }
 
-// theta in [0, pi] where Im L(e^{j theta}) changes sign on a dense log grid and
-// at both ends, refined by bisection to rounding.
-std::vector<double> RealAxisThetas(const StateSpace& L) {
-  const FrequencyEvaluator ev(L);
-  auto im = [&](double th) {
-    const Complex l = ev(std::polar(1.0, th))(0, 0);
-    return l.imag() / std::max(std::abs(l), 1e-300);
-  };
-  std::vector<double> grid{0.0};
-  for (int i = 0; i <= kRealAxisGridPoints; ++i)
-    grid.push_back(kPi * std::pow(10.0, -6.0 * (1.0 - static_cast<double>(i) / kRealAxisGridPoints)));
-  std::vector<double> th{0.0, kPi};
-  for (size_t i = 1; i + 1 < grid.size(); ++i) {
-    double a = grid[i], b = grid[i + 1], fa = im(a), fb = im(b);
-    if (!(fa * fb < 0)) continue;
-    for (int k = 0; k < 100 && b - a > 1e-15; ++k) {
-      const double c = 0.5 * (a + b), fc = im(c);
-      if (fa * fc <= 0) b = c, fb = fc; else a = c, fa = fc;
-    }
-    th.push_back(0.5 * (a + b));
-  }
-  return th;
-}
 }  // namespace
 
 double ClosedLoopSpectralRadius(const StateSpace& L, double k) {
@@ -67,7 +42,10 @@ GainRange StableGainRange(const StateSpace& L) {
   g.stable = true;
   const FrequencyEvaluator ev(L);
   std::vector<double> cand;
-  for (double th : RealAxisThetas(L)) {
+  std::vector<double> thetas = RealAxisCrossings(L);
+  thetas.push_back(0.0);
+  thetas.push_back(kPi);
+  for (double th : thetas) {
     const Complex l = ev(std::polar(1.0, th))(0, 0);
     if (!std::isfinite(l.real()) || std::abs(l.imag()) > 1e-6 * std::abs(l) || l.real() == 0.0) continue;
     cand.push_back(-1.0 / l.real());

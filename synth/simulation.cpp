@@ -228,13 +228,17 @@ StageMetrics Stage(const Trace& tr, double ts, double on, double off, const Simu
   return s;
 }
 
+double RequiredDiskAlpha(const SimulationOptions& o, const lft::LoopMargins& hinf_hover) {
+  return o.conventional_min_disk_alpha > 0 ? o.conventional_min_disk_alpha : hinf_hover.disk.alpha;
+}
+
 SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o) {
   SimulationResult r;
   const double ts = m.plant.Ts, kp = o.position_gain;
   const lft::StateSpace Ch = HoverController(m, kp);
   r.hinf_hover_margins = lft::Margins(DobLoopGain(m.plant, Ch, hinf));
   r.baseline_hover_margins = lft::Margins(lft::Series(m.plant, Ch));
-  r.required_disk_alpha = o.conventional_min_disk_alpha > 0 ? o.conventional_min_disk_alpha : r.hinf_hover_margins.disk.alpha;
+  r.required_disk_alpha = RequiredDiskAlpha(o, r.hinf_hover_margins);
   r.conventional = DesignConventionalDob(m, o, r.required_disk_alpha);
   if (!r.conventional.ok) throw std::runtime_error("conventional DOB of [18]: " + r.conventional.message);
   r.baseline_hover_spectral_radius = lft::SpectralRadius(HoverLoop(m, nullptr, kp));

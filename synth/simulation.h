@@ -62,6 +62,9 @@ struct ConventionalDob {
   lft::LoopMargins margins;
 };
 ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOptions& o, double min_disk_alpha);
+/// The disk margin the conventional DOB is tuned to: conventional_min_disk_alpha
+/// when set, else the H-inf DOB's on the hover loop (hinf_hover: its margins).
+double RequiredDiskAlpha(const SimulationOptions& o, const lft::LoopMargins& hinf_hover);
 
 /// One controller's run through one scenario.
 struct Trace {

@@ -83,9 +83,7 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
   const synth::SimulationOptions& so = l.spec.simulation;
   // The conventional DOB as simulate tunes it (to the H-inf DOB's hover disk margin).
   const lft::StateSpace Ch = synth::HoverController(m, so.position_gain);
-  const double alpha = so.conventional_min_disk_alpha > 0
-                           ? so.conventional_min_disk_alpha
-                           : lft::Margins(synth::DobLoopGain(m.plant, Ch, l.dob)).disk.alpha;
+  const double alpha = synth::RequiredDiskAlpha(so, lft::Margins(synth::DobLoopGain(m.plant, Ch, l.dob)));
   const synth::ConventionalDob conv = synth::DesignConventionalDob(m, so, alpha);
   if (!conv.ok) {
     std::cerr << "hinfdob: conventional DOB of [18]: " << conv.message << "\n";
