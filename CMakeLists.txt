@@ -82,6 +82,7 @@ add_library(hinfdob_synth STATIC
   synth/dob_analysis.cpp
   synth/simulation.cpp
   synth/robustness.cpp
+  synth/family_hover.cpp
   synth/float32_check.cpp
   synth/design.cpp)
 target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi Threads::Threads)

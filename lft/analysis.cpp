@@ -31,6 +31,24 @@ double SpectralRadius(const StateSpace& sys) {
 
 bool IsStable(const StateSpace& sys, double margin) { return SpectralRadius(sys) < 1.0 - margin; }
 
+double H2Norm(const StateSpace& sys) {
+  RequireFinite(sys, "H2Norm");
+  double sq = sys.D.squaredNorm();
+  if (sys.order() > 0) {
+    if (SpectralRadius(sys) >= 1.0) throw std::domain_error("H2Norm: the system is not stable");
+    // P_{k+1} = P_k + A_k P_k A_k', A_{k+1} = A_k^2: after k steps P sums 2^k terms.
+    MatrixXd Ak = sys.A, P = sys.B * sys.B.transpose();
+    for (int k = 0; k < 128; ++k) {
+      const MatrixXd add = Ak * P * Ak.transpose();
+      P += add;
+      if (add.norm() <= kH2DoublingRelTol * P.norm()) break;
+      Ak = (Ak * Ak).eval();
+    }
+    sq += (sys.C * P * sys.C.transpose()).trace();
+  }
+  return std::sqrt(sq);
+}
+
 Roots InvariantZeros(const StateSpace& sys) {
   if (sys.inputs() != sys.outputs())
     throw std::invalid_argument("InvariantZeros: system must be square");

@@ -38,6 +38,17 @@ inline constexpr double kIntegratorPoleTol = 1e-6;
 Roots InvariantZeros(const StateSpace& sys);
 inline constexpr double kInfiniteEigRatio = 1e10;
 
+/// Squared-Smith doubling stops once the added term A^(2^k) P A^(2^k)' is below
+/// this fraction of ||P||: the sum's next terms are then below rounding.
+inline constexpr double kH2DoublingRelTol = 1e-17;
+
+/// H2 norm of a stable discrete system: sqrt(trace(C P C' + D D')), P the
+/// controllability Gramian (P = A P A' + B B', by squared-Smith doubling).
+/// For white noise of unit variance at the inputs it is the RMS of the outputs'
+/// stationary response (summed over outputs). Throws std::domain_error for an
+/// unstable or non-finite system.
+double H2Norm(const StateSpace& sys);
+
 /// Orthogonal staircase (Kalman) reduction to the controllable part of (A, B):
 /// ranks are decided by SVD with threshold rel_tol * max(||A||, ||B||, 1).
 StateSpace ControllablePart(const StateSpace& sys, double rel_tol = kMinrealRelTol);

@@ -40,6 +40,15 @@ void SynthesisOptions::Validate() const {
   if (!(memory_limit_mib >= 16 && memory_limit_mib <= 1048576)) bad("memory_limit_mib", "must be in [16, 1048576]");
 }
 
+const char* ToString(ConventionalTuning t) { return t == ConventionalTuning::kPaper ? "paper" : "disk_margin"; }
+
+bool ParseConventionalTuning(const std::string& text, ConventionalTuning* t) {
+  if (text == "paper") *t = ConventionalTuning::kPaper;
+  else if (text == "disk_margin") *t = ConventionalTuning::kDiskMargin;
+  else return false;
+  return true;
+}
+
 // The wind force that moves the example's baseline about 0.6 m at worst in the
 // constant stage, as in the paper's tables (docs/benchmarks.md); negative so that
 // the wind first pushes toward -x as in the paper's Fig. 14.

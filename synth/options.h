@@ -50,6 +50,20 @@ struct SynthesisOptions {
   void Validate() const;
 };
 
+/// How the conventional DOB's tau is chosen (SimulationOptions::conventional_tuning).
+enum class ConventionalTuning {
+  /// As the paper tuned it in flight: tau is raised until the DOB makes no plant
+  /// of the family unstable that the baseline flies on, and the measurement
+  /// noise puts no more RMS into u_e than with the H-inf DOB.
+  kPaper,
+  /// tau is raised until the hover loop's disk margin reaches the H-inf DOB's
+  /// (or conventional_min_disk_alpha): the two DOBs at equal nominal robustness.
+  kDiskMargin,
+};
+/// "paper", "disk_margin".
+const char* ToString(ConventionalTuning t);
+bool ParseConventionalTuning(const std::string& text, ConventionalTuning* t);
+
 /// The hover-in-wind experiment (the spec's "simulation" object; paper section IV).
 struct SimulationOptions {
   /// Position P gain (m/s per m), PX4's MPC_XY_P: v_sp = -position_gain * x.
@@ -72,7 +86,9 @@ struct SimulationOptions {
   /// A stage ends when |error| stays below settle_band_m for settle_hold_s after
   /// the last wind-off (paper: "position error less than 1 cm").
   double settle_band_m = 0.01, settle_hold_s = 1.0;
-  /// The conventional DOB's tau is raised from small until the hover loop is
+  /// The rule that tunes the conventional DOB's tau.
+  ConventionalTuning conventional_tuning = ConventionalTuning::kPaper;
+  /// kDiskMargin: the conventional DOB's tau is raised from small until the hover loop is
   /// stable with at least this symmetric disk margin (alpha 0.5: +-4.4 dB, +-28 deg).
   /// 0 (the default): the H-inf DOB's own hover-loop disk margin, so that both
   /// DOBs are compared at equal robustness.

@@ -9,6 +9,7 @@
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
 #include "synth/dob_analysis.h"
+#include "synth/splitmix.h"
 
 namespace hinfdob::synth {
 
@@ -52,6 +53,62 @@ lft::StateSpace FlexibleModeModel(double freq_hz, double damping, double ts) {
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 2);
   C(0, 0) = 1.0;
   return lft::StateSpace(E.topLeftCorner(2, 2), E.topRightCorner(2, 1), C, Eigen::MatrixXd::Zero(1, 1), ts);
+}
+
+std::string FamilyMember::Describe() const {
+  if (gain == 1.0 && delay == 0 && !has_mode) return "nominal";
+  std::string s = "gain " + Num(gain) + ", delay " + std::to_string(delay);
+  if (has_mode) s += ", mode " + Num(mode.freq_hz) + " Hz / " + Num(mode.damping);
+  return s;
+}
+
+lft::StateSpace FamilyMember::Apply(const lft::StateSpace& G) const {
+  lft::StateSpace p = G;
+  p.C *= gain;
+  p.D *= gain;
+  if (has_mode) p = lft::Series(FlexibleModeModel(mode.freq_hz, mode.damping, G.Ts), p);
+  return delay > 0 ? lft::WithDelay(p, delay) : p;
+}
+
+FamilyMember FamilyMember::Draw(const Uncertainty& u, unsigned long long index) {
+  // A SplitMix64 stream per member, started at a hash of (seed, index): the
+  // starting points are scattered over 2^64, so the few steps a draw takes never
+  // run into another member's stream (consecutive raw states would: each step
+  // adds the same constant).
+  unsigned long long s = u.monte_carlo_seed;
+  unsigned long long state = SplitMix64Next(s) ^ index;
+  state = SplitMix64Next(state);
+  FamilyMember m;
+  m.gain = u.gain_low * std::pow(u.gain_high / u.gain_low, SplitMix64Uniform(state));
+  m.delay = static_cast<int>(SplitMix64Next(state) % static_cast<unsigned long long>(u.extra_delay_samples + 1));
+  if (!u.modes.empty()) {
+    m.has_mode = true;
+    m.mode = u.modes[SplitMix64Next(state) % u.modes.size()];
+  }
+  return m;
+}
+
+std::vector<FamilyMember> FamilyCorners(const Uncertainty& u) {
+  std::vector<FamilyMember> v;
+  std::vector<int> delays{0};
+  if (u.extra_delay_samples > 0) delays.push_back(u.extra_delay_samples);
+  std::vector<double> gains{u.gain_low};
+  if (u.gain_low < 1.0 && 1.0 < u.gain_high) gains.push_back(1.0);
+  if (u.gain_high > u.gain_low) gains.push_back(u.gain_high);
+  for (double g : gains)
+    for (int d : delays) {
+      FamilyMember m;
+      m.gain = g;
+      m.delay = d;
+      v.push_back(m);
+    }
+  for (const FlexibleMode& mode : u.modes) {
+    FamilyMember m;
+    m.has_mode = true;
+    m.mode = mode;
+    v.push_back(m);
+  }
+  return v;
 }
 
 LoopRobustness AnalyzeLoopRobustness(const lft::StateSpace& G, const lft::StateSpace& C, const lft::StateSpace* dob,
@@ -100,6 +157,32 @@ LoopRobustness AnalyzeLoopRobustness(const lft::StateSpace& G, const lft::StateS
                            " flexible modes unstable");
   r.family_stable = r.violations.empty();
   return r;
+}
+
+
+std::vector<std::string> NewInstabilities(const LoopRobustness& dob, const LoopRobustness& base, const Uncertainty& u) {
+  std::vector<std::string> v;
+  if (!base.nominal_stable) return v;
+  if (!dob.nominal_stable) return {"unstable on the nominal plant"};
+  // gains of the family the baseline tolerates (an open interval at the baseline's ends)
+  const double lo = std::max(u.gain_low, base.gain_range.low), hi = std::min(u.gain_high, base.gain_range.high);
+  if (lo < hi && (dob.gain_range.low > lo || (dob.gain_range.low == lo && lo == u.gain_low) ||
+                  dob.gain_range.high < hi || (dob.gain_range.high == hi && hi == u.gain_high)))
+    v.push_back("gain range (" + Num(dob.gain_range.low) + ", " + Num(dob.gain_range.high) + ") does not cover [" +
+                Num(lo) + ", " + Num(hi) + "], where the baseline is stable");
+  const int delay = std::min(u.extra_delay_samples, base.delay_margin_samples);
+  if (dob.delay_margin_samples < delay)
+    v.push_back("delay margin " + std::to_string(dob.delay_margin_samples) + " samples < " + std::to_string(delay) +
+                ", which the baseline tolerates");
+  if (dob.multiplicative_margin && base.multiplicative_margin && *base.multiplicative_margin >= 1.0 &&
+      *dob.multiplicative_margin < 1.0)
+    v.push_back("multiplicative margin " + Num(*dob.multiplicative_margin) + " < 1 (the baseline's " +
+                Num(*base.multiplicative_margin) + ")");
+  int modes = 0;
+  for (size_t i = 0; i < dob.modes.size() && i < base.modes.size(); ++i) modes += base.modes[i].stable && !dob.modes[i].stable;
+  if (modes > 0)
+    v.push_back(std::to_string(modes) + " flexible modes unstable that the baseline tolerates");
+  return v;
 }
 
 }  // namespace hinfdob::synth

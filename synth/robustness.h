@@ -29,6 +29,10 @@ struct Uncertainty {
   int extra_delay_samples = 3;             ///< G -> z^-e G, e = 0..this
   std::vector<FlexibleMode> modes;         ///< G -> M(f, zeta) G
   std::optional<lft::StateSpace> multiplicative;  ///< W_m
+  /// The hover-in-wind Monte-Carlo of `robust`: this many members drawn with
+  /// this seed (FamilyMember::Draw).
+  int monte_carlo_samples = 100;
+  unsigned long long monte_carlo_seed = 1;
   /// The defaults at sample time ts: gain 0.5-2, 3 samples, modes from 2 Hz to
   /// 0.95 Nyquist (12 log-spaced frequencies) x damping 0.005-0.2 (6 log-spaced).
   static Uncertainty Default(double ts);
@@ -59,9 +63,39 @@ struct LoopRobustness {
   std::vector<std::string> violations;
 };
 
+/// One plant of the family: k z^-delay M(f, zeta) G.
+struct FamilyMember {
+  double gain = 1.0;
+  int delay = 0;
+  bool has_mode = false;
+  FlexibleMode mode;
+  /// "gain 1.3, delay 2, mode 8.1 Hz / 0.005" ("nominal" for the design plant).
+  std::string Describe() const;
+  lft::StateSpace Apply(const lft::StateSpace& G) const;
+  /// Member `index` of the seeded Monte-Carlo: gain log-uniform in
+  /// [gain_low, gain_high], delay uniform in 0..extra_delay_samples, one mode
+  /// drawn uniformly from the list (none if it is empty). Each index has its
+  /// own SplitMix64 stream (seed, index), so a draw does not depend on how many
+  /// others are drawn or in which order.
+  static FamilyMember Draw(const Uncertainty& u, unsigned long long index);
+};
+/// The family's corners: gains {low, 1 if inside, high} x delays {0, max},
+/// and the design plant with each mode of the list.
+std::vector<FamilyMember> FamilyCorners(const Uncertainty& u);
+
 /// G the plant, C the controller (u = -C y_m), dob nullptr or [D1 D2]
 /// (inputs [u_e, y_m]).
 LoopRobustness AnalyzeLoopRobustness(const lft::StateSpace& G, const lft::StateSpace& C, const lft::StateSpace* dob,
                                      const Uncertainty& u);
+
+/// The members of the family on which `baseline` (the loop without a DOB) is
+/// stable and `with_dob` is not, each described: gains in the family and in the
+/// baseline's range outside the DOB loop's, delays up to the smaller of the two
+/// limits beyond its delay margin, modes stable without and unstable with the
+/// DOB, a multiplicative margin below 1 where the baseline's is not. Empty: the
+/// DOB destabilizes nothing the aircraft could be, given that it flies with the
+/// baseline (the paper's "tau raised until the aircraft stops vibrating").
+std::vector<std::string> NewInstabilities(const LoopRobustness& with_dob, const LoopRobustness& baseline,
+                                          const Uncertainty& u);
 
 }  // namespace hinfdob::synth

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "lft/analysis.h"
 #include "lft/interconnect.h"
 #include "lft/transfer_function.h"
 #include "synth/dob_analysis.h"
+#include "synth/splitmix.h"
 
 namespace hinfdob::synth {
 
@@ -45,15 +48,9 @@ double GaussianNoise::Next() {
     has_spare_ = false;
     return spare_;
   }
-  auto bits = [this] {  // SplitMix64
-    unsigned long long z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  };
-  // uniform in (0, 1]: 53 random bits
-  const double u1 = (static_cast<double>(bits() >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(bits() >> 11) * 0x1.0p-53;
+  // uniform in (0, 1] (log of it finite) and in [0, 1): 53 random bits each
+  const double u1 = (static_cast<double>(SplitMix64Next(state_) >> 11) + 1.0) * 0x1.0p-53;
+  const double u2 = SplitMix64Uniform(state_);
   const double r = std::sqrt(-2.0 * std::log(u1));
   spare_ = r * std::sin(2.0 * kPi * u2);
   has_spare_ = true;
@@ -89,8 +86,37 @@ lft::StateSpace HoverLoop(const DobModels& m, const lft::StateSpace* dob, double
   return lft::Connect(S, Hy, Hw, Ky, Kw);
 }
 
+double NoiseActuatorGain(const DobModels& m, const lft::StateSpace* dob, double kp) {
+  return lft::H2Norm(lft::Select(HoverLoop(m, dob, kp), {2}, {1}));  // n -> u_e
+}
+
+ConventionalRequirement ConventionalRequirement::DiskMargin(double alpha) {
+  ConventionalRequirement r;
+  r.rule = ConventionalTuning::kDiskMargin;
+  r.min_disk_alpha = alpha;
+  return r;
+}
+
+ConventionalRequirement RequiredConventional(const DobModels& m, const SimulationOptions& o, const lft::StateSpace& hinf,
+                                             const Uncertainty& family) {
+  const lft::StateSpace Ch = HoverController(m, o.position_gain);
+  if (o.conventional_tuning == ConventionalTuning::kDiskMargin)
+    return ConventionalRequirement::DiskMargin(RequiredDiskAlpha(o, lft::Margins(DobLoopGain(m.plant, Ch, hinf))));
+  ConventionalRequirement r;
+  r.rule = ConventionalTuning::kPaper;
+  r.family = family;
+  r.baseline_hover = AnalyzeLoopRobustness(m.plant, Ch, nullptr, family);
+  r.max_noise_gain = NoiseActuatorGain(m, &hinf, o.position_gain);
+  return r;
+}
+
 ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOptions& o, double min_alpha) {
+  return DesignConventionalDob(m, o, ConventionalRequirement::DiskMargin(min_alpha));
+}
+
+ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOptions& o, const ConventionalRequirement& req) {
   ConventionalDob c;
+  c.rule = req.rule;
   const double ts = m.plant.Ts;
   const lft::Zpk g = lft::SsToZpk(m.plant);
   // integrator gain and DC group delay of the rest: G = k Ts/(z - 1) * H(z), H(1) = 1
@@ -120,6 +146,8 @@ ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOption
   c.T = std::max(ts, delay + (c.integrator ? 0.5 * ts : 0.0));
   const lft::StateSpace Ch = HoverController(m, o.position_gain);
   const bool fixed = o.conventional_tau_s > 0;
+  const bool paper = req.rule == ConventionalTuning::kPaper;
+  char buf[240];
   for (double tau = fixed ? o.conventional_tau_s : ts; tau <= kTauMax; tau *= kTauStep, ++c.tau_steps) {
     Eigen::VectorXd qden(3), qnum(1), gnum(3);
     qden << tau * tau, 2.0 * tau, 1.0;
@@ -144,22 +172,50 @@ ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOption
       c.message = "the given conventional_tau_s destabilizes the hover loop";
       return c;
     }
-    if (fixed || (mg.closed_loop_stable && mg.disk.alpha >= min_alpha)) {
-      c.ok = true;
-      c.tau = tau;
-      c.dob = dob;
-      c.margins = mg;
-      char buf[160];
-      if (fixed)
-        std::snprintf(buf, sizeof buf, "tau = %.4g s as given (disk margin %.3f)", tau, mg.disk.alpha);
-      else
-        std::snprintf(buf, sizeof buf, "tau = %.4g s after %d steps from Ts (disk margin %.3f >= %.3f)", tau,
-                      c.tau_steps, mg.disk.alpha, min_alpha);
-      c.message = buf;
-      return c;
+    if (!mg.closed_loop_stable) continue;
+    const double noise = NoiseActuatorGain(m, &dob, o.position_gain);
+    bool accept = fixed;
+    if (!fixed && !paper) accept = mg.disk.alpha >= req.min_disk_alpha;
+    if (!fixed && paper) {
+      // Both criteria are evaluated at every tau so that the tau each alone needs is reported.
+      const bool quiet = noise <= req.max_noise_gain;
+      if (quiet && c.tau_quiet == 0.0) c.tau_quiet = tau;
+      if (c.tau_family == 0.0 || quiet) {
+        c.new_instabilities =
+            NewInstabilities(AnalyzeLoopRobustness(m.plant, Ch, &dob, req.family), req.baseline_hover, req.family);
+        if (c.new_instabilities.empty() && c.tau_family == 0.0) c.tau_family = tau;
+      }
+      accept = quiet && c.new_instabilities.empty();
     }
+    if (!accept) continue;
+    c.ok = true;
+    c.tau = tau;
+    c.dob = dob;
+    c.margins = mg;
+    c.noise_gain = noise;
+    if (fixed)
+      std::snprintf(buf, sizeof buf, "tau = %.4g s as given (disk margin %.3f)", tau, mg.disk.alpha);
+    else if (paper)
+      std::snprintf(buf, sizeof buf,
+                    "tau = %.4g s after %d steps from Ts: stable wherever the baseline is on the plant family from "
+                    "tau %.4g s, noise gain n -> u_e at most the H-inf DOB's %.4g from tau %.4g s",
+                    tau, c.tau_steps, c.tau_family, req.max_noise_gain, c.tau_quiet);
+    else
+      std::snprintf(buf, sizeof buf, "tau = %.4g s after %d steps from Ts (disk margin %.3f >= %.3f)", tau,
+                    c.tau_steps, mg.disk.alpha, req.min_disk_alpha);
+    c.message = buf;
+    return c;
   }
-  c.message = "no tau up to 20 s gives a stable hover loop with the required disk margin";
+  if (paper) {
+    std::snprintf(buf, sizeof buf,
+                  "no tau up to %g s makes the hover loop stable wherever the baseline is on the family with noise "
+                  "gain n -> u_e at most the H-inf DOB's %.4g",
+                  kTauMax, req.max_noise_gain);
+    c.message = buf;
+    if (!c.new_instabilities.empty()) c.message += " (at the last tau tried: " + c.new_instabilities.front() + ")";
+  } else {
+    c.message = "no tau up to 20 s gives a stable hover loop with the required disk margin";
+  }
   return c;
 }
 
@@ -232,19 +288,7 @@ double RequiredDiskAlpha(const SimulationOptions& o, const lft::LoopMargins& hin
   return o.conventional_min_disk_alpha > 0 ? o.conventional_min_disk_alpha : hinf_hover.disk.alpha;
 }
 
-SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o) {
-  SimulationResult r;
-  const double ts = m.plant.Ts, kp = o.position_gain;
-  const lft::StateSpace Ch = HoverController(m, kp);
-  r.hinf_hover_margins = lft::Margins(DobLoopGain(m.plant, Ch, hinf));
-  r.baseline_hover_margins = lft::Margins(lft::Series(m.plant, Ch));
-  r.required_disk_alpha = RequiredDiskAlpha(o, r.hinf_hover_margins);
-  r.conventional = DesignConventionalDob(m, o, r.required_disk_alpha);
-  if (!r.conventional.ok) throw std::runtime_error("conventional DOB of [18]: " + r.conventional.message);
-  r.baseline_hover_spectral_radius = lft::SpectralRadius(HoverLoop(m, nullptr, kp));
-  r.hinf_hover_spectral_radius = lft::SpectralRadius(HoverLoop(m, &hinf, kp));
-  r.baseline_hover_stable = r.baseline_hover_spectral_radius < 1.0;
-  r.hinf_hover_stable = r.hinf_hover_spectral_radius < 1.0;
+std::vector<Scenario> WindScenarios(const SimulationOptions& o, double ts) {
   struct Def {
     const char* name;
     double wind_s;
@@ -252,6 +296,7 @@ SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& h
   };
   const Def defs[] = {{"constant", o.constant_duration_s, 1}, {"periodic", o.periodic_half_period_s, o.periodic_cycles}};
   GaussianNoise noise(static_cast<unsigned long long>(o.seed));
+  std::vector<Scenario> out;
   for (const Def& def : defs) {
     Scenario s;
     s.name = def.name;
@@ -268,14 +313,56 @@ SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& h
       s.d.push_back(on ? o.wind_amplitude : 0.0);
       s.n.push_back(o.noise_std * noise.Next());
     }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<Scenario> RunScenarios(const DobModels& m, const lft::StateSpace& conventional, const lft::StateSpace& hinf,
+                                   const SimulationOptions& o) {
+  const double ts = m.plant.Ts, kp = o.position_gain;
+  std::vector<Scenario> out = WindScenarios(o, ts);
+  for (Scenario& s : out) {
     s.baseline = SimulateHover(m, nullptr, kp, s.d, s.n, o.actuator_limit);
-    s.conventional = SimulateHover(m, &r.conventional.dob, kp, s.d, s.n, o.actuator_limit);
+    s.conventional = SimulateHover(m, &conventional, kp, s.d, s.n, o.actuator_limit);
     s.hinf = SimulateHover(m, &hinf, kp, s.d, s.n, o.actuator_limit);
     s.m_baseline = Stage(s.baseline, ts, s.wind_on_s, s.wind_off_s, o);
     s.m_conventional = Stage(s.conventional, ts, s.wind_on_s, s.wind_off_s, o);
     s.m_hinf = Stage(s.hinf, ts, s.wind_on_s, s.wind_off_s, o);
-    r.scenarios.push_back(std::move(s));
   }
+  return out;
+}
+
+SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o,
+                                    const Uncertainty& family, const lft::StateSpace* true_plant) {
+  SimulationResult r;
+  const double kp = o.position_gain;
+  // Both DOBs are designed (and the conventional one tuned) for the design plant.
+  r.requirement = RequiredConventional(m, o, hinf, family);
+  r.required_disk_alpha = r.requirement.min_disk_alpha;
+  r.conventional = DesignConventionalDob(m, o, r.requirement);
+  if (!r.conventional.ok) throw std::runtime_error("conventional DOB of [18]: " + r.conventional.message);
+  DobModels truth = m;
+  if (true_plant) {
+    truth.plant = *true_plant;
+    r.on_true_plant = true;
+  }
+  const lft::StateSpace Ch = HoverController(truth, kp);
+  r.hinf_hover_margins = lft::Margins(DobLoopGain(truth.plant, Ch, hinf));
+  r.baseline_hover_margins = lft::Margins(lft::Series(truth.plant, Ch));
+  r.baseline_hover_spectral_radius = lft::SpectralRadius(HoverLoop(truth, nullptr, kp));
+  r.hinf_hover_spectral_radius = lft::SpectralRadius(HoverLoop(truth, &hinf, kp));
+  r.baseline_hover_stable = r.baseline_hover_spectral_radius < 1.0;
+  r.hinf_hover_stable = r.hinf_hover_spectral_radius < 1.0;
+  r.conventional_hover_spectral_radius = lft::SpectralRadius(HoverLoop(truth, &r.conventional.dob, kp));
+  const bool conv_stable = r.conventional_hover_spectral_radius < 1.0;
+  auto gain = [&](const lft::StateSpace* dob, bool stable) {
+    return stable ? NoiseActuatorGain(truth, dob, kp) : std::numeric_limits<double>::infinity();
+  };
+  r.baseline_noise_gain = gain(nullptr, r.baseline_hover_stable);
+  r.conventional_noise_gain = gain(&r.conventional.dob, conv_stable);
+  r.hinf_noise_gain = gain(&hinf, r.hinf_hover_stable);
+  r.scenarios = RunScenarios(truth, r.conventional.dob, hinf, o);
   return r;
 }
 

@@ -20,6 +20,7 @@
 #include "lft/state_space.h"
 #include "synth/generalized_plant.h"
 #include "synth/options.h"
+#include "synth/robustness.h"
 
 namespace hinfdob::synth {
 
@@ -44,23 +45,52 @@ lft::StateSpace HoverController(const DobModels& m, double position_gain);
 /// [x, d_hat, u_e, y_m]. dob == nullptr: the baseline alone.
 lft::StateSpace HoverLoop(const DobModels& m, const lft::StateSpace* dob, double position_gain);
 
+/// The RMS of u_e that white measurement noise of unit standard deviation puts
+/// into the hover loop in steady state: ||n -> u_e||_2 (lft::H2Norm).
+/// dob == nullptr: the baseline alone.
+double NoiseActuatorGain(const DobModels& m, const lft::StateSpace* dob, double position_gain);
+
+/// What the conventional DOB's tau is raised until (SimulationOptions::conventional_tuning).
+struct ConventionalRequirement {
+  ConventionalTuning rule = ConventionalTuning::kDiskMargin;
+  double min_disk_alpha = 0.0;    ///< kDiskMargin: the hover loop's disk margin at least this
+  Uncertainty family;             ///< kPaper: NewInstabilities on this family must be empty
+  LoopRobustness baseline_hover;  ///< kPaper: the baseline's hover loop on `family`
+  double max_noise_gain = 0.0;    ///< kPaper: NoiseActuatorGain at most this (the H-inf DOB's)
+  static ConventionalRequirement DiskMargin(double alpha);
+};
+/// The requirement `o` asks for, the H-inf DOB `hinf` the reference.
+ConventionalRequirement RequiredConventional(const DobModels& m, const SimulationOptions& o, const lft::StateSpace& hinf,
+                                             const Uncertainty& family);
+
 /// The conventional DOB of [18] on this plant: a simplified, invertible nominal
 /// model Gn(s) = k / (s (T s + 1)) (k the integrator gain of G, T its DC group
 /// delay plus Ts/2 for the sampling) or k / (T s + 1) without integrator,
 /// Q(s) = 1 / ((tau s)^2 + 2 tau s + 1), both discretized by Tustin; D1 = -Q,
 /// D2 = Q Gn^-1. tau starts at Ts and grows by kTauStep until the hover loop is
-/// stable with disk margin >= min_disk_alpha.
+/// stable and the requirement holds (o.conventional_tau_s > 0: that tau, as given).
 inline constexpr double kTauStep = 1.1;
 inline constexpr double kTauMax = 20.0;  ///< seconds: beyond it the design is reported as failed
 struct ConventionalDob {
   bool ok = false;
   std::string message;
+  ConventionalTuning rule = ConventionalTuning::kDiskMargin;
   double k = 0.0, T = 0.0, tau = 0.0;
   bool integrator = true;
   int tau_steps = 0;
   lft::StateSpace dob;  ///< inputs [u_e, y_m], output d_hat
   lft::LoopMargins margins;
+  double noise_gain = 0.0;  ///< NoiseActuatorGain on the hover loop
+  /// kPaper: what the DOB destabilizes at the accepted tau (empty) or, when no
+  /// tau works, at the last one tried.
+  std::vector<std::string> new_instabilities;
+  /// kPaper: the first tau of the scan at which each criterion alone held
+  /// (0: none up to where the scan stopped): stable wherever the baseline is
+  /// on the family, and noise gain at most the H-inf DOB's.
+  double tau_family = 0.0, tau_quiet = 0.0;
 };
+ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOptions& o, const ConventionalRequirement& req);
+/// The kDiskMargin rule with this disk margin.
 ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOptions& o, double min_disk_alpha);
 /// The disk margin the conventional DOB is tuned to: conventional_min_disk_alpha
 /// when set, else the H-inf DOB's on the hover loop (hinf_hover: its margins).
@@ -98,17 +128,35 @@ struct Scenario {
   StageMetrics m_baseline, m_conventional, m_hinf;
 };
 
+/// The experiment's two wind inputs (constant, periodic) at sample time ts:
+/// name, t, d, n (seeded by o.seed) and the wind times; no traces yet.
+std::vector<Scenario> WindScenarios(const SimulationOptions& o, double ts);
+
+/// The two wind scenarios of the experiment (constant, periodic) on truth.plant
+/// (the plant simulated) for the baseline, `conventional` and `hinf`.
+std::vector<Scenario> RunScenarios(const DobModels& truth, const lft::StateSpace& conventional,
+                                   const lft::StateSpace& hinf, const SimulationOptions& o);
+
 struct SimulationResult {
   ConventionalDob conventional;
-  double required_disk_alpha = 0.0;  ///< what the conventional DOB was tuned to
+  ConventionalRequirement requirement;  ///< what the conventional DOB was tuned to
+  double required_disk_alpha = 0.0;     ///< kDiskMargin's alpha (the requirement's)
+  bool on_true_plant = false;           ///< simulated on a plant other than the design plant
+  /// NoiseActuatorGain of the three controllers on the simulated plant.
+  double baseline_noise_gain = 0.0, conventional_noise_gain = 0.0, hinf_noise_gain = 0.0;
   lft::LoopMargins hinf_hover_margins, baseline_hover_margins;  ///< at the plant input, position loop closed
   bool hinf_hover_stable = false, baseline_hover_stable = false;
   double hinf_hover_spectral_radius = 0.0, baseline_hover_spectral_radius = 0.0;
+  double conventional_hover_spectral_radius = 0.0;
   std::vector<Scenario> scenarios;  ///< constant, periodic
 };
 
-/// The whole experiment for the H-inf DOB `hinf` (inputs [u_e, y_m]).
-/// Throws std::runtime_error if the conventional DOB cannot be tuned.
-SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o);
+/// The whole experiment for the H-inf DOB `hinf` (inputs [u_e, y_m]), designed
+/// (as the conventional DOB is tuned) for m.plant, with `family` the plant
+/// family of the kPaper rule. true_plant: the plant simulated (and whose
+/// margins are reported) instead of m.plant. Throws std::runtime_error if the
+/// conventional DOB cannot be tuned.
+SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o,
+                                    const Uncertainty& family, const lft::StateSpace* true_plant = nullptr);
 
 }  // namespace hinfdob::synth

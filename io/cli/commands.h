@@ -23,7 +23,8 @@ int RunSdp(const std::string& path, bool as_json);
 int RunExportSdpa(const std::string& spec_path, const std::string& out_file);
 int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_json, bool trace);
 int RunBode(const std::string& result_path, const std::string& out_dir, bool as_json);
-int RunSimulate(const std::string& spec_path, const std::string& result_path, const std::string& out_dir,
+int RunSimulate(const std::string& spec_path, const std::string& result_path, const std::string& plant_path,
+                const std::string& out_dir,
                 bool as_json);
 int RunSweep(const std::string& spec_path, const std::string& grid_path, const std::string& out_dir, int threads,
              const std::string& shard);

@@ -58,12 +58,15 @@ int main(int argc, char** argv) {
   (void)base_opt;
   (void)write_opt;
 
-  std::string sim_spec, sim_result, sim_out;
+  std::string sim_spec, sim_result, sim_out, sim_plant;
   bool sim_json = false;
   CLI::App* simulate = app.add_subcommand(
       "simulate", "Hover-in-wind simulation: baseline vs conventional DOB [18] vs H-inf DOB (paper Tables I-II)");
   simulate->add_option("SPEC", sim_spec, "spec file (JSON); its \"simulation\" object sets the experiment")->required();
   simulate->add_option("--result", sim_result, "result.json of synth (default: synthesize now)");
+  simulate->add_option("--plant", sim_plant,
+                       "true plant (JSON model: tf, zpk, factors or ss) to run the DOBs on instead of the spec's "
+                       "(overrides simulation.true_plant)");
   simulate->add_option("--out", sim_out, "output folder")->required();
   simulate->add_flag("--json", sim_json, "print simulation.json to stdout");
 
@@ -106,7 +109,7 @@ int main(int argc, char** argv) {
     if (*exsdpa) return RunExportSdpa(ex_spec, ex_out);
     if (*bode) return RunBode(bode_result, bode_out, bode_json);
     if (*check) return RunCheck(check_result, check_base, check_write);
-    if (*simulate) return RunSimulate(sim_spec, sim_result, sim_out, sim_json);
+    if (*simulate) return RunSimulate(sim_spec, sim_result, sim_plant, sim_out, sim_json);
     if (*robust) return RunRobust(rb_result, rb_unc, rb_out, rb_json);
     if (*sweep) return RunSweep(sw_spec, sw_grid, sw_out, sw_threads, sw_shard);
   } catch (const hinfdob::io::InputError& e) {

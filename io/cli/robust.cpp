@@ -11,6 +11,8 @@
 #include "io/format/json_path.h"
 #include "io/format/staged_dir.h"
 #include "io/report/plot.h"
+#include "io/report/simulation_report.h"
+#include "synth/family_hover.h"
 #include "synth/robustness.h"
 #include "synth/simulation.h"
 
@@ -59,11 +61,24 @@ void WriteModeMap(const Row& row, const std::string& path) {
 }
 
 std::string Cell(double v, const char* fmt) {
+  if (std::isnan(v)) return "-";
   if (!std::isfinite(v)) return v > 0 ? "inf" : "-inf";
   char b[32];
   std::snprintf(b, sizeof b, fmt, v);
   return b;
 }
+json MemberJson(const synth::FamilyMember& f) {
+  return {{"description", f.Describe()},
+          {"gain", f.gain},
+          {"delay_samples", f.delay},
+          {"mode", f.has_mode ? json{{"freq_hz", f.mode.freq_hz}, {"damping", f.mode.damping}} : json(nullptr)}};
+}
+
+// A controller of the comparison: the baseline (dob nullptr), a conventional DOB, the H-inf DOB.
+struct Controller {
+  std::string name;
+  const lft::StateSpace* dob = nullptr;
+};
 }  // namespace
 
 int RunRobust(const std::string& result_path, const std::string& uncertainty_path, const std::string& out_dir,
@@ -72,8 +87,9 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
   const LoadedResult l = LoadResult(result_path);
   synth::Uncertainty u = l.spec.uncertainty;
   if (!uncertainty_path.empty()) {
+    const json doc = io::ParseJsonFile(uncertainty_path);  // its errors name the file
     try {
-      u = io::ParseUncertainty(io::ParseJsonFile(uncertainty_path), "", l.spec.sample_time);
+      u = io::ParseUncertainty(doc, "", l.spec.sample_time);
     } catch (const io::InputError& e) {
       throw io::InputError(uncertainty_path + ": " + e.what());
     }
@@ -81,67 +97,142 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
   io::StagedDir out(out_dir, {result_path, uncertainty_path});
   const synth::DobModels m = l.spec.Models();
   const synth::SimulationOptions& so = l.spec.simulation;
-  // The conventional DOB as simulate tunes it (to the H-inf DOB's hover disk margin).
   const lft::StateSpace Ch = synth::HoverController(m, so.position_gain);
-  const double alpha = synth::RequiredDiskAlpha(so, lft::Margins(synth::DobLoopGain(m.plant, Ch, l.dob)));
-  const synth::ConventionalDob conv = synth::DesignConventionalDob(m, so, alpha);
-  if (!conv.ok) {
-    std::cerr << "hinfdob: conventional DOB of [18]: " << conv.message << "\n";
-    return kExitUnsolved;
+  // The conventional DOB under both tuning rules, each for the design plant.
+  std::vector<synth::ConventionalDob> conv;
+  for (synth::ConventionalTuning rule : {synth::ConventionalTuning::kPaper, synth::ConventionalTuning::kDiskMargin}) {
+    synth::SimulationOptions o = so;
+    o.conventional_tuning = rule;
+    conv.push_back(synth::DesignConventionalDob(m, o, synth::RequiredConventional(m, o, l.dob, u)));
   }
-  std::vector<Row> rows;
-  for (const auto& [loop, C] : {std::pair<std::string, lft::StateSpace>{"velocity", m.baseline}, {"hover", Ch}}) {
-    rows.push_back({"baseline", loop, synth::AnalyzeLoopRobustness(m.plant, C, nullptr, u)});
-    rows.push_back({"conventional", loop, synth::AnalyzeLoopRobustness(m.plant, C, &conv.dob, u)});
-    rows.push_back({"hinf", loop, synth::AnalyzeLoopRobustness(m.plant, C, &l.dob, u)});
-  }
+  std::vector<Controller> ctl{{"baseline", nullptr}};
+  std::vector<std::string> failing;
   json j = {{"hinfdob_robust", 1},
             {"result", result_path},
             {"uncertainty",
              {{"gain_scale", {u.gain_low, u.gain_high}},
               {"extra_delay_samples", u.extra_delay_samples},
               {"flexible_modes", u.modes.size()},
-              {"multiplicative", u.multiplicative.has_value()}}},
-            {"conventional", {{"tuning", "disk_margin"}, {"tau_s", conv.tau}, {"disk_alpha", alpha}}}};
-  std::vector<std::string> failing;
+              {"multiplicative", u.multiplicative.has_value()},
+              {"monte_carlo", {{"samples", u.monte_carlo_samples}, {"seed", u.monte_carlo_seed}}}}}};
+  for (const synth::ConventionalDob& c : conv) {
+    const std::string rule = synth::ToString(c.rule);
+    j["conventional_tuning"][rule] = {{"ok", c.ok},
+                                      {"tau_s", c.ok ? json(c.tau) : json(nullptr)},
+                                      {"tau_family_s", c.tau_family > 0 ? json(c.tau_family) : json(nullptr)},
+                                      {"tau_quiet_s", c.tau_quiet > 0 ? json(c.tau_quiet) : json(nullptr)},
+                                      {"noise_to_u_e_gain", c.ok ? json(c.noise_gain) : json(nullptr)},
+                                      {"message", c.message}};
+    if (c.ok)
+      ctl.push_back({"conventional_" + rule, &c.dob});
+    else
+      failing.push_back("conventional DOB [18] tuned '" + rule + "': " + c.message);
+  }
+  ctl.push_back({"hinf", &l.dob});
+
+  std::vector<Row> rows;
+  for (const auto& [loop, C] : {std::pair<std::string, lft::StateSpace>{"velocity", m.baseline}, {"hover", Ch}})
+    for (const Controller& c : ctl) rows.push_back({c.name, loop, synth::AnalyzeLoopRobustness(m.plant, C, c.dob, u)});
   for (const Row& r : rows) {
     j[r.controller][r.loop] = RowJson(r);
-    const std::string svg = "modes_" + r.controller + "_" + r.loop + ".svg";
-    if (!r.r.modes.empty()) WriteModeMap(r, out.File(svg).string());
+    if (!r.r.modes.empty()) WriteModeMap(r, out.File("modes_" + r.controller + "_" + r.loop + ".svg").string());
     if (!r.r.family_stable) failing.push_back(r.controller + " (" + r.loop + " loop): " + [&] {
       std::string s;
       for (const auto& v : r.r.violations) s += (s.empty() ? "" : "; ") + v;
       return s;
     }());
   }
+
+  // Hover in wind over the family: its corners, then the Monte-Carlo members.
+  std::vector<synth::FamilyMember> members = synth::FamilyCorners(u);
+  const size_t corners = members.size();
+  for (const synth::FamilyMember& f : synth::MonteCarloMembers(u)) members.push_back(f);
+  std::vector<const lft::StateSpace*> dobs;
+  for (const Controller& c : ctl) dobs.push_back(c.dob);
+  const auto runs = synth::HoverOnFamily(m, dobs, members, so);
+  struct HoverRow {
+    synth::HoverSummary mc, all;
+  };
+  std::vector<HoverRow> hover;
+  j["hover_family"] = {{"corners", corners}, {"monte_carlo_samples", members.size() - corners}};
+  for (size_t c = 0; c < ctl.size(); ++c) {
+    const std::vector<synth::MemberHover>& all = runs[c];
+    const std::vector<synth::MemberHover> mc(all.begin() + static_cast<long>(corners), all.end());
+    HoverRow h{synth::Summarize(mc), synth::Summarize(all)};
+    json unstable = json::array();
+    for (const auto& x : all)
+      if (!x.stable && unstable.size() < 20) unstable.push_back(x.member.Describe());
+    json worst = nullptr;
+    if (h.all.worst >= 0) {
+      const synth::MemberHover& w = all[static_cast<size_t>(h.all.worst)];
+      worst = MemberJson(w.member);
+      worst["constant"] = io::StageJson(w.constant);
+      worst["periodic"] = io::StageJson(w.periodic);
+    }
+    j["hover_family"][ctl[c].name] = {
+        {"monte_carlo",
+         {{"unstable", h.mc.unstable},
+          {"median_mean_abs_error", io::FiniteOrNull(h.mc.median_mean_error)},
+          {"worst_mean_abs_error", io::FiniteOrNull(h.mc.worst_mean_error)}}},
+        {"members", h.all.members},
+        {"unstable", h.all.unstable},
+        {"unstable_members_first_20", unstable},
+        {"worst_plant", worst}};
+    if (h.all.unstable > 0)
+      failing.push_back(ctl[c].name + " (hover in wind): unstable on " + std::to_string(h.all.unstable) + " of " +
+                        std::to_string(h.all.members) + " members, e.g. " + unstable.front().get<std::string>());
+    hover.push_back(h);
+  }
   j["family_stable"] = failing.empty();
+  j["failing"] = failing;
   out.WriteText("robust.json", j.dump(2) + "\n");
   out.Commit();
   if (as_json) {
     std::cout << j.dump(2) << "\n";
-  } else {
-    std::printf("robustness of '%s' on the plant family: gain %.3g-%.3g, up to %d samples of delay, %zu flexible "
-                "modes%s\n",
-                l.spec.name.c_str(), u.gain_low, u.gain_high, u.extra_delay_samples, u.modes.size(),
-                u.multiplicative ? ", a multiplicative weight" : "");
-    std::printf("conventional DOB [18]: tau %.4g s (tuned to the H-inf DOB's hover disk margin %.3f)\n\n", conv.tau,
-                alpha);
-    std::printf("%-13s %-8s  %-21s  %-14s  %-9s  %-12s  %s\n", "controller", "loop", "stable gain range",
-                "delay margin", "mult.", "modes stable", "family");
-    for (const Row& r : rows) {
-      const auto& x = r.r;
-      const std::string range = x.nominal_stable ? "(" + Cell(x.gain_range.low, "%.3g") + ", " +
-                                                       Cell(x.gain_range.high, "%.3g") + ")"
-                                                 : "unstable";
-      char dm[32];
-      std::snprintf(dm, sizeof dm, "%d (%.3f s)", x.delay_margin_samples, x.delay_margin_s);
-      std::printf("%-13s %-8s  %-21s  %-14s  %-9s  %-12s  %s\n", r.controller.c_str(), r.loop.c_str(), range.c_str(),
-                  dm, x.multiplicative_margin ? Cell(*x.multiplicative_margin, "%.3g").c_str() : "-",
-                  Cell(100.0 * x.modes_stable_fraction, "%.0f %%").c_str(), x.family_stable ? "stable" : "UNSTABLE");
-    }
-    for (const auto& f : failing) std::printf("  unstable in the family: %s\n", f.c_str());
-    std::printf("wrote %s/robust.json and the flexible-mode maps (modes_<controller>_<loop>.svg)\n", out_dir.c_str());
+    return failing.empty() ? kExitOk : kExitUnsolved;
   }
+  std::printf("robustness of '%s' on the plant family: gain %.3g-%.3g, up to %d samples of delay, %zu flexible "
+              "modes%s\n",
+              l.spec.name.c_str(), u.gain_low, u.gain_high, u.extra_delay_samples, u.modes.size(),
+              u.multiplicative ? ", a multiplicative weight" : "");
+  for (const synth::ConventionalDob& c : conv)
+    std::printf("conventional DOB [18], tuning '%s': %s\n", synth::ToString(c.rule), c.message.c_str());
+  std::printf("\n%-25s %-8s  %-21s  %-14s  %-9s  %-12s  %s\n", "controller", "loop", "stable gain range",
+              "delay margin", "mult.", "modes stable", "family");
+  for (const Row& r : rows) {
+    const auto& x = r.r;
+    const std::string range = x.nominal_stable ? "(" + Cell(x.gain_range.low, "%.3g") + ", " +
+                                                     Cell(x.gain_range.high, "%.3g") + ")"
+                                               : "unstable";
+    char dm[32];
+    std::snprintf(dm, sizeof dm, "%d (%.3f s)", x.delay_margin_samples, x.delay_margin_s);
+    std::printf("%-25s %-8s  %-21s  %-14s  %-9s  %-12s  %s\n", r.controller.c_str(), r.loop.c_str(),
+                range.c_str(), dm, x.multiplicative_margin ? Cell(*x.multiplicative_margin, "%.3g").c_str() : "-",
+                Cell(100.0 * x.modes_stable_fraction, "%.0f %%").c_str(), x.family_stable ? "stable" : "UNSTABLE");
+  }
+  std::printf("\nhover in wind on the family (both DOBs designed for the design plant; mean |error| of the constant-wind"
+              "\nstage in m; Monte-Carlo: %d members, seed %llu; all: + %zu corners)\n",
+              u.monte_carlo_samples, u.monte_carlo_seed, corners);
+  std::printf("%-25s  %-22s  %-9s  %-9s  %s\n", "controller", "unstable (MC / all)", "median", "worst", "worst plant");
+  for (size_t c = 0; c < ctl.size(); ++c) {
+    const HoverRow& h = hover[c];
+    const std::string unst = std::to_string(h.mc.unstable) + " / " + std::to_string(h.all.unstable) + " of " +
+                             std::to_string(h.all.members);
+    std::printf("%-25s  %-22s  %-9s  %-9s  %s\n", ctl[c].name.c_str(), unst.c_str(),
+                Cell(h.mc.median_mean_error, "%.4f").c_str(), Cell(h.all.worst_mean_error, "%.4f").c_str(),
+                h.all.worst >= 0 ? runs[c][static_cast<size_t>(h.all.worst)].member.Describe().c_str() : "-");
+  }
+  std::printf("\non each controller's worst plant     constant wind: mean |e|  max neg  max pos   periodic: mean |e|"
+              "  u_e RMS no wind\n");
+  for (size_t c = 0; c < ctl.size(); ++c) {
+    if (hover[c].all.worst < 0) continue;
+    const synth::MemberHover& w = runs[c][static_cast<size_t>(hover[c].all.worst)];
+    std::printf("  %-34s %19s %8s %8s %20s %16s\n", ctl[c].name.c_str(), Cell(w.constant.mean_abs_error, "%.4f").c_str(),
+                Cell(w.constant.max_neg_error, "%.4f").c_str(), Cell(w.constant.max_pos_error, "%.4f").c_str(),
+                Cell(w.periodic.mean_abs_error, "%.4f").c_str(), Cell(w.constant.quiet_u_e_rms, "%.3g").c_str());
+  }
+  for (const auto& f : failing) std::printf("  unstable in the family: %s\n", f.c_str());
+  std::printf("wrote %s/robust.json and the flexible-mode maps (modes_<controller>_<loop>.svg)\n", out_dir.c_str());
   return failing.empty() ? kExitOk : kExitUnsolved;
 }
 

@@ -15,16 +15,27 @@
 
 namespace hinfdob::cli {
 
-int RunSimulate(const std::string& spec_path, const std::string& result_path, const std::string& out_dir,
-                bool as_json) {
+int RunSimulate(const std::string& spec_path, const std::string& result_path, const std::string& plant_path,
+                const std::string& out_dir, bool as_json) {
   using namespace hinfdob;
   const io::Spec spec = io::ParseSpecFile(spec_path);
   const synth::DobModels models = spec.Models();
+  std::optional<lft::StateSpace> true_plant = spec.true_plant;
+  std::string plant_text = spec.true_plant ? spec_path + ": simulation.true_plant" : "";
+  if (!plant_path.empty()) {
+    const nlohmann::json doc = io::ParseJsonFile(plant_path);  // its errors name the file
+    try {
+      true_plant = io::ParsePlantModel(doc, "", spec.sample_time);
+    } catch (const io::InputError& e) {
+      throw io::InputError(plant_path + ": " + e.what());
+    }
+    plant_text = plant_path;
+  }
   lft::StateSpace dob;
   std::string source;
   std::optional<LoadedResult> loaded;
   if (!result_path.empty()) loaded = LoadResult(result_path);
-  io::StagedDir out(out_dir, {spec_path, result_path});
+  io::StagedDir out(out_dir, {spec_path, result_path, plant_path});
   if (loaded) {
     const LoadedResult& l = *loaded;
     for (const char* k : {"sample_time", "plant", "baseline", "weights"})
@@ -47,7 +58,7 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
   }
   synth::SimulationResult sim;
   try {
-    sim = synth::RunHoverExperiment(models, dob, spec.simulation);
+    sim = synth::RunHoverExperiment(models, dob, spec.simulation, spec.uncertainty, true_plant ? &*true_plant : nullptr);
   } catch (const std::runtime_error& e) {
     std::cerr << "hinfdob: simulation failed: " << e.what() << "\n";
     return kExitUnsolved;
@@ -59,9 +70,18 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
     return kExitOk;
   }
   std::printf("hover-in-wind simulation of '%s' (H-inf DOB: %s)\n", spec.name.c_str(), source.c_str());
-  std::printf("hover loop (position P %.3g closed): spectral radius baseline %.6f, H-inf %.6f%s\n",
-              spec.simulation.position_gain, sim.baseline_hover_spectral_radius, sim.hinf_hover_spectral_radius,
+  if (true_plant)
+    std::printf("on the TRUE PLANT of %s (order %d); both DOBs were designed for the spec's plant\n",
+                plant_text.c_str(), static_cast<int>(true_plant->order()));
+  std::printf("hover loop (position P %.3g closed%s): spectral radius baseline %.6f, H-inf %.6f%s\n",
+              spec.simulation.position_gain, true_plant ? ", true plant" : "", sim.baseline_hover_spectral_radius, sim.hinf_hover_spectral_radius,
               sim.hinf_hover_stable ? "" : "  UNSTABLE");
+  for (const auto& [name, rho] : {std::pair<const char*, double>{"baseline", sim.baseline_hover_spectral_radius},
+                                  {"conventional DOB", sim.conventional_hover_spectral_radius},
+                                  {"H-inf DOB", sim.hinf_hover_spectral_radius}})
+    if (!(rho < 1.0))
+      std::printf("  UNSTABLE: the %s's hover loop (spectral radius %.6f); its errors below grow without bound\n", name,
+                  rho);
   std::cout << io::SimulationTables(sim, spec.simulation);
   std::printf("wrote %s/simulation.json, constant.csv, periodic.csv, position_error.svg, d_hat.svg\n",
               out_dir.c_str());

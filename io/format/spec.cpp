@@ -310,7 +310,7 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
   CheckKeys(v, path,
             {"position_gain", "wind_amplitude", "noise_std", "seed", "constant_duration_s", "periodic_half_period_s",
              "periodic_cycles", "lead_in_s", "settle_s", "settle_band_m", "settle_hold_s",
-             "conventional_min_disk_alpha", "conventional_tau_s", "actuator_limit"},
+             "conventional_min_disk_alpha", "conventional_tau_s", "actuator_limit", "conventional_tuning", "true_plant"},
             {});
   synth::SimulationOptions o;
   auto num = [&](const char* k, double& dst) {
@@ -328,6 +328,10 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
   num("conventional_min_disk_alpha", o.conventional_min_disk_alpha);
   num("conventional_tau_s", o.conventional_tau_s);
   num("actuator_limit", o.actuator_limit);
+  if (v.contains("conventional_tuning") &&
+      !synth::ParseConventionalTuning(GetString(v["conventional_tuning"], JoinPath(path, "conventional_tuning")),
+                                      &o.conventional_tuning))
+    Fail(JoinPath(path, "conventional_tuning"), "must be \"paper\" or \"disk_margin\"");
   if (v.contains("periodic_cycles")) o.periodic_cycles = GetInt(v["periodic_cycles"], JoinPath(path, "periodic_cycles"));
   if (v.contains("seed")) {
     const json& sv = v["seed"];
@@ -370,7 +374,8 @@ ExportOptions ParseExport(const json& v, const std::string& path) {
 }  // namespace
 
 synth::Uncertainty ParseUncertainty(const json& v, const std::string& path, double ts) {
-  CheckKeys(v, path, {"gain_scale", "extra_delay_samples", "flexible_modes", "multiplicative", "comment"}, {});
+  CheckKeys(v, path, {"gain_scale", "extra_delay_samples", "flexible_modes", "multiplicative", "monte_carlo", "comment"},
+            {});
   synth::Uncertainty u = synth::Uncertainty::Default(ts);
   const double nyquist = 0.5 / ts;
   if (v.contains("gain_scale")) {
@@ -424,7 +429,26 @@ synth::Uncertainty ParseUncertainty(const json& v, const std::string& path, doub
   }
   if (v.contains("multiplicative"))
     u.multiplicative = ParseModel(v["multiplicative"], JoinPath(path, "multiplicative"), ts, Role::kWeight).ss;
+  if (v.contains("monte_carlo")) {
+    const std::string mp = JoinPath(path, "monte_carlo");
+    const json& m = v["monte_carlo"];
+    CheckKeys(m, mp, {"samples", "seed"}, {});
+    if (m.contains("samples")) {
+      u.monte_carlo_samples = GetInt(m["samples"], JoinPath(mp, "samples"));
+      if (u.monte_carlo_samples < 0 || u.monte_carlo_samples > kMaxMonteCarloSamples)
+        Fail(JoinPath(mp, "samples"), "must be in [0, " + std::to_string(kMaxMonteCarloSamples) + "]");
+    }
+    if (m.contains("seed")) {
+      const json& sv = m["seed"];
+      if (!sv.is_number_integer() || sv.get<long long>() < 0) Fail(JoinPath(mp, "seed"), "must be a non-negative integer");
+      u.monte_carlo_seed = sv.get<unsigned long long>();
+    }
+  }
   return u;
+}
+
+lft::StateSpace ParsePlantModel(const json& v, const std::string& path, double ts) {
+  return ParseModel(v, path, ts, Role::kPlant).ss;
 }
 
 void ExportOptions::Validate() const {
@@ -478,7 +502,11 @@ Spec ParseSpec(const json& doc) {
   s.disturbance_weight = ParseModel(w["disturbance"], "weights.disturbance", ts, Role::kWeight);
   if (doc.contains("synthesis")) s.synthesis = ParseSynthesis(doc["synthesis"], "synthesis");
   if (doc.contains("export")) s.export_options = ParseExport(doc["export"], "export");
-  if (doc.contains("simulation")) s.simulation = ParseSimulation(doc["simulation"], "simulation");
+  if (doc.contains("simulation")) {
+    s.simulation = ParseSimulation(doc["simulation"], "simulation");
+    if (doc["simulation"].contains("true_plant"))
+      s.true_plant = ParsePlantModel(doc["simulation"]["true_plant"], "simulation.true_plant", ts);
+  }
   s.uncertainty =
       doc.contains("uncertainty") ? ParseUncertainty(doc["uncertainty"], "uncertainty", ts) : synth::Uncertainty::Default(ts);
   const double samples = s.simulation.StageSamples(ts);

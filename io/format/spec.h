@@ -1,6 +1,7 @@
 // The JSON spec (docs/design/problem.md): parsing and strict validation.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -59,6 +60,8 @@ struct Spec {
   synth::SimulationOptions simulation;
   ExportOptions export_options;
   synth::Uncertainty uncertainty;  ///< the plant family of `hinfdob robust` (defaults when absent)
+  /// simulation.true_plant: the plant `simulate` runs the DOBs on (absent: the design plant).
+  std::optional<lft::StateSpace> true_plant;
   nlohmann::json json;   ///< the parsed document
   std::string sha256;    ///< SHA-256 of the canonical (sorted-key, compact) JSON text
 
@@ -72,6 +75,12 @@ struct Spec {
 /// synth::Uncertainty::Default(ts).
 synth::Uncertainty ParseUncertainty(const nlohmann::json& v, const std::string& path, double ts);
 constexpr size_t kMaxUncertaintyModes = 10000;
+/// Monte-Carlo members of `robust`: each simulates six hover runs (~10 ms).
+constexpr int kMaxMonteCarloSamples = 100000;
+
+/// A plant model (one of tf, zpk, factors, ss) at sample time ts, with the
+/// checks of the spec's "plant" (SISO, strictly proper, the limits).
+lft::StateSpace ParsePlantModel(const nlohmann::json& v, const std::string& path, double ts);
 
 /// Parses and validates a spec document; errors are InputError "<path>: <what>".
 Spec ParseSpec(const nlohmann::json& doc);

@@ -39,6 +39,9 @@ const MetricInfo* Info(const std::string& path) {
 }
 }  // namespace
 
+// 2 dB: the default slack of a gain-range end (10^(2/20)).
+constexpr double kGainRangeSlack = 1.2589254117941673;
+
 const std::vector<MetricInfo>& KnownMetrics() {
   static const std::vector<MetricInfo> k = [] {
     std::vector<MetricInfo> v = {
@@ -51,6 +54,11 @@ const std::vector<MetricInfo>& KnownMetrics() {
         {"bandwidth.d_to_dhat_peak_db", false, false, "peak of d -> d_hat"},
         {"bandwidth.n_to_dhat_peak_db", false, false, "peak of n -> d_hat"},
     };
+    v.push_back({"robust.hinf.gain_range_low", false, false, "lowest stable gain in series with G (velocity loop)"});
+    v.push_back({"robust.hinf.gain_range_high", true, true, "highest stable gain in series with G (velocity loop)"});
+    v.push_back({"robust.hinf.delay_margin_samples", false, true, "extra delay tolerated, whole samples"});
+    v.push_back({"robust.hinf.multiplicative_margin", true, true, "1 / ||W_m T||_inf (with a multiplicative weight)"});
+    v.push_back({"robust.hinf.flexible_modes_stable_fraction", false, true, "stable fraction of the flexible-mode grid"});
     for (const char* loop : {"baseline", "dob"}) {
       const std::string p = std::string("margins.") + loop + ".";
       v.push_back({p + "gain_margin_abs_db", true, true, "smallest |gain margin|"});
@@ -189,6 +197,19 @@ json WriteBaselineJson(const json& result) {
   if (num(b + "d_to_dhat_band_high_hz"))
     put(b + "d_to_dhat_band_high_hz", {{"min", val(b + "d_to_dhat_band_high_hz") * 0.9}});
   if (num(b + "n_to_dhat_peak_db")) put(b + "n_to_dhat_peak_db", {{"max", val(b + "n_to_dhat_peak_db") + 1.0}});
+  // Robustness on the spec's plant family: the gain range may shrink by 2 dB at
+  // each end, the delay margin by 20 % (as delay_margin_s), the multiplicative
+  // margin by 10 %, the stable part of the mode grid by 5 points.
+  const std::string r = "robust.hinf.";
+  if (num(r + "gain_range_low")) put(r + "gain_range_low", {{"max", val(r + "gain_range_low") * kGainRangeSlack}});
+  if (num(r + "gain_range_high")) put(r + "gain_range_high", {{"min", val(r + "gain_range_high") / kGainRangeSlack}});
+  if (num(r + "delay_margin_samples"))
+    put(r + "delay_margin_samples", {{"min", std::floor(val(r + "delay_margin_samples") * 0.8)}});
+  if (num(r + "multiplicative_margin"))
+    put(r + "multiplicative_margin", {{"min", val(r + "multiplicative_margin") * 0.9}});
+  if (num(r + "flexible_modes_stable_fraction"))
+    put(r + "flexible_modes_stable_fraction",
+        {{"min", std::max(0.0, val(r + "flexible_modes_stable_fraction") - 0.05)}});
   return {{"hinfdob_baseline", 1},
           {"comment", "written by hinfdob check --write-baseline; edit the bounds to taste"},
           {"metrics", metrics}};

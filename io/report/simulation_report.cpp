@@ -17,19 +17,19 @@ json RatiosJson(const Ratios& r) {
   return {{"max_pos", FiniteOrNull(r.pos)}, {"max_neg", FiniteOrNull(r.neg)}, {"mean_abs", FiniteOrNull(r.mean)}};
 }
 
-json StageJson(const synth::StageMetrics& m) {
-  return {{"mean_abs_error", m.mean_abs_error}, {"max_neg_error", m.max_neg_error},
-          {"max_pos_error", m.max_pos_error},   {"stage_start_s", m.start_s},
-          {"stage_end_s", m.end_s},             {"settled", m.settled},
-          {"quiet_u_e_rms", m.quiet_u_e_rms}};
-}
-
 std::string F(const char* fmt, double v) {
   char b[64];
   std::snprintf(b, sizeof b, fmt, v);
   return b;
 }
 }  // namespace
+
+json StageJson(const synth::StageMetrics& m) {
+  return {{"mean_abs_error", m.mean_abs_error}, {"max_neg_error", m.max_neg_error},
+          {"max_pos_error", m.max_pos_error},   {"stage_start_s", m.start_s},
+          {"stage_end_s", m.end_s},             {"settled", m.settled},
+          {"quiet_u_e_rms", m.quiet_u_e_rms}};
+}
 
 Ratios Improvement(const synth::StageMetrics& ref, const synth::StageMetrics& b) {
   return {Ratio(ref.max_pos_error, b.max_pos_error), Ratio(ref.max_neg_error, b.max_neg_error),
@@ -57,14 +57,26 @@ json SimulationJson(const synth::SimulationResult& r, const synth::SimulationOpt
             {"T_s", c.T},
             {"tau_s", c.tau},
             {"tau_steps", c.tau_steps},
-            {"required_disk_alpha", r.required_disk_alpha},
+            {"tuning", synth::ToString(c.rule)},
+            {"tuning_result", c.message},
+            {"required_disk_alpha", c.rule == synth::ConventionalTuning::kDiskMargin ? json(r.required_disk_alpha)
+                                                                                      : json(nullptr)},
+            {"required_max_noise_gain", c.rule == synth::ConventionalTuning::kPaper
+                                            ? json(r.requirement.max_noise_gain)
+                                            : json(nullptr)},
             {"hover_disk_alpha", c.margins.disk.alpha},
             {"hover_phase_margin_deg", FiniteOrNull(c.margins.phase_margin_deg)}}},
           {"hover_loop",
            {{"baseline_spectral_radius", r.baseline_hover_spectral_radius},
+            {"conventional_spectral_radius", r.conventional_hover_spectral_radius},
             {"hinf_spectral_radius", r.hinf_hover_spectral_radius},
             {"hinf_disk_alpha", r.hinf_hover_margins.disk.alpha},
-            {"baseline_disk_alpha", r.baseline_hover_margins.disk.alpha}}},
+            {"baseline_disk_alpha", r.baseline_hover_margins.disk.alpha},
+            {"noise_to_u_e_gain",
+             {{"baseline", FiniteOrNull(r.baseline_noise_gain)},
+              {"conventional", FiniteOrNull(r.conventional_noise_gain)},
+              {"hinf", FiniteOrNull(r.hinf_noise_gain)}}}}},
+          {"true_plant", r.on_true_plant},
           {"options",
            {{"position_gain", o.position_gain},
             {"wind_amplitude", o.wind_amplitude},
@@ -112,6 +124,11 @@ std::string SimulationTables(const synth::SimulationResult& r, const synth::Simu
     row("max position neg (m)", [](const synth::StageMetrics& x) { return x.max_neg_error; }, "%.4f");
     row("max position pos (m)", [](const synth::StageMetrics& x) { return x.max_pos_error; }, "%.4f");
     row("u_e RMS, no wind", [](const synth::StageMetrics& x) { return x.quiet_u_e_rms; }, "%.3g");
+    std::snprintf(buf, sizeof buf, "  %-24s %14s %18s %14s\n", "u_e RMS, noise (H2)",
+                  F("%.3g", r.baseline_noise_gain * o.noise_std).c_str(),
+                  F("%.3g", r.conventional_noise_gain * o.noise_std).c_str(),
+                  F("%.3g", r.hinf_noise_gain * o.noise_std).c_str());
+    s += buf;
     auto ratio_row = [&](const char* label, const Ratios& a) {
       std::snprintf(buf, sizeof buf, "  %-40s %6.2f %6.2f %6.2f\n", label, a.pos, a.neg, a.mean);
       s += buf;
@@ -125,10 +142,14 @@ std::string SimulationTables(const synth::SimulationResult& r, const synth::Simu
   }
   const auto& c = r.conventional;
   std::snprintf(buf, sizeof buf,
-                "\nconventional DOB [18]: Gn = %.4g / (s (%.4g s + 1)), Q = 1/((tau s)^2 + 2 tau s + 1), tau = %.4g s "
-                "(hover disk margin %.3f, required %.3f = the H-inf DOB's)\n(* = not settled within the run)\n",
-                c.k, c.T, c.tau, c.margins.disk.alpha, r.required_disk_alpha);
+                "\nconventional DOB [18]: Gn = %.4g / (s (%.4g s + 1)), Q = 1/((tau s)^2 + 2 tau s + 1), tau = %.4g s, "
+                "hover disk margin %.3f\n",
+                c.k, c.T, c.tau, c.margins.disk.alpha);
   s += buf;
+  s += "  tuning '" + std::string(synth::ToString(c.rule)) + "': " + c.message + "\n";
+  if (r.on_true_plant)
+    s += "  both DOBs were designed for the spec's plant and run here on the true plant\n";
+  s += "(* = not settled within the run)\n";
   return s;
 }
 

@@ -22,6 +22,9 @@ Ratios Improvement(const synth::StageMetrics& reference, const synth::StageMetri
 inline constexpr Ratios kPaperHinfVsBaselineConstant{4.75, 4.18, 6.89};
 inline constexpr Ratios kPaperHinfVsBaselinePeriodic{4.83, 4.18, 6.89};
 
+/// One stage's metrics as simulation.json writes them.
+nlohmann::json StageJson(const synth::StageMetrics& m);
+
 nlohmann::json SimulationJson(const synth::SimulationResult& r, const synth::SimulationOptions& o);
 std::string SimulationTables(const synth::SimulationResult& r, const synth::SimulationOptions& o);
 /// simulation.json, <scenario>.csv, position_error.svg, d_hat.svg into `out`.

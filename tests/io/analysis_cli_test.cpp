@@ -164,4 +164,73 @@ TEST(AnalysisCli, SimulateWritesTablesJsonCsvAndPlots) {
   EXPECT_FALSE(fs::exists(sim3));
 }
 
+// A DOB that lost robustness: a tenth of the noise weight buys bandwidth with
+// delay margin and gain range on the plant family, which the default baseline
+// forbids (robust.hinf.*, the velocity loop on the spec's "uncertainty").
+TEST(AnalysisCli, CheckFailsADobThatLostRobustness) {
+  const std::string out = Dir("an_rref");
+  ASSERT_EQ(Exec("synth " + kExample + " --out " + out).status, 0);
+  const json res = json::parse(Slurp(out + "/result.json"));
+  const json& rb = res.at("robust").at("hinf");
+  EXPECT_TRUE(rb.at("nominal_stable").get<bool>());
+  EXPECT_GT(rb.at("multiplicative_margin").get<double>(), 1.0);  // the example's W_m
+  const std::string base = ::testing::TempDir() + "/an_rbase_" + std::to_string(::getpid()) + ".json";
+  ASSERT_EQ(Exec("check " + out + "/result.json --write-baseline " + base).status, 0);
+  const json bj = json::parse(Slurp(base));
+  for (const char* k : {"gain_range_low", "gain_range_high", "delay_margin_samples", "multiplicative_margin",
+                        "flexible_modes_stable_fraction"})
+    EXPECT_TRUE(bj.at("metrics").contains(std::string("robust.hinf.") + k)) << k;
+  json spec = json::parse(Slurp(kExample));
+  for (auto& c : spec["weights"]["noise"]["tf"]["num"]) c = c.get<double>() * 0.1;
+  const std::string light = ::testing::TempDir() + "/an_light_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(light) << spec.dump();
+  const std::string out2 = Dir("an_light");
+  ASSERT_EQ(Exec("synth " + light + " --out " + out2).status, 0);
+  const CmdResult r = Exec("check " + out2 + "/result.json --baseline " + base);
+  EXPECT_EQ(r.status, 1) << r.out;
+  for (const char* k : {"robust.hinf.delay_margin_samples", "robust.hinf.gain_range_high"}) {
+    const size_t pos = r.out.find(k);
+    ASSERT_NE(pos, std::string::npos) << r.out;
+    EXPECT_NE(r.out.substr(pos, r.out.find('\n', pos) - pos).find("FAIL"), std::string::npos) << r.out;
+  }
+}
+
+// simulate on a true plant (--plant FILE or simulation.true_plant): the DOBs
+// designed for the spec's plant, run and reported on the other one; the two
+// ways give the same simulation.json; a bad plant file names its path, exit 2,
+// nothing written.
+TEST(AnalysisCli, SimulateOnATruePlant) {
+  const std::string out = Dir("an_tpsynth");
+  ASSERT_EQ(Exec("synth " + kExample + " --out " + out).status, 0);
+  json spec = json::parse(Slurp(kExample));
+  json plant = spec["plant"];
+  plant["factors"]["gain"] = 0.0055547 * 1.6;  // 60 % more gain than designed for
+  const std::string pf = ::testing::TempDir() + "/an_tp_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(pf) << plant.dump();
+  const std::string sim = Dir("an_tpsim"), nominal = Dir("an_tpnom");
+  const CmdResult r = Exec("simulate " + kExample + " --result " + out + "/result.json --plant " + pf + " --out " + sim);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("TRUE PLANT"), std::string::npos) << r.out;
+  ASSERT_EQ(Exec("simulate " + kExample + " --result " + out + "/result.json --out " + nominal).status, 0);
+  const json a = json::parse(Slurp(sim + "/simulation.json")), n = json::parse(Slurp(nominal + "/simulation.json"));
+  EXPECT_TRUE(a.at("true_plant").get<bool>());
+  EXPECT_FALSE(n.at("true_plant").get<bool>());
+  EXPECT_EQ(a.at("conventional_dob").at("tau_s"), n.at("conventional_dob").at("tau_s"));  // tuned for the design plant
+  EXPECT_NE(a.at("scenarios").at("constant").at("hinf").at("mean_abs_error"),
+            n.at("scenarios").at("constant").at("hinf").at("mean_abs_error"));
+  spec["simulation"]["true_plant"] = plant;
+  const std::string sf = ::testing::TempDir() + "/an_tpspec_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(sf) << spec.dump();
+  const std::string sim2 = Dir("an_tpsim2");
+  ASSERT_EQ(Exec("simulate " + sf + " --result " + out + "/result.json --out " + sim2).status, 0);
+  EXPECT_EQ(Slurp(sim + "/simulation.json"), Slurp(sim2 + "/simulation.json"));
+  std::ofstream(pf) << R"({"tf": {"num": [1, 0.5], "den": [1, -0.5]}})";
+  const std::string sim3 = Dir("an_tpsim3");
+  const CmdResult bad = Exec("simulate " + kExample + " --result " + out + "/result.json --plant " + pf + " --out " + sim3);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find(pf + ": tf"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_FALSE(fs::exists(sim3));
+}
+
 }  // namespace

@@ -60,10 +60,26 @@ TEST(RobustCli, DefaultFamilyAgreesWithTheMarginsAndListsWhatFails) {
     EXPECT_GT(frac, 0.0);
     EXPECT_LT(frac, 1.0);
   }
-  // The paper's finding in the map: the conventional DOB tolerates fewer modes than the H-inf DOB.
-  EXPECT_LT(j["conventional"]["velocity"]["flexible_modes_stable_fraction"].get<double>(),
+  // The paper's finding in the map: the conventional DOB tuned to the H-inf
+  // DOB's disk margin tolerates fewer modes than the H-inf DOB; tuned as the
+  // paper tuned it (tau raised), it tolerates what the baseline does.
+  EXPECT_LT(j["conventional_disk_margin"]["velocity"]["flexible_modes_stable_fraction"].get<double>(),
             j["hinf"]["velocity"]["flexible_modes_stable_fraction"].get<double>());
-  for (const char* c : {"baseline", "conventional", "hinf"})
+  EXPECT_GE(j["conventional_paper"]["hover"]["flexible_modes_stable_fraction"].get<double>(),
+            j["baseline"]["hover"]["flexible_modes_stable_fraction"].get<double>());
+  EXPECT_GT(j["conventional_tuning"]["paper"]["tau_s"].get<double>(),
+            j["conventional_tuning"]["disk_margin"]["tau_s"].get<double>());
+  // Hover in wind over the family: every controller has a worst plant, and the
+  // H-inf DOB's worst error is below the paper-tuned conventional DOB's.
+  const json& hf = j["hover_family"];
+  EXPECT_EQ(hf["monte_carlo_samples"].get<int>(), 100);
+  for (const char* c : {"baseline", "conventional_paper", "conventional_disk_margin", "hinf"}) {
+    EXPECT_EQ(hf[c]["members"].get<int>(), hf["corners"].get<int>() + 100) << c;
+    EXPECT_TRUE(hf[c]["worst_plant"]["constant"]["mean_abs_error"].is_number()) << c;
+  }
+  EXPECT_LT(hf["hinf"]["worst_plant"]["constant"]["mean_abs_error"].get<double>(),
+            hf["conventional_paper"]["worst_plant"]["constant"]["mean_abs_error"].get<double>());
+  for (const char* c : {"baseline", "conventional_paper", "conventional_disk_margin", "hinf"})
     for (const char* l : {"velocity", "hover"})
       EXPECT_TRUE(std::filesystem::exists(out + "/modes_" + c + "_" + l + ".svg")) << c << " " << l;
 }
@@ -77,10 +93,30 @@ TEST(RobustCli, ASmallFamilyIsStableForAllAndExitsZero) {
   EXPECT_EQ(r.status, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_TRUE(j["family_stable"].get<bool>());
-  for (const char* c : {"baseline", "conventional", "hinf"}) {
+  for (const char* c : {"baseline", "conventional_paper", "conventional_disk_margin", "hinf"}) {
     const double mm = j[c]["velocity"]["multiplicative_margin"];
     EXPECT_GT(mm, 1.0) << c;  // |W_m T| <= 0.1 |T|: margin 10 / ||T||
   }
+}
+
+// The Monte-Carlo is seeded: the same seed writes the same robust.json, another
+// seed other members (and so other figures).
+TEST(RobustCli, MonteCarloIsReproducibleAndSeeded) {
+  const std::string u1 = ::testing::TempDir() + "/robust_mc1_" + std::to_string(::getpid()) + ".json";
+  const std::string u2 = ::testing::TempDir() + "/robust_mc2_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(u1) << R"({"flexible_modes": [], "monte_carlo": {"samples": 30, "seed": 7}})";
+  std::ofstream(u2) << R"({"flexible_modes": [], "monte_carlo": {"samples": 30, "seed": 8}})";
+  const std::string a = OutDir("mca"), b = OutDir("mcb"), c = OutDir("mcc");
+  Exec("robust " + ExampleResult() + " --uncertainty " + u1 + " --out " + a);
+  Exec("robust " + ExampleResult() + " --uncertainty " + u1 + " --out " + b);
+  Exec("robust " + ExampleResult() + " --uncertainty " + u2 + " --out " + c);
+  const std::string ja = Slurp(a + "/robust.json"), jb = Slurp(b + "/robust.json"), jc = Slurp(c + "/robust.json");
+  ASSERT_FALSE(ja.empty());
+  EXPECT_EQ(ja, jb);
+  const json x = json::parse(ja), y = json::parse(jc);
+  EXPECT_EQ(x["hover_family"]["monte_carlo_samples"].get<int>(), 30);
+  EXPECT_NE(x["hover_family"]["hinf"]["monte_carlo"]["median_mean_abs_error"],
+            y["hover_family"]["hinf"]["monte_carlo"]["median_mean_abs_error"]);
 }
 
 TEST(RobustCli, BadUncertaintyNamesItsPath) {
@@ -90,6 +126,8 @@ TEST(RobustCli, BadUncertaintyNamesItsPath) {
         {R"({"flexible_modes": [{"freq_hz": 100, "damping": 0.1}]})", "flexible_modes[0]: freq_hz must be in (0, Nyquist"},
         {R"({"flexible_modes": {"freq_hz": [1, 10, 5], "damping": [0.01, 0.1, 0]}})", "damping[2]: count must be in"},
         {R"({"multiplicative": {"tf": {"num": [1], "den": [1, -1.5]}}})", "multiplicative.tf: weights must be stable"},
+        {R"({"monte_carlo": {"samples": -1}})", "monte_carlo.samples: must be in [0, 100000]"},
+        {R"({"monte_carlo": {"seed": 1.5}})", "monte_carlo.seed: must be a non-negative integer"},
         {R"({"extra_delay": 3})", "unknown key 'extra_delay'"}}) {
     std::ofstream(u) << text;
     const CmdResult r = Exec("robust " + ExampleResult() + " --uncertainty " + u + " --out " + OutDir("bad"));

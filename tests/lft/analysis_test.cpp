@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "lft/interconnect.h"
@@ -103,6 +104,36 @@ TEST(Analysis, PbhFindsUncontrollableAndUnobservableModes) {
   EXPECT_NEAR(u[0].real(), 1.2, 1e-14);
   EXPECT_TRUE(UnobservableModes(s).empty());        // 0.5 is stable: not reported with margin 0
   EXPECT_EQ(UnobservableModes(s, 0.6).size(), 1u);  // reported when near-stable modes count
+}
+
+// H2 norm: c^2 / (1 - a^2) + d^2 for c/(z - a) + d in closed form, and, on a
+// random stable model with a pole at 0.9995, the Gramian from the Kronecker
+// form (I - A (x) A) vec P = vec(B B') and the impulse response summed directly.
+TEST(Analysis, H2NormAgainstClosedFormAndKronecker) {
+  StateSpace f = First(0.9, 2.0);
+  f.D(0, 0) = 0.5;
+  EXPECT_NEAR(H2Norm(f), std::sqrt(4.0 / (1 - 0.81) + 0.25), 1e-13);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g;
+  const int n = 7;
+  Eigen::MatrixXd A(n, n), B(n, 2), C(2, n);
+  for (auto* M : {&A, &B, &C})
+    for (Eigen::Index i = 0; i < M->size(); ++i) M->data()[i] = g(rng);
+  A *= 0.9995 / SpectralRadius(StateSpace(A, B, C, Eigen::MatrixXd::Zero(2, 2), 0.1));
+  const StateSpace s(A, B, C, Eigen::MatrixXd::Zero(2, 2), 0.1);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Identity(n * n, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) K.block(i * n, j * n, n, n) -= A(i, j) * A;
+  const Eigen::MatrixXd BB = B * B.transpose();
+  const Eigen::VectorXd p = K.fullPivLu().solve(Eigen::Map<const Eigen::VectorXd>(BB.data(), n * n));
+  const Eigen::MatrixXd P = Eigen::Map<const Eigen::MatrixXd>(p.data(), n, n);
+  const double kron = std::sqrt((C * P * C.transpose()).trace());
+  EXPECT_NEAR(H2Norm(s), kron, 1e-9 * kron);
+  double sum = 0.0;
+  Eigen::MatrixXd Ak = B;
+  for (int k = 0; k < 200000; ++k, Ak = (A * Ak).eval()) sum += (C * Ak).squaredNorm();
+  EXPECT_NEAR(H2Norm(s), std::sqrt(sum), 1e-7 * kron);
+  EXPECT_THROW(H2Norm(First(1.0, 1.0)), std::domain_error);
 }
 
 }  // namespace

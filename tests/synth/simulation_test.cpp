@@ -221,9 +221,10 @@ TEST(Simulation, StageMetricsOfAKnownTrace) {
 TEST(Simulation, ExperimentIsReproducibleAndTheDobsHelp) {
   const Example& e = GetExample();
   SimulationOptions o;
-  const SimulationResult a = RunHoverExperiment(e.m, e.dob, o), b = RunHoverExperiment(e.m, e.dob, o);
+  const Uncertainty& u = e.spec.uncertainty;
+  const SimulationResult a = RunHoverExperiment(e.m, e.dob, o, u), b = RunHoverExperiment(e.m, e.dob, o, u);
   o.seed = 2;
-  const SimulationResult c = RunHoverExperiment(e.m, e.dob, o);
+  const SimulationResult c = RunHoverExperiment(e.m, e.dob, o, u);
   ASSERT_EQ(a.scenarios.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
     EXPECT_EQ(a.scenarios[i].hinf.x, b.scenarios[i].hinf.x);
@@ -256,6 +257,98 @@ TEST(Simulation, ConventionalDobIsTheNominalInverseBehindQ) {
   const std::complex<double> expect = s * (c.T * s + 1.0) / c.k;
   EXPECT_LT(std::abs(gn_inv - expect), 1e-3 * std::abs(expect));
   EXPECT_GT(c.tau, e.m.plant.Ts);
+}
+
+// The noise gain n -> u_e (an H2 norm) is the stationary RMS of u_e under unit
+// white measurement noise: checked against 400000 simulated samples (the
+// sample RMS of a process this correlated is within a few per cent).
+TEST(Simulation, NoiseGainIsTheSimulatedActuatorRms) {
+  const Example& e = GetExample();
+  const ConventionalDob conv = DesignConventionalDob(e.m, SimulationOptions(), 0.74);
+  ASSERT_TRUE(conv.ok);
+  const size_t N = 400000, skip = 20000;
+  GaussianNoise g(3);
+  std::vector<double> n(N), d(N, 0.0);
+  for (double& x : n) x = g.Next();
+  for (const lft::StateSpace* dob : {static_cast<const lft::StateSpace*>(nullptr), &e.dob, &conv.dob}) {
+    const Trace t = SimulateHover(e.m, dob, 0.95, d, n);
+    double sq = 0.0;
+    for (size_t k = skip; k < N; ++k) sq += t.u_e[k] * t.u_e[k];
+    const double rms = std::sqrt(sq / static_cast<double>(N - skip));
+    EXPECT_NEAR(NoiseActuatorGain(e.m, dob, 0.95), rms, 0.03 * rms);
+  }
+}
+
+// The paper's rule on the example: the accepted tau destabilizes no member the
+// baseline flies on and puts no more noise into u_e than the H-inf DOB (both
+// checked again here), and one step smaller fails one of the two; the rule
+// reports the tau each criterion alone needed.
+TEST(Simulation, PaperTuningIsTheFirstTauMeetingBothCriteria) {
+  const Example& e = GetExample();
+  SimulationOptions o;
+  ASSERT_EQ(o.conventional_tuning, ConventionalTuning::kPaper);
+  const Uncertainty& u = e.spec.uncertainty;
+  const ConventionalRequirement req = RequiredConventional(e.m, o, e.dob, u);
+  EXPECT_EQ(req.rule, ConventionalTuning::kPaper);
+  EXPECT_DOUBLE_EQ(req.max_noise_gain, NoiseActuatorGain(e.m, &e.dob, o.position_gain));
+  const ConventionalDob c = DesignConventionalDob(e.m, o, req);
+  ASSERT_TRUE(c.ok) << c.message;
+  const lft::StateSpace Ch = HoverController(e.m, o.position_gain);
+  const LoopRobustness base = AnalyzeLoopRobustness(e.m.plant, Ch, nullptr, u);
+  auto meets = [&](const lft::StateSpace& dob) {
+    return NoiseActuatorGain(e.m, &dob, o.position_gain) <= req.max_noise_gain &&
+           NewInstabilities(AnalyzeLoopRobustness(e.m.plant, Ch, &dob, u), base, u).empty();
+  };
+  EXPECT_TRUE(meets(c.dob));
+  SimulationOptions smaller = o;
+  smaller.conventional_tau_s = c.tau / kTauStep;
+  const ConventionalDob s = DesignConventionalDob(e.m, smaller, req);
+  ASSERT_TRUE(s.ok) << s.message;
+  EXPECT_FALSE(meets(s.dob));
+  EXPECT_GT(c.tau_family, 0.0);
+  EXPECT_GT(c.tau_quiet, 0.0);
+  EXPECT_DOUBLE_EQ(c.tau, std::max(c.tau_family, c.tau_quiet));
+  // the disk-margin rule gives a smaller tau on this plant (a faster, noisier DOB)
+  SimulationOptions disk = o;
+  disk.conventional_tuning = ConventionalTuning::kDiskMargin;
+  const ConventionalDob d = DesignConventionalDob(e.m, disk, RequiredConventional(e.m, disk, e.dob, u));
+  ASSERT_TRUE(d.ok);
+  EXPECT_LT(d.tau, c.tau);
+  EXPECT_GT(d.noise_gain, c.noise_gain);
+}
+
+// On a true plant equal to the design plant the experiment is the nominal one;
+// on a plant 1.5 times the gain and one sample late the DOBs stay the ones
+// designed for the nominal plant, and every trace is SimulateHover's on that
+// plant.
+TEST(Simulation, TruePlantRunsTheNominalDobsOnAnotherPlant) {
+  const Example& e = GetExample();
+  SimulationOptions o;
+  o.constant_duration_s = 10;
+  o.periodic_half_period_s = 3;
+  o.settle_s = 20;
+  const Uncertainty& u = e.spec.uncertainty;
+  const SimulationResult nominal = RunHoverExperiment(e.m, e.dob, o, u);
+  const SimulationResult same = RunHoverExperiment(e.m, e.dob, o, u, &e.m.plant);
+  EXPECT_FALSE(nominal.on_true_plant);
+  EXPECT_TRUE(same.on_true_plant);
+  EXPECT_EQ(nominal.scenarios[0].hinf.x, same.scenarios[0].hinf.x);
+  FamilyMember f;
+  f.gain = 1.5;
+  f.delay = 1;
+  const lft::StateSpace truth = f.Apply(e.m.plant);
+  const SimulationResult r = RunHoverExperiment(e.m, e.dob, o, u, &truth);
+  EXPECT_EQ(r.conventional.tau, nominal.conventional.tau);
+  DobModels tm = e.m;
+  tm.plant = truth;
+  for (const Scenario& s : r.scenarios) {
+    EXPECT_EQ(s.hinf.x, SimulateHover(tm, &e.dob, o.position_gain, s.d, s.n).x);
+    EXPECT_EQ(s.conventional.x, SimulateHover(tm, &r.conventional.dob, o.position_gain, s.d, s.n).x);
+    EXPECT_EQ(s.baseline.x, SimulateHover(tm, nullptr, o.position_gain, s.d, s.n).x);
+  }
+  EXPECT_NE(r.scenarios[0].m_hinf.mean_abs_error, nominal.scenarios[0].m_hinf.mean_abs_error);
+  EXPECT_DOUBLE_EQ(r.hinf_hover_spectral_radius, lft::SpectralRadius(HoverLoop(tm, &e.dob, o.position_gain)));
+  EXPECT_LT(r.hinf_hover_margins.disk.alpha, nominal.hinf_hover_margins.disk.alpha);
 }
 
 }  // namespace
