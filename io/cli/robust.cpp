@@ -74,6 +74,11 @@ json MemberJson(const synth::FamilyMember& f) {
           {"mode", f.has_mode ? json{{"freq_hz", f.mode.freq_hz}, {"damping", f.mode.damping}} : json(nullptr)}};
 }
 
+// The hover runs of one controller over the family: members x 2 stages x stage
+// samples. 2e8 is ~1 minute per controller at the example's order (0.26 us per
+// sample), well above the default's 3.4e6.
+constexpr double kMaxRobustSimulatedSamples = 2e8;
+
 // A controller of the comparison: the baseline (dob nullptr), a conventional DOB, the H-inf DOB.
 struct Controller {
   std::string name;
@@ -94,6 +99,16 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
       throw io::InputError(uncertainty_path + ": " + e.what());
     }
   }
+  // The hover runs' cost, refused before any work when beyond the budget.
+  const double n_members = static_cast<double>(synth::FamilyCorners(u).size()) + u.monte_carlo_samples;
+  const double samples = n_members * 2.0 * l.spec.simulation.StageSamples(l.spec.sample_time);
+  if (samples > kMaxRobustSimulatedSamples)
+    throw io::InputError((uncertainty_path.empty() ? result_path : uncertainty_path) +
+                         ": uncertainty.monte_carlo.samples: " + std::to_string(static_cast<long long>(n_members)) +
+                         " members of 2 stages of " +
+                         std::to_string(static_cast<long long>(l.spec.simulation.StageSamples(l.spec.sample_time))) +
+                         " samples are above the limit of " + std::to_string(static_cast<long long>(kMaxRobustSimulatedSamples)) +
+                         " simulated samples per controller (fewer members or shorter stages)");
   io::StagedDir out(out_dir, {result_path, uncertainty_path});
   const synth::DobModels m = l.spec.Models();
   const synth::SimulationOptions& so = l.spec.simulation;

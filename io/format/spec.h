@@ -75,8 +75,10 @@ struct Spec {
 /// synth::Uncertainty::Default(ts).
 synth::Uncertainty ParseUncertainty(const nlohmann::json& v, const std::string& path, double ts);
 constexpr size_t kMaxUncertaintyModes = 10000;
-/// Monte-Carlo members of `robust`: each simulates six hover runs (~10 ms).
-constexpr int kMaxMonteCarloSamples = 100000;
+/// Monte-Carlo members of `robust`: each runs 4 controllers through the two
+/// wind scenarios, ~20 ms at the example's size, so 10000 take ~2 minutes on
+/// 2 cores.
+constexpr int kMaxMonteCarloSamples = 10000;
 
 /// A plant model (one of tf, zpk, factors, ss) at sample time ts, with the
 /// checks of the spec's "plant" (SISO, strictly proper, the limits).

@@ -126,7 +126,7 @@ TEST(RobustCli, BadUncertaintyNamesItsPath) {
         {R"({"flexible_modes": [{"freq_hz": 100, "damping": 0.1}]})", "flexible_modes[0]: freq_hz must be in (0, Nyquist"},
         {R"({"flexible_modes": {"freq_hz": [1, 10, 5], "damping": [0.01, 0.1, 0]}})", "damping[2]: count must be in"},
         {R"({"multiplicative": {"tf": {"num": [1], "den": [1, -1.5]}}})", "multiplicative.tf: weights must be stable"},
-        {R"({"monte_carlo": {"samples": -1}})", "monte_carlo.samples: must be in [0, 100000]"},
+        {R"({"monte_carlo": {"samples": -1}})", "monte_carlo.samples: must be in [0, 10000]"},
         {R"({"monte_carlo": {"seed": 1.5}})", "monte_carlo.seed: must be a non-negative integer"},
         {R"({"extra_delay": 3})", "unknown key 'extra_delay'"}}) {
     std::ofstream(u) << text;
@@ -134,6 +134,23 @@ TEST(RobustCli, BadUncertaintyNamesItsPath) {
     EXPECT_EQ(r.status, 2) << text << ": " << r.err;
     EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
   }
+}
+
+// The hover runs' cost is refused before any work: 10000 members of stages of
+// ten minutes' settling are above the budget (exit 2, the key named, nothing written).
+TEST(RobustCli, TooManySimulatedSamplesAreRefused) {
+  json spec = json::parse(Slurp(kExample));
+  spec["simulation"] = {{"settle_s", 600}};
+  spec["uncertainty"]["monte_carlo"] = {{"samples", 10000}};
+  const std::string sf = ::testing::TempDir() + "/robust_long_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(sf) << spec.dump();
+  const std::string res = OutDir("long_synth");
+  ASSERT_EQ(Exec("synth " + sf + " --out " + res).status, 0);
+  const std::string out = OutDir("long");
+  const CmdResult r = Exec("robust " + res + "/result.json --out " + out);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.err.find("uncertainty.monte_carlo.samples"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace
