@@ -18,6 +18,7 @@ std::string ToString(SdpStatus s) {
     case SdpStatus::kNotRun: return "not run";
     case SdpStatus::kOptimal: return "optimal";
     case SdpStatus::kInaccurate: return "inaccurate";
+    case SdpStatus::kFeasible: return "feasible";
     case SdpStatus::kInfeasible: return "infeasible";
     case SdpStatus::kUnbounded: return "unbounded";
     case SdpStatus::kFailed: return "failed";
@@ -559,12 +560,13 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   }
 
   // A result with a primal point and no certified pair.
-  auto primal_only = [&](SdpStatus status, const char* message) {
+  auto primal_only = [&](SdpStatus status, const std::string& message) {
     r.time_s = elapsed();
     r.status = status;
     r.x = x;
     r.X = EvaluateSlack(orig, x);
     r.primal_objective = orig.c.dot(x);
+    r.gap = std::numeric_limits<double>::infinity();
     r.message = message;
     return r;
   };
@@ -578,6 +580,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   Eigen::VectorXd bestx;
   double best_gap = std::numeric_limits<double>::infinity();
   bool certified = false, stopped_on_objective = false;
+  std::string stop_reason;
   // No objective (c = 0): a feasibility problem whose answer is the analytic
   // center. mu does not change the centering problem then, so the first
   // centered stage is the answer: later stages would re-center the same
@@ -663,7 +666,9 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
         certified = true;
         stalled = 0;
       } else if (++stalled >= kStallStages) {
-        break;  // the residual floor of this problem's conditioning is reached
+        // the residual floor of this problem's conditioning is reached
+        stop_reason = "no better pair in " + std::to_string(kStallStages) + " stages (the conditioning's residual floor)";
+        break;
       }
       if (merit <= opt.gap_tol) {
         // Polish: center tightly at this mu; a smaller Newton step leaves less
@@ -689,18 +694,37 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       if (opt.verbose)
         std::fprintf(stderr, "stage %d its %d obj %.9g mu %.3e not centered (Newton decrement %.3g)\n", stage,
                      so.iterations, p.c.dot(x), mu, ni.ok ? ni.delta : -1.0);
-      if (certified && ++stalled >= kStallStages) break;
+      if (certified && ++stalled >= kStallStages) {
+        stop_reason = "no centered point in " + std::to_string(kStallStages) + " stages";
+        break;
+      }
       mu *= std::sqrt(opt.mu_factor);  // not centered: reduce gently
     }
     r.next_mu = mu;
     if (opt.max_stages > 0 && r.stages >= opt.max_stages) break;
-    if (runner.Remaining() <= 0) break;
+    if (runner.Remaining() <= 0) {
+      stop_reason = "time limit";
+      break;
+    }
     if (objective_stalled && certified) {
       stopped_on_objective = true;
       break;
     }
   }
-  if (!certified) return primal_only(SdpStatus::kFailed, "no centered point reached (Newton decrement never below 1)");
+  if (stop_reason.empty() && r.iterations >= opt.max_iterations) stop_reason = "iteration limit";
+  if (!certified) {
+    // The lowest strictly feasible iterate (the phase I point when no stage centered).
+    if (r.x_lowest.size()) x = r.x_lowest;
+    if (!oracle.Evaluate(x))
+      return primal_only(SdpStatus::kFailed, "no strictly feasible point kept (the path left the cone)");
+    char msg[320];
+    std::snprintf(msg, sizeof msg,
+                  "feasible: a strictly feasible point with objective %.10g, no certified dual (Newton decrement "
+                  "never below 1)%s%s",
+                  orig.c.dot(x), stop_reason.empty() ? "" : ": ", stop_reason.c_str());
+    r.reason = stop_reason.empty() ? "no centered point reached" : stop_reason;
+    return primal_only(SdpStatus::kFeasible, msg);
+  }
   r.time_s = elapsed();
   // Back to the original problem: drop the box block.
   r.x = bestx;
@@ -708,6 +732,8 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   r.Z.assign(bestZ.begin(), bestZ.begin() + nb0);
   r.primal_objective = orig.c.dot(bestx);
   r.dual_objective = InnerWithF(orig, 0, r.Z);
+  r.has_pair = true;
+  r.gap = best_gap;
   r.dimacs = DimacsErrors(orig, bestx, r.X, r.Z);
   double worst = 0.0;
   for (double e : r.dimacs) worst = std::max(worst, std::abs(e));
@@ -736,13 +762,18 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   } else if (best_gap <= opt.inaccurate_gap_tol && worst <= opt.inaccurate_gap_tol) {
     r.status = SdpStatus::kInaccurate;
   } else {
-    r.status = SdpStatus::kFailed;
+    r.status = SdpStatus::kFeasible;  // x is strictly feasible: an upper bound with a (loose) certificate
   }
-  std::snprintf(buf, sizeof buf, "%s: relative gap %.3g, max DIMACS error %.3g, %d stages, %d Newton iterations%s%s",
-                ToString(r.status).c_str(), best_gap, worst, r.stages, r.iterations,
-                box_active ? " (|x| near the variable bound: the optimal face may be unbounded)" : "",
-                stopped_on_objective ? " (stopped: the objective fell by less than objective_stall_tol in a stage)" : "");
+  if (stopped_on_objective)
+    stop_reason = "stopped: the objective fell by less than objective_stall_tol in a stage";
+  if (box_active) stop_reason = "variable bound active: the optimal face looks unbounded" +
+                                (stop_reason.empty() ? std::string() : "; " + stop_reason);
+  if (r.status != SdpStatus::kOptimal) r.reason = stop_reason.empty() ? "the accuracy did not improve further" : stop_reason;
+  std::snprintf(buf, sizeof buf, "%s: objective %.10g, relative gap %.3g, max DIMACS error %.3g, %d stages, %d Newton iterations",
+                ToString(r.status).c_str(), r.primal_objective, best_gap, worst, r.stages, r.iterations);
   r.message = buf;
+  if (!r.reason.empty()) r.message += " (" + r.reason + ")";
+  else if (box_active) r.message += " (|x| near the variable bound: the optimal face may be unbounded)";
   return r;
 }
 

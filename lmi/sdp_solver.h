@@ -9,8 +9,20 @@
 
 namespace hinfdob::lmi {
 
-enum class SdpStatus { kNotRun, kOptimal, kInaccurate, kInfeasible, kUnbounded, kFailed };
-/// "not run", "optimal", "inaccurate", "infeasible", "unbounded", "failed".
+/// What a solve ends with (docs/design/sdp_solver.md, "Statuses"):
+///  - kOptimal: a certified primal-dual pair, every DIMACS error <= dimacs_tol;
+///  - kInaccurate: a certified pair (x strictly feasible, Z positive definite
+///    with F_i . Z = c_i) whose gap and DIMACS errors are at most
+///    inaccurate_gap_tol: the objective is right to about that, as for
+///    Clarabel's AlmostSolved; the message gives the reason it stopped short;
+///  - kFeasible: a strictly feasible x and its objective, with no certified
+///    pair that close (the best gap, if any pair, in the message): an upper
+///    bound on the optimum, not an optimum;
+///  - kInfeasible / kUnbounded: with a certificate (Farkas matrix, direction);
+///  - kFailed: no strictly feasible point to report;
+///  - kNotRun: stopped before phase II on request (max_stages = 0).
+enum class SdpStatus { kNotRun, kOptimal, kInaccurate, kFeasible, kInfeasible, kUnbounded, kFailed };
+/// "not run", "optimal", "inaccurate", "feasible", "infeasible", "unbounded", "failed".
 std::string ToString(SdpStatus s);
 
 struct SdpSolverOptions {
@@ -70,6 +82,13 @@ struct SdpResult {
   BlockMatrix Z;                 ///< dual matrix Y (F_i . Z = c_i, PSD)
   double primal_objective = 0.0; ///< c^T x
   double dual_objective = 0.0;   ///< F_0 . Z: a certified lower bound when Z is dual feasible
+  bool has_pair = false;         ///< Z is a certified dual (optimal, inaccurate, some feasible)
+  /// The pair's relative gap (c'x - F_0.Z) / (1 + |c'x| + |F_0.Z|), worsened by
+  /// its relative dual residual where that is larger; infinity without a pair.
+  double gap = 0.0;
+  /// Why the path stopped where it did (empty when optimal): "variable bound
+  /// active: the optimal face looks unbounded", "iteration limit", ...
+  std::string reason;
   std::vector<double> dimacs;    ///< six DIMACS errors (see DimacsErrors)
   int iterations = 0;            ///< Newton (Ipopt) iterations, phase I included
   int phase1_iterations = 0;

@@ -94,9 +94,11 @@ lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdp
     // Budget spent before the path's end: its points are feasible but not a
     // gamma_min (SynthesizeScaled refuses a result without DIMACS errors).
     char buf[160];
-    std::snprintf(buf, sizeof buf, "failed: the iteration or time limit ended the path after %d Newton iterations, %.3g s",
+    std::snprintf(buf, sizeof buf,
+                  "feasible: the iteration or time limit ended the path after %d Newton iterations, %.3g s",
                   total.iterations, total.time_s);
-    out.status = lmi::SdpStatus::kFailed;
+    out.status = lmi::SdpStatus::kFeasible;
+    out.reason = "iteration or time limit before the path's end";
     out.message = buf;
     out.dimacs.clear();
   }

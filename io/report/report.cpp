@@ -101,6 +101,16 @@ std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp)
   return os.str();
 }
 
+bool HasFeasiblePoint(const lmi::SdpResult& r) {
+  switch (r.status) {
+    case lmi::SdpStatus::kOptimal:
+    case lmi::SdpStatus::kInaccurate:
+    case lmi::SdpStatus::kFeasible:
+    case lmi::SdpStatus::kNotRun: return r.x.size() > 0;
+    default: return false;
+  }
+}
+
 json SdpReportJson(const lmi::SdpProblem& p, const lmi::SdpResult& r, const std::string& solver) {
   json j;
   j["solver"] = solver;
@@ -109,9 +119,10 @@ json SdpReportJson(const lmi::SdpProblem& p, const lmi::SdpResult& r, const std:
   j["m"] = p.num_vars();
   j["block_sizes"] = p.block_sizes;
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  const bool has_pair = r.status == lmi::SdpStatus::kOptimal || r.status == lmi::SdpStatus::kInaccurate;
-  j["objective"] = has_pair ? num(r.primal_objective) : json(nullptr);
-  j["dual_objective"] = has_pair ? num(r.dual_objective) : json(nullptr);
+  j["objective"] = HasFeasiblePoint(r) ? num(r.primal_objective) : json(nullptr);
+  j["dual_objective"] = r.has_pair ? num(r.dual_objective) : json(nullptr);
+  j["gap"] = r.has_pair ? num(r.gap) : json(nullptr);
+  j["reason"] = r.reason.empty() ? json(nullptr) : json(r.reason);
   j["x"] = std::vector<double>(r.x.data(), r.x.data() + r.x.size());
   json d = json::object();
   static const char* names[6] = {"err1", "err2", "err3", "err4", "err5", "err6"};
@@ -132,10 +143,16 @@ std::string SdpReportText(const lmi::SdpProblem& p, const lmi::SdpResult& r, con
      << "\n";
   os << "status     " << lmi::ToString(r.status) << "\n";
   os << "message    " << r.message << "\n";
-  if (r.status == lmi::SdpStatus::kOptimal || r.status == lmi::SdpStatus::kInaccurate) {
-    std::snprintf(buf, sizeof buf, "objective  %.10g (primal)  %.10g (dual)\n", r.primal_objective, r.dual_objective);
+  if (HasFeasiblePoint(r)) {
+    if (r.has_pair)
+      std::snprintf(buf, sizeof buf, "objective  %.10g (primal)  %.10g (dual), relative gap %.2g\n", r.primal_objective,
+                    r.dual_objective, r.gap);
+    else
+      std::snprintf(buf, sizeof buf, "objective  %.10g (primal, strictly feasible; no certified dual)\n",
+                    r.primal_objective);
     os << buf;
   }
+  if (!r.reason.empty()) os << "reason     " << r.reason << "\n";
   if (r.dimacs.size() == 6) {
     std::snprintf(buf, sizeof buf, "DIMACS     %.1e %.1e %.1e %.1e %.1e %.1e\n", r.dimacs[0], r.dimacs[1],
                   r.dimacs[2], r.dimacs[3], r.dimacs[4], r.dimacs[5]);

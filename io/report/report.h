@@ -22,7 +22,12 @@ nlohmann::json PlantReportJson(const Spec& spec, const synth::GeneralizedPlant& 
 /// The same for a terminal.
 std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp);
 
-/// `hinfdob sdp --json`: status, objective, dual_objective, x, dimacs, iterations, time_s, ...
+/// Whether r holds a strictly feasible x whose objective is worth reporting
+/// (optimal, inaccurate, feasible, not run).
+bool HasFeasiblePoint(const lmi::SdpResult& r);
+/// `hinfdob sdp --json`: status, objective (null without a strictly feasible
+/// point), dual_objective and gap (null without a certified pair), reason, x,
+/// dimacs, iterations, time_s, ...
 nlohmann::json SdpReportJson(const lmi::SdpProblem& p, const lmi::SdpResult& r, const std::string& solver);
 std::string SdpReportText(const lmi::SdpProblem& p, const lmi::SdpResult& r, const std::string& solver);
 

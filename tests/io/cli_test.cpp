@@ -142,6 +142,25 @@ TEST(Cli, ExportSdpaSolvesToTheSameGamma) {
   std::remove(file.c_str());
 }
 
+// hinf7 has no dual interior (an unbounded optimal face): `sdp` answers
+// "inaccurate" with its objective, gap and reason (exit 1), in text and JSON.
+TEST(Cli, SdpReportsAnInaccurateAnswerWithItsObjective) {
+  const std::string file = std::string(HINFDOB_SOURCE_DIR) + "/tests/data/sdplib/hinf7.dat-s";
+  const CmdResult j = Exec("sdp --json " + file);
+  EXPECT_EQ(j.status, 1) << j.err;
+  const auto doc = nlohmann::json::parse(j.out);
+  EXPECT_EQ(doc.at("status"), "inaccurate");
+  EXPECT_NEAR(doc.at("objective").get<double>(), 391.0, 1e-3 * 391.0);
+  EXPECT_LE(doc.at("gap").get<double>(), 1e-4);
+  EXPECT_NE(doc.at("reason").get<std::string>().find("optimal face looks unbounded"), std::string::npos)
+      << doc.at("reason");
+  const CmdResult t = Exec("sdp " + file);
+  EXPECT_EQ(t.status, 1);
+  EXPECT_NE(t.out.find("status     inaccurate"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("objective  390."), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("reason     variable bound active"), std::string::npos) << t.out;
+}
+
 // Tracing is the command line's choice (a flag), not something the library reads.
 TEST(Cli, TraceSdpPrintsTheBarrierStagesOnlyWhenAsked) {
   const std::string dir = ::testing::TempDir() + "/trace_" + std::to_string(::getpid());

@@ -148,6 +148,48 @@ TEST(SdpSolver, Sdplib) {
   }
 }
 
+// The SDPLIB H-infinity problems, including hinf7 (unbounded optimal face, no
+// dual interior: CSDP stops "at edge of primal feasibility", SDPA "pFEAS"):
+// each is optimal within its published digits, or inaccurate with a certified
+// pair (gap <= 1e-4), a reason, and an objective within 1e-3 of the published one.
+TEST(SdpSolver, SdplibHinfAnswersHonestly) {
+  const std::string dir = std::string(HINFDOB_SDPLIB_DIR);
+  const struct {
+    const char* name;
+    double optimum, published_rel;  // half a unit of the last published digit, relative
+  } cases[] = {{"hinf1", 2.0326, 2.5e-5}, {"hinf2", 10.967, 4.6e-5}, {"hinf3", 56.9, 8.8e-4},
+               {"hinf4", 274.764, 1.9e-6}, {"hinf7", 391.0, 1.3e-3}, {"hinf9", 236.25, 2.2e-5}};
+  for (const auto& k : cases) {
+    const SdpResult r = kSolver.Solve(ReadSdpaFile(dir + "/" + k.name + ".dat-s"));
+    const double rel = std::abs(r.primal_objective - k.optimum) / std::abs(k.optimum);
+    if (r.status == SdpStatus::kOptimal) {
+      EXPECT_LE(rel, k.published_rel) << k.name << ": " << r.message;
+    } else {
+      ASSERT_EQ(r.status, SdpStatus::kInaccurate) << k.name << ": " << r.message;
+      EXPECT_LE(rel, std::max(k.published_rel, 1e-3)) << k.name << ": " << r.message;
+      EXPECT_FALSE(r.reason.empty()) << k.name;
+    }
+    EXPECT_TRUE(r.has_pair) << k.name;
+    EXPECT_LE(r.gap, 1e-4) << k.name;
+    EXPECT_GT(MinEigenvalue(ReadSdpaFile(dir + "/" + k.name + ".dat-s"), r.X), 0.0) << k.name;
+  }
+}
+
+// A feasible point without an accurate pair is "feasible" with its objective
+// (an upper bound on the optimum), never "failed": control1 cut off after 12
+// Newton iterations.
+TEST(SdpSolver, CutShortIsFeasibleNotFailed) {
+  const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/control1.dat-s");
+  SdpSolverOptions o;
+  o.max_iterations = 12;
+  const SdpResult r = kSolver.Solve(p, o);
+  ASSERT_EQ(r.status, SdpStatus::kFeasible) << r.message;
+  EXPECT_EQ(r.reason.find("iteration limit"), 0u) << r.reason;
+  EXPECT_GT(MinEigenvalue(p, EvaluateSlack(p, r.x)), 0.0);
+  EXPECT_NEAR(r.primal_objective, p.c.dot(r.x), 1e-12 * std::abs(r.primal_objective));
+  EXPECT_GT(r.primal_objective, 17.78463 * (1 - 1e-6));  // the optimum is a lower bound of any feasible point
+}
+
 // A path cut into pieces (phase I alone, two stages, the rest from the last
 // center at its next mu) ends where the whole path does: how synth goes on
 // after changing coordinates.
