@@ -1,7 +1,7 @@
 # Thin wrapper: install missing Debian packages, configure a Release build in build/, run.
 # Idempotent: packages are checked with dpkg and only missing ones are installed.
 
-PACKAGES := cmake g++ make pkg-config libeigen3-dev coinor-libipopt-dev libsuitesparse-dev \
+PACKAGES := cmake g++ make pkg-config libeigen3-dev coinor-libipopt-dev \
             nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev libplplot-dev \
             libssl-dev libopenblas0-serial
 # Independent cross-checks for tests and benchmarks (never linked): CSDP and SDPA; the

@@ -388,6 +388,30 @@ class PathRunner {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
 };
 
+// The predictor: from the center x(mu), a step along the central path's
+// tangent x'(mu) = H^-1 c / mu^2 (from c / mu + grad phi(x(mu)) = 0) to where
+// the path is at mu_next, shortened by halves until X stays positive definite
+// and then to kPredictorFraction of that, so the corrector (Ipopt's centering
+// at mu_next) starts near its center instead of at the old one.
+constexpr double kPredictorFraction = 0.9;
+Eigen::VectorXd PredictAlongPath(internal::BarrierOracle& o, const Eigen::VectorXd& c, const Eigen::VectorXd& x,
+                                 double mu, double mu_next) {
+  if (!o.Evaluate(x)) return x;
+  const Eigen::VectorXd hc = SolveHessian(o, c);
+  if (hc.size() == 0 || !hc.allFinite()) return x;
+  const Eigen::VectorXd dx = ((mu_next - mu) / (mu * mu)) * hc;
+  double alpha = 1.0;
+  for (int k = 0; k < 30; ++k, alpha *= 0.5)
+    if (o.Evaluate(x + alpha * dx)) break;
+  if (alpha < 1.0) alpha *= kPredictorFraction;
+  const Eigen::VectorXd y = x + alpha * dx;
+  if (!o.Evaluate(y)) {
+    o.Evaluate(x);
+    return x;
+  }
+  return y;
+}
+
 // The most central barrier parameter for a given x: mu minimizing the Newton
 // decrement ||c/mu + grad phi||_{H^-1}, i.e. 1/mu = -(c' H^-1 grad phi)/(c' H^-1 c).
 // When the barrier gradient points along c (the minimizer is at mu < 0), any
@@ -689,6 +713,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       // (a rounding-polluted pair can show pobj <= dobj: then just reduce mu)
       const double measured = (pobj - dobj) / ntot;
       const double mu_next = (measured > 0 ? std::min(mu, measured) : mu) * opt.mu_factor;
+      if (opt.predictor) x = PredictAlongPath(oracle, p.c, x, mu, mu_next);
       mu = mu_next;
     } else {
       if (opt.verbose)

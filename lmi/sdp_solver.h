@@ -32,10 +32,16 @@ struct SdpSolverOptions {
   /// pair above it but with gap below inaccurate_gap_tol is "inaccurate".
   double dimacs_tol = 1e-7;
   double inaccurate_gap_tol = 1e-4;
-  /// Barrier reduction mu <- mu_factor * mu per stage (long-step path): 0.02
-  /// rather than 0.1 brings SDPLIB's control2 and hinf1 below DIMACS 1e-7, for
-  /// more time (docs/benchmarks.md).
-  double mu_factor = 0.02;
+  /// Predictor-corrector: each stage starts from the previous center moved
+  /// along the central path's tangent to the new mu (PredictAlongPath), and
+  /// Ipopt's centering is the corrector. With mu_factor 0.3 it takes 2-4
+  /// Newton steps per stage where the long-step path (no predictor, 0.02)
+  /// takes 5-30 (docs/benchmarks.md, "The SDP path").
+  bool predictor = true;
+  /// Barrier reduction mu <- mu_factor * mu per stage. 0.3 with the predictor;
+  /// the long-step path wants 0.02 (0.1 leaves SDPLIB's control2 and hinf1
+  /// above DIMACS 1e-7). synth uses the long-step path (SolverOptions).
+  double mu_factor = 0.3;
   /// A stage is centered when the Newton decrement delta = sqrt(g^T H^-1 g) is
   /// below this; delta < 1 makes the Newton-corrected dual matrix positive definite.
   double centering_delta = 0.5;

@@ -48,6 +48,12 @@ double Cond(const MatrixXd& m) {
 
 lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   lmi::SdpSolverOptions so;
+  // The long-step path: on the DOB LMIs the predictor-corrector defaults take as
+  // many Newton steps from generalized order 24 up and more time
+  // (docs/benchmarks.md, "The SDP path"), and the gamma path's coordinate
+  // changes are tuned to these stages.
+  so.predictor = false;
+  so.mu_factor = 0.02;
   so.gap_tol = 0.01 * o.tolerance;
   // On this problem the late stages' Newton systems are numerically broken
   // (cond(H) ~ 1e17..1e19) and gain almost nothing at great cost: stop once a

@@ -29,6 +29,7 @@ struct CsdpRun {
   /// F_i.X = c_i with dual min c^T y, so its dual is our primal c^T x. NaN if absent.
   double objective = std::nan("");
   double relative_gap = std::nan("");  ///< its "Real Relative Gap", NaN if absent
+  int iterations = -1;  ///< its last "Iter: k" + 1 (k counts from 0), -1 if absent
   /// With want_solution: CSDP's y, which is our x (the first line of its solution file).
   Eigen::VectorXd x;
 };
@@ -62,6 +63,8 @@ inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0, bool want_sol
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto pos = text.find("Dual objective value:");
   if (pos != std::string::npos) r.objective = std::atof(text.c_str() + pos + 21);
+  const auto ipos = text.rfind("Iter:");
+  if (ipos != std::string::npos) r.iterations = std::atoi(text.c_str() + ipos + 5) + 1;
   const auto gpos = text.find("Real Relative Gap:");
   if (gpos != std::string::npos) r.relative_gap = std::atof(text.c_str() + gpos + 18);
   if (want_solution) {

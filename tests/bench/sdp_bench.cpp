@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "csdp_util.h"
+#include "nlp_sdp_experiment.h"
 #include "lmi/sdp_solver.h"
 #include "io/format/spec.h"
 #include "lmi/sdpa_io.h"
@@ -85,36 +86,70 @@ int main(int argc, char** argv) {
     std::printf("no SDPLIB data at %s: table skipped\n", Dir().c_str());
     return 0;
   }
-  // Side-by-side table: medians of 7 alternating runs, so both see the same machine load.
-  std::printf("\n| problem | ours s | status | objective | max DIMACS | CSDP s | CSDP | ratio ours/CSDP |\n");
-  std::printf("|---|---:|---|---:|---:|---:|---|---:|\n");
+  // Side-by-side table: medians of 7 alternating runs, so all three see the same
+  // machine load: the default path (tangent predictor + Ipopt corrector, mu x0.3),
+  // the long-step path (no predictor, mu x0.02: what synth uses) and CSDP.
+  hinfdob::lmi::SdpSolverOptions long_step;
+  long_step.predictor = false;
+  long_step.mu_factor = 0.02;
+  std::printf("\n| problem | ours s | its | status | objective | max DIMACS | long-step s | its | status | CSDP s | its |"
+              " CSDP | ours/CSDP time | ours/CSDP its |\n");
+  std::printf("|---|---:|---:|---|---:|---:|---:|---:|---|---:|---:|---|---:|---:|\n");
   std::vector<std::pair<std::string, std::string>> rows;
   for (const char* name : kProblems) rows.push_back({name, Dir() + "/" + name + ".dat-s"});
   rows.push_back({"example synthesis LMI", example});
+  std::vector<double> time_ratio, its_ours, its_long;
   for (const auto& [label, file] : rows) {
     const char* name = label.c_str();
     const auto p = ReadSdpaFile(file);
     const IpoptSdpSolver solver;
-    std::vector<double> ours, theirs;
-    SdpResult r;
-    std::string cstatus = "-";
+    std::vector<double> ours, longs, theirs;
+    SdpResult r, rl;
+    hinfdob::testing::CsdpRun cr;
     for (int k = 0; k < 7; ++k) {
-      const auto t0 = std::chrono::steady_clock::now();
+      auto t0 = std::chrono::steady_clock::now();
       r = solver.Solve(p);
       ours.push_back(Seconds(t0));
-      if (csdp) theirs.push_back(CsdpSeconds(file, &cstatus));
+      t0 = std::chrono::steady_clock::now();
+      rl = solver.Solve(p, long_step);
+      longs.push_back(Seconds(t0));
+      if (csdp) {
+        cr = hinfdob::testing::RunCsdp(file);
+        theirs.push_back(cr.seconds);
+      }
     }
     double worst = 0;
     for (double e : r.dimacs) worst = std::max(worst, std::abs(e));
-    const double mo = Median(ours);
+    const double mo = Median(ours), ml = Median(longs);
+    its_ours.push_back(r.iterations);
+    its_long.push_back(rl.iterations);
     if (csdp) {
       const double mc = Median(theirs);
-      std::printf("| %s | %.4f | %s | %.9g | %.1e | %.4f | %s | %.2f |\n", name, mo,
-                  hinfdob::lmi::ToString(r.status).c_str(), r.primal_objective, worst, mc, cstatus.c_str(), mo / mc);
+      time_ratio.push_back(mo / mc);
+      std::printf("| %s | %.4f | %d | %s | %.9g | %.1e | %.4f | %d | %s | %.4f | %d | %s | %.2f | %.2f |\n", name, mo,
+                  r.iterations, hinfdob::lmi::ToString(r.status).c_str(), r.primal_objective, worst, ml, rl.iterations,
+                  hinfdob::lmi::ToString(rl.status).c_str(), mc, cr.iterations, cr.status.c_str(), mo / mc,
+                  static_cast<double>(r.iterations) / cr.iterations);
     } else {
-      std::printf("| %s | %.4f | %s | %.9g | %.1e | - | not installed | - |\n", name, mo,
-                  hinfdob::lmi::ToString(r.status).c_str(), r.primal_objective, worst);
+      std::printf("| %s | %.4f | %d | %s | %.9g | %.1e | %.4f | %d | %s | - | - | not installed | - | - |\n", name, mo,
+                  r.iterations, hinfdob::lmi::ToString(r.status).c_str(), r.primal_objective, worst, ml,
+                  rl.iterations, hinfdob::lmi::ToString(rl.status).c_str());
     }
+  }
+  std::printf("\nmedian Newton iterations: %.0f (long-step path %.0f)", Median(its_ours), Median(its_long));
+  if (!time_ratio.empty()) std::printf("; median time ratio ours/CSDP %.2f", Median(time_ratio));
+  std::printf("\n");
+
+  // The experiment of docs/benchmarks.md: the cone as det(X_b)^(1/n_b) >= 0
+  // constraints for Ipopt's own primal-dual method.
+  std::printf("\n| problem | ipopt-nlp experiment: status | its | objective | max DIMACS |\n|---|---|---:|---:|---:|\n");
+  for (const char* name : kProblems) {
+    const auto p = ReadSdpaFile(Dir() + "/" + name + ".dat-s");
+    const SdpResult r = hinfdob::lmi::IpoptNlpSdpSolver().Solve(p);
+    double worst = 0;
+    for (double e : r.dimacs) worst = std::max(worst, std::abs(e));
+    std::printf("| %s | %s | %d | %.9g | %.1e |\n", name, hinfdob::lmi::ToString(r.status).c_str(), r.iterations,
+                r.primal_objective, worst);
   }
   return 0;
 }

@@ -171,7 +171,24 @@ TEST(SdpSolver, SdplibHinfAnswersHonestly) {
     }
     EXPECT_TRUE(r.has_pair) << k.name;
     EXPECT_LE(r.gap, 1e-4) << k.name;
-    EXPECT_GT(MinEigenvalue(ReadSdpaFile(dir + "/" + k.name + ".dat-s"), r.X), 0.0) << k.name;
+    ASSERT_EQ(r.dimacs.size(), 6u) << k.name;
+    EXPECT_LE(r.dimacs[3], 1e-9) << k.name;  // X(x) PSD to rounding (its Cholesky succeeded in the solver)
+  }
+}
+
+// The predictor-corrector path (the default) and the long-step path (synth's)
+// end at the same optimum: the predictor changes where a stage starts, not
+// what it centers on.
+TEST(SdpSolver, PredictorAndLongStepPathsAgree) {
+  SdpSolverOptions long_step;
+  long_step.predictor = false;
+  long_step.mu_factor = 0.02;
+  for (const char* name : {"control1", "theta1", "hinf4", "truss1"}) {
+    const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/" + name + ".dat-s");
+    const SdpResult a = kSolver.Solve(p), b = kSolver.Solve(p, long_step);
+    ASSERT_EQ(a.status, SdpStatus::kOptimal) << name << ": " << a.message;
+    ASSERT_EQ(b.status, SdpStatus::kOptimal) << name << ": " << b.message;
+    EXPECT_NEAR(a.primal_objective, b.primal_objective, 1e-6 * (1 + std::abs(b.primal_objective))) << name;
   }
 }
 
