@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 #include "lft/analysis.h"
@@ -33,13 +35,26 @@ std::vector<std::vector<MemberHover>> HoverOnFamily(const DobModels& m, const st
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
   const size_t nw = std::max<size_t>(1, std::min<size_t>(threads > 0 ? threads : hw, members.size()));
   std::atomic<size_t> next{0};
+  // The first exception of any worker is rethrown here, after all have joined
+  // (an exception leaving a std::thread's function would terminate the program).
+  std::mutex failure_mutex;
+  std::exception_ptr failure;
   auto worker = [&] {
-    for (size_t i; (i = next++) < members.size();) run(i);
+    for (size_t i; (i = next++) < members.size();) {
+      try {
+        run(i);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        next = members.size();
+      }
+    }
   };
   std::vector<std::thread> pool;
   for (size_t w = 1; w < nw; ++w) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
   return out;
 }
 
