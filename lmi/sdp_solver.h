@@ -34,9 +34,10 @@ struct SdpSolverOptions {
   double inaccurate_gap_tol = 1e-4;
   /// Predictor-corrector: each stage starts from the previous center moved
   /// along the central path's tangent to the new mu (PredictAlongPath), and
-  /// Ipopt's centering is the corrector. With mu_factor 0.3 it takes 2-4
-  /// Newton steps per stage where the long-step path (no predictor, 0.02)
-  /// takes 5-30 (docs/benchmarks.md, "The SDP path").
+  /// Ipopt's centering is the corrector: the predicted point is near the new
+  /// center, so a stage needs few Newton steps where the long-step path (no
+  /// predictor, mu_factor 0.02) starts from the old center (docs/benchmarks.md,
+  /// "The SDP path").
   bool predictor = true;
   /// Barrier reduction mu <- mu_factor * mu per stage. 0.3 with the predictor;
   /// the long-step path wants 0.02 (0.1 leaves SDPLIB's control2 and hinf1

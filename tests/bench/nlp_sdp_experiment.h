@@ -12,9 +12,9 @@
 // log-det barrier. Ipopt cannot see the cone: at an X_b that is not positive
 // definite g_b reports an evaluation error and Ipopt cuts its step.
 // The dual is read from the multipliers: Z_b = (lambda_b g_b / n_b) W_b.
-// An experiment of the benchmarks, not part of the library: it fails on every
-// SDPLIB problem of tests/data (docs/benchmarks.md, "The SDP path on Ipopt's
-// primal-dual machinery"); `make bench` reruns it beside IpoptSdpSolver.
+// An experiment of the benchmarks, not part of the library: `make bench` runs
+// it beside IpoptSdpSolver (docs/benchmarks.md, "The SDP path on Ipopt's
+// primal-dual machinery", has what it gives).
 #pragma once
 
 #include "lmi/sdp_solver.h"
