@@ -48,10 +48,9 @@ double Cond(const MatrixXd& m) {
 
 lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   lmi::SdpSolverOptions so;
-  // The long-step path: on the DOB LMIs the predictor-corrector defaults take as
-  // many Newton steps from generalized order 24 up and more time
-  // (docs/benchmarks.md, "The SDP path"), and the gamma path's coordinate
-  // changes are tuned to these stages.
+  // The long-step path: the gamma path's coordinate changes are tuned to its
+  // stages, and on the DOB LMIs of high order the predictor saves no Newton
+  // steps (docs/benchmarks.md, "The SDP path").
   so.predictor = false;
   so.mu_factor = 0.02;
   so.gap_tol = 0.01 * o.tolerance;
