@@ -173,7 +173,8 @@ ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOption
       return c;
     }
     if (!mg.closed_loop_stable) continue;
-    const double noise = NoiseActuatorGain(m, &dob, o.position_gain);
+    // The noise gain decides the paper rule at every tau; the other rules need it at the accepted one only.
+    double noise = paper && !fixed ? NoiseActuatorGain(m, &dob, o.position_gain) : 0.0;
     bool accept = fixed;
     if (!fixed && !paper) accept = mg.disk.alpha >= req.min_disk_alpha;
     if (!fixed && paper) {
@@ -188,6 +189,7 @@ ConventionalDob DesignConventionalDob(const DobModels& m, const SimulationOption
       accept = quiet && c.new_instabilities.empty();
     }
     if (!accept) continue;
+    if (!paper || fixed) noise = NoiseActuatorGain(m, &dob, o.position_gain);
     c.ok = true;
     c.tau = tau;
     c.dob = dob;
@@ -339,7 +341,6 @@ SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& h
   const double kp = o.position_gain;
   // Both DOBs are designed (and the conventional one tuned) for the design plant.
   r.requirement = RequiredConventional(m, o, hinf, family);
-  r.required_disk_alpha = r.requirement.min_disk_alpha;
   r.conventional = DesignConventionalDob(m, o, r.requirement);
   if (!r.conventional.ok) throw std::runtime_error("conventional DOB of [18]: " + r.conventional.message);
   DobModels truth = m;

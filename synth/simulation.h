@@ -140,7 +140,6 @@ std::vector<Scenario> RunScenarios(const DobModels& truth, const lft::StateSpace
 struct SimulationResult {
   ConventionalDob conventional;
   ConventionalRequirement requirement;  ///< what the conventional DOB was tuned to
-  double required_disk_alpha = 0.0;     ///< kDiskMargin's alpha (the requirement's)
   bool on_true_plant = false;           ///< simulated on a plant other than the design plant
   /// NoiseActuatorGain of the three controllers on the simulated plant.
   double baseline_noise_gain = 0.0, conventional_noise_gain = 0.0, hinf_noise_gain = 0.0;

@@ -12,6 +12,12 @@
 
 namespace hinfdob::testing {
 
+/// c / (z - a): the first-order model of the closed-form tests.
+inline lft::StateSpace FirstOrder(double a, double c, double ts) {
+  return lft::StateSpace(Eigen::MatrixXd::Constant(1, 1, a), Eigen::MatrixXd::Ones(1, 1),
+                         Eigen::MatrixXd::Constant(1, 1, c), Eigen::MatrixXd::Zero(1, 1), ts);
+}
+
 /// A random stable model of order n (poles of modulus <= rho), m inputs, p outputs:
 /// A = V diag-blocks V^-1 with well-conditioned V, so its poles are known.
 /// Entries uniform in [-1, 1].

@@ -11,6 +11,7 @@
 #include "io/format/json_path.h"
 #include "io/format/staged_dir.h"
 #include "io/report/plot.h"
+#include "io/report/report.h"
 #include "io/report/simulation_report.h"
 #include "synth/family_hover.h"
 #include "synth/robustness.h"
@@ -25,25 +26,6 @@ struct Row {
   std::string controller, loop;
   synth::LoopRobustness r;
 };
-
-json RowJson(const Row& row) {
-  const synth::LoopRobustness& r = row.r;
-  json modes = json::array();
-  for (const auto& p : r.modes)
-    modes.push_back({{"freq_hz", p.mode.freq_hz}, {"damping", p.mode.damping}, {"stable", p.stable},
-                     {"spectral_radius", p.spectral_radius}});
-  return {{"nominal_stable", r.nominal_stable},
-          {"gain_range_low", io::FiniteOrNull(r.gain_range.low)},
-          {"gain_range_high", io::FiniteOrNull(r.gain_range.high)},
-          {"delay_margin_samples", r.delay_margin_samples},
-          {"delay_margin_s", r.delay_margin_s},
-          {"multiplicative_margin", r.multiplicative_margin ? json(*r.multiplicative_margin) : json(nullptr)},
-          {"multiplicative_w", r.multiplicative_margin ? json(r.multiplicative_w) : json(nullptr)},
-          {"flexible_modes_stable_fraction", r.modes_stable_fraction},
-          {"family_stable", r.family_stable},
-          {"violations", r.violations},
-          {"flexible_modes", modes}};
-}
 
 void WriteModeMap(const Row& row, const std::string& path) {
   io::Series st{"stable", {}, {}, 2, false, true}, un{"unstable", {}, {}, 1, false, true};
@@ -99,15 +81,18 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
       throw io::InputError(uncertainty_path + ": " + e.what());
     }
   }
-  // The hover runs' cost, refused before any work when beyond the budget.
-  const double n_members = static_cast<double>(synth::FamilyCorners(u).size()) + u.monte_carlo_samples;
-  const double samples = n_members * 2.0 * l.spec.simulation.StageSamples(l.spec.sample_time);
-  if (samples > kMaxRobustSimulatedSamples)
+  // The members of the hover runs: the family's corners, then the Monte-Carlo
+  // members. Their cost is refused before any work when beyond the budget.
+  std::vector<synth::FamilyMember> members = synth::FamilyCorners(u);
+  const size_t corners = members.size();
+  for (const synth::FamilyMember& f : synth::MonteCarloMembers(u)) members.push_back(f);
+  const double stage_samples = l.spec.simulation.StageSamples(l.spec.sample_time);
+  if (static_cast<double>(members.size()) * 2.0 * stage_samples > kMaxRobustSimulatedSamples)
     throw io::InputError((uncertainty_path.empty() ? result_path : uncertainty_path) +
-                         ": uncertainty.monte_carlo.samples: " + std::to_string(static_cast<long long>(n_members)) +
-                         " members of 2 stages of " +
-                         std::to_string(static_cast<long long>(l.spec.simulation.StageSamples(l.spec.sample_time))) +
-                         " samples are above the limit of " + std::to_string(static_cast<long long>(kMaxRobustSimulatedSamples)) +
+                         ": uncertainty.monte_carlo.samples: " + std::to_string(members.size()) +
+                         " members of 2 stages of " + std::to_string(static_cast<long long>(stage_samples)) +
+                         " samples are above the limit of " +
+                         std::to_string(static_cast<long long>(kMaxRobustSimulatedSamples)) +
                          " simulated samples per controller (fewer members or shorter stages)");
   io::StagedDir out(out_dir, {result_path, uncertainty_path});
   const synth::DobModels m = l.spec.Models();
@@ -149,7 +134,7 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
   for (const auto& [loop, C] : {std::pair<std::string, lft::StateSpace>{"velocity", m.baseline}, {"hover", Ch}})
     for (const Controller& c : ctl) rows.push_back({c.name, loop, synth::AnalyzeLoopRobustness(m.plant, C, c.dob, u)});
   for (const Row& r : rows) {
-    j[r.controller][r.loop] = RowJson(r);
+    j[r.controller][r.loop] = io::LoopRobustnessJson(r.r, /*with_modes=*/true);
     if (!r.r.modes.empty()) WriteModeMap(r, out.File("modes_" + r.controller + "_" + r.loop + ".svg").string());
     if (!r.r.family_stable) failing.push_back(r.controller + " (" + r.loop + " loop): " + [&] {
       std::string s;
@@ -158,10 +143,7 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
     }());
   }
 
-  // Hover in wind over the family: its corners, then the Monte-Carlo members.
-  std::vector<synth::FamilyMember> members = synth::FamilyCorners(u);
-  const size_t corners = members.size();
-  for (const synth::FamilyMember& f : synth::MonteCarloMembers(u)) members.push_back(f);
+  // Hover in wind over the family.
   std::vector<const lft::StateSpace*> dobs;
   for (const Controller& c : ctl) dobs.push_back(c.dob);
   const auto runs = synth::HoverOnFamily(m, dobs, members, so);

@@ -61,15 +61,8 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   j["bandwidth"] = aj["bandwidth"];
   // The H-inf DOB's velocity loop on the spec's plant family (for `check`).
   const synth::LoopRobustness rb = synth::AnalyzeLoopRobustness(spec.plant.ss, spec.baseline.ss, &r.dob, spec.uncertainty);
-  j["robust"]["hinf"] = {
-      {"loop", "velocity"},
-      {"nominal_stable", rb.nominal_stable},
-      {"gain_range_low", io::FiniteOrNull(rb.gain_range.low)},
-      {"gain_range_high", io::FiniteOrNull(rb.gain_range.high)},
-      {"delay_margin_samples", rb.delay_margin_samples},
-      {"multiplicative_margin", rb.multiplicative_margin ? nlohmann::json(*rb.multiplicative_margin) : nlohmann::json(nullptr)},
-      {"flexible_modes_stable_fraction", rb.modes_stable_fraction},
-      {"family_stable", rb.family_stable}};
+  j["robust"]["hinf"] = io::LoopRobustnessJson(rb, /*with_modes=*/false);
+  j["robust"]["hinf"]["loop"] = "velocity";
   j["spec"] = spec.json;  // result.json is self-contained: bode, check and simulate need the models
   io::WriteBode(out, "plots", loops, r.dob);
   out.WriteText("result.json", j.dump(2) + "\n");

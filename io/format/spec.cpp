@@ -180,6 +180,12 @@ lft::Pid ParsePid(const json& v, const std::string& path, double ts) {
   return pid;
 }
 
+// A random seed: a non-negative integer (of at most 63 bits).
+long long GetSeed(const json& v, const std::string& path) {
+  if (!v.is_number_integer() || v.get<long long>() < 0) Fail(path, "must be a non-negative integer");
+  return v.get<long long>();
+}
+
 enum class Role { kPlant, kBaseline, kWeight };
 void BuildModel(const json& body, const std::string& fp, double ts, SpecModel& m);
 void RoleChecks(const SpecModel& m, const std::string& fp, Role role);
@@ -333,12 +339,7 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
                                       &o.conventional_tuning))
     Fail(JoinPath(path, "conventional_tuning"), "must be \"paper\" or \"disk_margin\"");
   if (v.contains("periodic_cycles")) o.periodic_cycles = GetInt(v["periodic_cycles"], JoinPath(path, "periodic_cycles"));
-  if (v.contains("seed")) {
-    const json& sv = v["seed"];
-    if (!sv.is_number_integer() || sv.get<long long>() < 0)
-      Fail(JoinPath(path, "seed"), "must be a non-negative integer");
-    o.seed = sv.get<long long>();
-  }
+  if (v.contains("seed")) o.seed = GetSeed(v["seed"], JoinPath(path, "seed"));
   ApplyValidate(o, path);
   return o;
 }
@@ -438,11 +439,7 @@ synth::Uncertainty ParseUncertainty(const json& v, const std::string& path, doub
       if (u.monte_carlo_samples < 0 || u.monte_carlo_samples > kMaxMonteCarloSamples)
         Fail(JoinPath(mp, "samples"), "must be in [0, " + std::to_string(kMaxMonteCarloSamples) + "]");
     }
-    if (m.contains("seed")) {
-      const json& sv = m["seed"];
-      if (!sv.is_number_integer() || sv.get<long long>() < 0) Fail(JoinPath(mp, "seed"), "must be a non-negative integer");
-      u.monte_carlo_seed = sv.get<unsigned long long>();
-    }
+    if (m.contains("seed")) u.monte_carlo_seed = static_cast<unsigned long long>(GetSeed(m["seed"], JoinPath(mp, "seed")));
   }
   return u;
 }

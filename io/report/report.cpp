@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "io/format/json_path.h"
 #include "lft/analysis.h"
 
 namespace hinfdob::io {
@@ -99,6 +100,27 @@ std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp)
   os << buf;
   for (const auto& n : c.notes) os << "  note: " << n << "\n";
   return os.str();
+}
+
+json LoopRobustnessJson(const synth::LoopRobustness& r, bool with_modes) {
+  json j = {{"nominal_stable", r.nominal_stable},
+            {"gain_range_low", FiniteOrNull(r.gain_range.low)},
+            {"gain_range_high", FiniteOrNull(r.gain_range.high)},
+            {"delay_margin_samples", r.delay_margin_samples},
+            {"delay_margin_s", r.delay_margin_s},
+            {"multiplicative_margin", r.multiplicative_margin ? json(*r.multiplicative_margin) : json(nullptr)},
+            {"multiplicative_w", r.multiplicative_margin ? json(r.multiplicative_w) : json(nullptr)},
+            {"flexible_modes_stable_fraction", r.modes_stable_fraction},
+            {"family_stable", r.family_stable},
+            {"violations", r.violations}};
+  if (with_modes) {
+    json modes = json::array();
+    for (const auto& p : r.modes)
+      modes.push_back({{"freq_hz", p.mode.freq_hz}, {"damping", p.mode.damping}, {"stable", p.stable},
+                       {"spectral_radius", p.spectral_radius}});
+    j["flexible_modes"] = modes;
+  }
+  return j;
 }
 
 bool HasFeasiblePoint(const lmi::SdpResult& r) {

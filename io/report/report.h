@@ -8,6 +8,7 @@
 #include "io/format/spec.h"
 #include "lmi/sdp_solver.h"
 #include "synth/generalized_plant.h"
+#include "synth/robustness.h"
 
 namespace hinfdob::io {
 
@@ -21,6 +22,10 @@ nlohmann::json MatrixJson(const Eigen::MatrixXd& m);
 nlohmann::json PlantReportJson(const Spec& spec, const synth::GeneralizedPlant& gp);
 /// The same for a terminal.
 std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp);
+
+/// A loop's robustness on a plant family as robust.json writes it (and, without
+/// the flexible-mode points, result.json's `robust.hinf`).
+nlohmann::json LoopRobustnessJson(const synth::LoopRobustness& r, bool with_modes);
 
 /// Whether r holds a strictly feasible x whose objective is worth reporting
 /// (optimal, inaccurate, feasible, not run).

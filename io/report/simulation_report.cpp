@@ -59,7 +59,7 @@ json SimulationJson(const synth::SimulationResult& r, const synth::SimulationOpt
             {"tau_steps", c.tau_steps},
             {"tuning", synth::ToString(c.rule)},
             {"tuning_result", c.message},
-            {"required_disk_alpha", c.rule == synth::ConventionalTuning::kDiskMargin ? json(r.required_disk_alpha)
+            {"required_disk_alpha", c.rule == synth::ConventionalTuning::kDiskMargin ? json(r.requirement.min_disk_alpha)
                                                                                       : json(nullptr)},
             {"required_max_noise_gain", c.rule == synth::ConventionalTuning::kPaper
                                             ? json(r.requirement.max_noise_gain)

@@ -12,13 +12,7 @@
 namespace hinfdob::lft {
 namespace {
 
-StateSpace First(double pole, double gain, double ts = 0.1) {
-  Eigen::MatrixXd A(1, 1), B(1, 1), C(1, 1), D = Eigen::MatrixXd::Zero(1, 1);
-  A << pole;
-  B << 1;
-  C << gain;
-  return StateSpace(A, B, C, D, ts);
-}
+StateSpace First(double pole, double gain) { return testing::FirstOrder(pole, gain, 0.1); }
 
 TEST(Analysis, PolesAndSpectralRadius) {
   Eigen::MatrixXd A(3, 3);

@@ -14,13 +14,7 @@
 namespace hinfdob::lft {
 namespace {
 
-StateSpace FirstOrder(double a, double c, double ts = 0.01) {
-  Eigen::MatrixXd A(1, 1), B(1, 1), C(1, 1), D = Eigen::MatrixXd::Zero(1, 1);
-  A << a;
-  B << 1;
-  C << c;
-  return StateSpace(A, B, C, D, ts);
-}
+StateSpace FirstOrder(double a, double c) { return testing::FirstOrder(a, c, 0.01); }
 
 // L = c / (z - a): the closed-loop pole a - k c is inside the unit circle for
 // k in ((a - 1) / c, (a + 1) / c).

@@ -237,7 +237,7 @@ TEST(Simulation, ExperimentIsReproducibleAndTheDobsHelp) {
     EXPECT_LT(s.m_baseline.max_pos_error, 1.0);
   }
   EXPECT_TRUE(a.hinf_hover_stable);
-  EXPECT_GE(a.conventional.margins.disk.alpha, a.required_disk_alpha);
+  EXPECT_GE(a.conventional.margins.disk.alpha, a.requirement.min_disk_alpha);
   EXPECT_TRUE(a.conventional.margins.closed_loop_stable);
 }
 
