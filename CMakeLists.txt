@@ -61,6 +61,7 @@ add_library(hinfdob_lmi STATIC
   lmi/sdp_problem.cpp
   lmi/sdpa_io.cpp
   lmi/barrier_oracle.cpp
+  lmi/primal_dual.cpp
   lmi/sdp_solver.cpp
   lmi/lmi_model.cpp)
 target_include_directories(hinfdob_lmi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>

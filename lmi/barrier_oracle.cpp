@@ -65,9 +65,8 @@ std::vector<int> BarrierOracle::EntryMap(const KronTerm& t) {
 // and G_s = W M_s W for the scalar parts. For the observer LMI at order 44
 // (m = 1081, N = 91) this is ~9 n^4 = 3e7 multiply-adds against ~2e9 for the
 // generic rank-one path below.
-void BarrierOracle::AddStructuredHessian(int b) {
+void BarrierOracle::AddStructuredHessian(int b, const Eigen::MatrixXd& W, Eigen::MatrixXd& H) const {
   const BlockStructure& bs = p_.structure[b];
-  const Eigen::MatrixXd& W = W_[b];
   const int nt = static_cast<int>(bs.terms.size());
   const std::vector<std::vector<int>>& maps = entry_maps_[b];
   std::vector<Eigen::MatrixXd> WL(nt);
@@ -133,13 +132,13 @@ void BarrierOracle::AddStructuredHessian(int b) {
         }
       if (iu == iv) {
         for (int i = 0; i < nu; ++i)
-          for (int j = i; j < nv; ++j) H_(offs[iu] + i, offs[iv] + j) += K(i, j);
+          for (int j = i; j < nv; ++j) H(offs[iu] + i, offs[iv] + j) += K(i, j);
       } else {
-        H_.block(offs[iu], offs[iv], nu, nv) += K;
+        H.block(offs[iu], offs[iv], nu, nv) += K;
       }
     }
   // Scalar parts: G_s = W M_s W; H(s, term scalars) and H(s, s').
-  auto add_upper = [&](int i, int j, double v) { H_(std::min(i, j), std::max(i, j)) += v; };
+  auto add_upper = [&](int i, int j, double v) { H(std::min(i, j), std::max(i, j)) += v; };
   for (size_t q = 0; q < bs.scalars.size(); ++q) {
     const KronScalar& sc = bs.scalars[q];
     const Eigen::MatrixXd G = W * sc.M * W;
@@ -204,14 +203,25 @@ bool BarrierOracle::EvaluateAt(const Eigen::VectorXd& x) {
 
 const Eigen::MatrixXd& BarrierOracle::Hessian() {
   if (hessian_valid_) return H_;
-  H_.setZero();
+  Assemble(W_, H_);
+  hessian_valid_ = true;
+  return H_;
+}
+
+void BarrierOracle::ScaledHessian(const BlockMatrix& V, Eigen::MatrixXd* H) const {
+  if (H->rows() != p_.num_vars() || H->cols() != p_.num_vars()) H->resize(p_.num_vars(), p_.num_vars());
+  Assemble(V, *H);
+}
+
+void BarrierOracle::Assemble(const BlockMatrix& Wb, Eigen::MatrixXd& H) const {
+  H.setZero();
   for (int b = 0; b < p_.num_blocks(); ++b) {
     if (structured_[b]) {
-      AddStructuredHessian(b);
+      AddStructuredHessian(b, Wb[b], H);
       continue;
     }
     const auto& uses = uses_[b];
-    const Eigen::MatrixXd& W = W_[b];
+    const Eigen::MatrixXd& W = Wb[b];
     const int n = p_.BlockDim(b);
     if (p_.IsDiagonal(b)) {
       // H_ij += sum_k F_ik F_jk / X_k^2
@@ -222,7 +232,7 @@ const Eigen::MatrixXd& BarrierOracle::Hessian() {
         for (size_t c = a; c < uses.size(); ++c) {
           double s = 0.0;
           for (const auto& t : uses[c].entries) s += t.value * u[t.row];
-          H_(uses[a].var, uses[c].var) += s;
+          H(uses[a].var, uses[c].var) += s;
         }
         for (const auto& t : uses[a].entries) u[t.row] = 0.0;
       }
@@ -252,15 +262,13 @@ const Eigen::MatrixXd& BarrierOracle::Hessian() {
       for (size_t c = a; c < uses.size(); ++c) {
         double s = 0.0;
         for (const auto& t : uses[c].entries) s += (t.row == t.col ? 1.0 : 2.0) * t.value * G(t.row, t.col);
-        H_(uses[a].var, uses[c].var) += s;
+        H(uses[a].var, uses[c].var) += s;
       }
     }
   }
   // The loops filled H(var_a, var_c) for a <= c in block order; vars are increasing
   // within a block's use list, so that is the upper triangle. Mirror it.
-  H_.triangularView<Eigen::StrictlyLower>() = H_.transpose().triangularView<Eigen::StrictlyLower>();
-  hessian_valid_ = true;
-  return H_;
+  H.triangularView<Eigen::StrictlyLower>() = H.transpose().triangularView<Eigen::StrictlyLower>();
 }
 
 }  // namespace hinfdob::lmi::internal

@@ -25,6 +25,10 @@ class BarrierOracle {
   const Eigen::VectorXd& grad() const { return grad_; }
   /// Dense symmetric Hessian (computed on demand, cached for the current x).
   const Eigen::MatrixXd& Hessian();
+  /// M_ij = tr(V F_i V F_j) for any symmetric block matrix V (diagonal blocks as
+  /// vectors), by the same assembly as the Hessian (which is V = W): the Schur
+  /// complement of a primal-dual Newton system with scaling matrix V.
+  void ScaledHessian(const BlockMatrix& V, Eigen::MatrixXd* M) const;
   /// W = X^-1 blocks (diagonal blocks as vectors).
   const BlockMatrix& W() const { return W_; }
   const BlockMatrix& X() const { return X_; }
@@ -41,7 +45,9 @@ class BarrierOracle {
   Eigen::VectorXd x_;  // the point of X_, W_, grad_ (and H_ when hessian_valid_)
   bool have_point_ = false, point_ok_ = false;
   // A block's Hessian part from its Kronecker structure (SdpProblem::structure).
-  void AddStructuredHessian(int b);
+  void AddStructuredHessian(int b, const Eigen::MatrixXd& W, Eigen::MatrixXd& H) const;
+  // H_ij = tr(W F_i W F_j) over all blocks.
+  void Assemble(const BlockMatrix& W, Eigen::MatrixXd& H) const;
   // Scalar index (relative to the variable) of entry (a, b) of term t's E matrix.
   static std::vector<int> EntryMap(const KronTerm& t);
   const SdpProblem& p_;

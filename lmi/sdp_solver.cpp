@@ -6,10 +6,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
 #include "lmi/barrier_oracle.h"
+#include "lmi/primal_dual.h"
 
 namespace hinfdob::lmi {
 
@@ -190,16 +192,6 @@ BlockMatrix CorrectedDual(const SdpProblem& p, const internal::BarrierOracle& o,
     }
   }
   return Z;
-}
-
-// max(|relative gap|, relative dual residual) of (x, Z) for problem p, where Z
-// may carry extra trailing blocks (the box) that p does not have.
-double Merit(const SdpProblem& p, const Eigen::VectorXd& x, const BlockMatrix& Zfull) {
-  const BlockMatrix Z(Zfull.begin(), Zfull.begin() + p.num_blocks());
-  const double pobj = p.c.dot(x), dobj = InnerWithF(p, 0, Z);
-  const double gap = (pobj - dobj) / (1.0 + std::abs(pobj) + std::abs(dobj));
-  const double cinf = p.c.size() ? p.c.cwiseAbs().maxCoeff() : 0.0;
-  return std::max(std::abs(gap), (ApplyAdjoint(p, Z) - p.c).norm() / (1.0 + cinf));
 }
 
 // One centering problem: minimize c^T x / mu - log det X(x) with Ipopt.
@@ -497,9 +489,56 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   char buf[512];
 
-  // ---- Phase I: a strictly feasible start.
   Eigen::VectorXd x = x0.size() == m ? x0 : Eigen::VectorXd::Zero(m);
   internal::BarrierOracle oracle(p);
+
+  // ---- The primal-dual phase: infeasible-start Nesterov-Todd steps from
+  // CSDP's point, or from x0 with the most central dual when x0 is strictly
+  // feasible. A certified pair within tolerance is the answer. Otherwise
+  // phase I and the barrier path below start afresh (they certify
+  // infeasibility and unboundedness, and reach what ill-conditioned problems
+  // allow), and the better of the two pairs is reported. Feasibility problems
+  // (c = 0) want the analytic center, and callers continuing a path
+  // (max_stages, initial_mu) want the barrier path's stages: both skip it.
+  const bool try_primal_dual = opt.primal_dual && !p.c.isZero() && opt.max_stages < 0 && opt.initial_mu == 0.0;
+  internal::PrimalDualOutcome pd;
+  if (try_primal_dual) {
+    internal::PrimalDualStart start = internal::CsdpStart(p, nb0);
+    if (x0.size() == m && oracle.Evaluate(x0)) {
+      const double mu0 = InitialMu(p.c, oracle, ntot);
+      start.x = x0;
+      start.X = oracle.X();
+      start.Z = oracle.W();
+      for (auto& z : start.Z) z *= mu0;
+    }
+    internal::PrimalDualSettings ps;
+    ps.gap_tol = opt.gap_tol;
+    ps.dimacs_tol = opt.dimacs_tol;
+    ps.max_iterations = opt.max_iterations;
+    ps.remaining = [&] { return runner.Remaining(); };
+    ps.verbose = opt.verbose;
+    ps.barrier_dual = [&](const Eigen::VectorXd& xc, double mu, BlockMatrix* Z) {
+      if (!oracle.Evaluate(xc)) return false;
+      const NewtonInfo ni = Newton(oracle, p.c, mu);
+      if (!ni.ok || !(ni.delta < 1.0)) return false;
+      *Z = CorrectedDual(p, oracle, ni.dx, mu);
+      return internal::PositiveDefinite(p, *Z);
+    };
+    pd = internal::RunPrimalDual(oracle, orig, start, ps);
+    r.iterations += pd.iterations;
+    r.primal_dual_iterations = pd.iterations;
+    if (opt.verbose && !pd.converged) std::fprintf(stderr, "primal-dual phase stopped: %s\n", pd.stop.c_str());
+    if (pd.converged) {
+      x = pd.best_x;
+    } else if ((r.iterations >= opt.max_iterations || runner.Remaining() <= 0) && pd.lowest_x.size()) {
+      // The budget went to this phase: report what it has (its pair, or its
+      // best strictly feasible point), not phase I's failure to start.
+      x = pd.has_pair ? pd.best_x : pd.lowest_x;
+      r.x_lowest = pd.lowest_x;
+    }
+  }
+
+  // ---- Phase I: a strictly feasible start.
   if (!oracle.Evaluate(x)) {
     // Phase I from x: t0 above the most negative eigenvalue of X(x) (scale from F_0).
     const double lmax = MaxEigF0(orig);
@@ -629,7 +668,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     if (out.ok) out.newton = Newton(oracle, p.c, mu);
     return out;
   };
-  for (int stage = 0; r.iterations < opt.max_iterations; ++stage) {
+  for (int stage = 0; !pd.converged && r.iterations < opt.max_iterations; ++stage) {
     r.stages = stage + 1;
     const StageOutcome so = runner.Center(oracle, p.c, mu, x, opt.centering_delta);
     r.iterations += so.iterations;
@@ -664,7 +703,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       // Merit of a pair: the worse of |relative gap| and the relative dual
       // residual (rounding in Z shows as a residual and a negative gap).
       // Measured on the original problem (without the box block), as reported.
-      const double merit = Merit(orig, x, Z);
+      const double merit = internal::Merit(orig, x, Z);
       if (feasibility) {
         best_gap = merit;
         bestZ = Z;
@@ -700,7 +739,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
         const Polished po = polish();
         if (po.ok && po.newton.ok && po.newton.delta < 1.0) {
           BlockMatrix Zp = CorrectedDual(p, oracle, po.newton.dx, mu);
-          const double pm = Merit(orig, po.x, Zp);
+          const double pm = internal::Merit(orig, po.x, Zp);
           if (pm < best_gap) {
             bestZ = Zp;
             bestx = po.x;
@@ -737,6 +776,13 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     }
   }
   if (stop_reason.empty() && r.iterations >= opt.max_iterations) stop_reason = "iteration limit";
+  if (pd.has_pair && pd.best_merit < best_gap) {
+    best_gap = pd.best_merit;
+    bestZ = pd.best_Z;
+    bestx = pd.best_x;
+    certified = true;
+    if (r.x_lowest.size() == 0 || p.c.dot(bestx) < p.c.dot(r.x_lowest)) r.x_lowest = bestx;
+  }
   if (!certified) {
     // The lowest strictly feasible iterate (the phase I point when no stage centered).
     if (r.x_lowest.size()) x = r.x_lowest;
@@ -796,9 +842,14 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   if (r.status != SdpStatus::kOptimal) r.reason = stop_reason.empty() ? "the accuracy did not improve further" : stop_reason;
   std::snprintf(buf, sizeof buf, "%s: objective %.10g, relative gap %.3g, max DIMACS error %.3g, %d stages, %d Newton iterations",
                 ToString(r.status).c_str(), r.primal_objective, best_gap, worst, r.stages, r.iterations);
+  if (try_primal_dual)
+    std::snprintf(buf + std::strlen(buf), sizeof buf - std::strlen(buf), " (%d primal-dual)", r.primal_dual_iterations);
   r.message = buf;
   if (!r.reason.empty()) r.message += " (" + r.reason + ")";
-  else if (box_active) r.message += " (|x| near the variable bound: the optimal face may be unbounded)";
+  if (r.status != SdpStatus::kOptimal && try_primal_dual && !pd.converged)
+    r.message += "; the primal-dual phase stopped after " + std::to_string(r.primal_dual_iterations) +
+                 " iterations: " + pd.stop;
+  if (r.reason.empty() && box_active) r.message += " (|x| near the variable bound: the optimal face may be unbounded)";
   return r;
 }
 

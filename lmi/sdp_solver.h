@@ -39,6 +39,12 @@ struct SdpSolverOptions {
   /// predictor, mu_factor 0.02) starts from the old center (docs/benchmarks.md,
   /// "The SDP path").
   bool predictor = true;
+  /// Primal-dual phase: from the first barrier center on, Nesterov-Todd steps
+  /// with Mehrotra's corrector (RunPrimalDual in lmi/primal_dual.h) take the
+  /// pair to gap_tol in one or two Newton systems per mu; where they stop
+  /// short, the barrier path below goes on from their last iterate
+  /// (docs/design/sdp_solver.md, "Phase II").
+  bool primal_dual = true;
   /// Barrier reduction mu <- mu_factor * mu per stage. 0.3 with the predictor;
   /// the long-step path wants 0.02 (0.1 leaves SDPLIB's control2 and hinf1
   /// above DIMACS 1e-7). synth uses the long-step path (SolverOptions).
@@ -97,8 +103,9 @@ struct SdpResult {
   /// active: the optimal face looks unbounded", "iteration limit", ...
   std::string reason;
   std::vector<double> dimacs;    ///< six DIMACS errors (see DimacsErrors)
-  int iterations = 0;            ///< Newton (Ipopt) iterations, phase I included
+  int iterations = 0;            ///< Newton iterations: primal-dual, phase I and barrier (Ipopt) ones
   int phase1_iterations = 0;
+  int primal_dual_iterations = 0;  ///< of iterations, those of the primal-dual phase
   int stages = 0;
   double time_s = 0.0;
   /// The barrier parameter the next stage would center at (see max_stages).

@@ -152,6 +152,7 @@ json SdpReportJson(const lmi::SdpProblem& p, const lmi::SdpResult& r, const std:
   j["dimacs"] = d;
   j["iterations"] = r.iterations;
   j["phase1_iterations"] = r.phase1_iterations;
+  j["primal_dual_iterations"] = r.primal_dual_iterations;
   j["stages"] = r.stages;
   j["time_s"] = r.time_s;
   return j;
@@ -180,8 +181,8 @@ std::string SdpReportText(const lmi::SdpProblem& p, const lmi::SdpResult& r, con
                   r.dimacs[2], r.dimacs[3], r.dimacs[4], r.dimacs[5]);
     os << buf;
   }
-  std::snprintf(buf, sizeof buf, "iterations %d (phase I %d), %d stages, %.3f s\n", r.iterations,
-                r.phase1_iterations, r.stages, r.time_s);
+  std::snprintf(buf, sizeof buf, "iterations %d (primal-dual %d, phase I %d), %d barrier stages, %.3f s\n",
+                r.iterations, r.primal_dual_iterations, r.phase1_iterations, r.stages, r.time_s);
   os << buf;
   return os.str();
 }

@@ -114,11 +114,76 @@ TEST(BarrierOracle, SolverGivesTheSameOptimumWithAndWithoutStructure) {
   SdpProblem generic = p;
   generic.structure.clear();
   const IpoptSdpSolver solver;
-  const SdpResult rs = solver.Solve(p), rg = solver.Solve(generic);
-  ASSERT_EQ(rs.status, SdpStatus::kOptimal) << rs.message;
-  ASSERT_EQ(rg.status, SdpStatus::kOptimal) << rg.message;
-  EXPECT_GT(rs.phase1_iterations, 0);
-  EXPECT_NEAR(rs.primal_objective, rg.primal_objective, 1e-7 * std::abs(rg.primal_objective));
+  // The primal-dual phase (its Schur complement is the structured assembly
+  // with the Nesterov-Todd scaling in place of X^-1), and the barrier path
+  // with its phase I.
+  SdpSolverOptions barrier;
+  barrier.primal_dual = false;
+  for (const SdpSolverOptions& o : {SdpSolverOptions(), barrier}) {
+    const SdpResult rs = solver.Solve(p, o), rg = solver.Solve(generic, o);
+    ASSERT_EQ(rs.status, SdpStatus::kOptimal) << rs.message;
+    ASSERT_EQ(rg.status, SdpStatus::kOptimal) << rg.message;
+    if (o.primal_dual) {
+      EXPECT_GT(rs.primal_dual_iterations, 0);
+    } else {
+      EXPECT_GT(rs.phase1_iterations, 0);
+    }
+    EXPECT_NEAR(rs.primal_objective, rg.primal_objective, 1e-7 * std::abs(rg.primal_objective));
+  }
+}
+
+// M_ij = tr(V F_i V F_j) from the structured assembly equals the generic
+// sparse one and a dense evaluation, for a V that is not any X^-1.
+TEST(BarrierOracle, ScaledHessianMatchesDenseTraces) {
+  std::mt19937 rng(5);
+  const int n = 3;
+  const MatrixXd A = 0.5 * Rand(n, n, rng), B = Rand(n, 1, rng);
+  LmiProblem lmi;
+  const Variable P = lmi.Symmetric(n, "P");
+  const Variable g = lmi.Scalar("gamma");
+  const Expr Pe(P);
+  lmi.AddLmi(SymBlock({{Pe, Pe * A, Pe * B}, {Expr(), Pe, Expr(MatrixXd::Zero(n, 1))}, {Expr(), Expr(), Expr(g)}}),
+             "lyap");
+  lmi.Minimize(Expr(g));
+  const SdpProblem p = lmi.ToSdp();
+  ASSERT_FALSE(p.structure.empty());
+  SdpProblem generic = p;
+  generic.structure.clear();
+  BlockMatrix V(p.num_blocks());
+  for (int b = 0; b < p.num_blocks(); ++b) {
+    const int d = p.BlockDim(b);
+    if (p.IsDiagonal(b)) {
+      V[b] = (Rand(d, 1, rng).array().abs() + 0.5).matrix();
+    } else {
+      const MatrixXd R = Rand(d, d, rng);
+      V[b] = R * R.transpose() + MatrixXd::Identity(d, d);
+    }
+  }
+  const internal::BarrierOracle os(p), og(generic);
+  ASSERT_TRUE(os.structured(0));
+  MatrixXd Ms, Mg;
+  os.ScaledHessian(V, &Ms);
+  og.ScaledHessian(V, &Mg);
+  const int m = p.num_vars();
+  MatrixXd Md(m, m);
+  std::vector<BlockMatrix> Fd(m);
+  for (int i = 0; i < m; ++i) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(m);
+    e[i] = 1.0;
+    const BlockMatrix Xe = EvaluateSlack(p, e), X0 = EvaluateSlack(p, Eigen::VectorXd::Zero(m));
+    Fd[i].resize(p.num_blocks());
+    for (int b = 0; b < p.num_blocks(); ++b) Fd[i][b] = Xe[b] - X0[b];
+  }
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) {
+      double t = 0.0;
+      for (int b = 0; b < p.num_blocks(); ++b)
+        t += p.IsDiagonal(b) ? (V[b].array().square() * Fd[i][b].array() * Fd[j][b].array()).sum()
+                             : (V[b] * Fd[i][b] * V[b] * Fd[j][b]).trace();
+      Md(i, j) = t;
+    }
+  EXPECT_LT((Ms - Md).norm(), 1e-10 * Md.norm());
+  EXPECT_LT((Mg - Md).norm(), 1e-10 * Md.norm());
 }
 
 }  // namespace

@@ -180,16 +180,77 @@ TEST(SdpSolver, SdplibHinfAnswersHonestly) {
 // end at the same optimum: the predictor changes where a stage starts, not
 // what it centers on.
 TEST(SdpSolver, PredictorAndLongStepPathsAgree) {
-  SdpSolverOptions long_step;
+  SdpSolverOptions predictor, long_step;
+  predictor.primal_dual = long_step.primal_dual = false;
   long_step.predictor = false;
   long_step.mu_factor = 0.02;
   for (const char* name : {"control1", "theta1", "hinf4", "truss1"}) {
     const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/" + name + ".dat-s");
-    const SdpResult a = kSolver.Solve(p), b = kSolver.Solve(p, long_step);
+    const SdpResult a = kSolver.Solve(p, predictor), b = kSolver.Solve(p, long_step);
+    EXPECT_EQ(a.primal_dual_iterations, 0) << name;
     ASSERT_EQ(a.status, SdpStatus::kOptimal) << name << ": " << a.message;
     ASSERT_EQ(b.status, SdpStatus::kOptimal) << name << ": " << b.message;
     EXPECT_NEAR(a.primal_objective, b.primal_objective, 1e-6 * (1 + std::abs(b.primal_objective))) << name;
   }
+}
+
+// The primal-dual phase (the default) against the barrier path, an
+// independent algorithm on the same problem: where the phase converges it is
+// the whole solve (no phase I, no barrier stage), its pair is certified (Z
+// positive definite, F_i . Z = c_i to rounding), and both optima agree.
+TEST(SdpSolver, PrimalDualPhaseAgreesWithTheBarrierPath) {
+  SdpSolverOptions barrier;
+  barrier.primal_dual = false;
+  for (const char* name : {"control1", "control2", "hinf9", "truss1", "theta1"}) {
+    const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/" + name + ".dat-s");
+    const SdpResult a = kSolver.Solve(p), b = kSolver.Solve(p, barrier);
+    ASSERT_EQ(a.status, SdpStatus::kOptimal) << name << ": " << a.message;
+    ASSERT_EQ(b.status, SdpStatus::kOptimal) << name << ": " << b.message;
+    EXPECT_EQ(a.stages, 0) << name;
+    EXPECT_EQ(a.phase1_iterations, 0) << name;
+    EXPECT_EQ(a.iterations, a.primal_dual_iterations) << name;
+    // CSDP takes 13-24 iterations on these; the barrier path 65-143.
+    EXPECT_LE(a.iterations, 30) << name;
+    EXPECT_NEAR(a.primal_objective, b.primal_objective, 1e-7 * (1 + std::abs(b.primal_objective))) << name;
+    ASSERT_TRUE(a.has_pair) << name;
+    EXPECT_GT(MinEigenvalue(p, a.Z), 0.0) << name;
+    EXPECT_GT(MinEigenvalue(p, a.X), 0.0) << name;
+    const double cinf = p.c.cwiseAbs().maxCoeff();
+    EXPECT_LE((ApplyAdjoint(p, a.Z) - p.c).norm(), 1e-8 * (1 + cinf)) << name;
+    EXPECT_LE(a.dual_objective, a.primal_objective + 1e-8 * (1 + std::abs(a.primal_objective))) << name;
+  }
+}
+
+// Where the phase stops short (hinf4 has no dual interior: its pair stalls at a
+// relative gap of ~7e-7, CSDP's answer too), phase I and the barrier path run
+// afresh and reach DIMACS 1e-7.
+TEST(SdpSolver, PrimalDualPhaseFallsBackToTheBarrierPath) {
+  const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/hinf4.dat-s");
+  const SdpResult r = kSolver.Solve(p);
+  ASSERT_EQ(r.status, SdpStatus::kOptimal) << r.message;
+  EXPECT_GT(r.primal_dual_iterations, 0);
+  EXPECT_GT(r.phase1_iterations, 0);
+  EXPECT_GT(r.stages, 0);
+  EXPECT_GT(r.iterations, r.primal_dual_iterations + r.phase1_iterations);
+  for (double e : r.dimacs) EXPECT_LE(std::abs(e), 1e-7);
+  EXPECT_NEAR(r.primal_objective, 274.764, 1.9e-6 * 274.764);
+}
+
+// A strictly feasible x0 starts the phase there, with the most central dual
+// (no phase I), and ends at the same optimum as CSDP's start.
+TEST(SdpSolver, PrimalDualPhaseStartsFromAStrictlyFeasibleX0) {
+  const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/control1.dat-s");
+  SdpSolverOptions o;
+  o.max_stages = 0;
+  const SdpResult start = kSolver.Solve(p, o);
+  ASSERT_EQ(start.status, SdpStatus::kNotRun) << start.message;
+  ASSERT_GT(MinEigenvalue(p, EvaluateSlack(p, start.x)), 0.0);
+  const SdpResult a = kSolver.Solve(p, {}, start.x), b = kSolver.Solve(p);
+  ASSERT_EQ(a.status, SdpStatus::kOptimal) << a.message;
+  EXPECT_EQ(a.phase1_iterations, 0);
+  EXPECT_EQ(a.stages, 0);
+  EXPECT_GT(a.primal_dual_iterations, 0);
+  EXPECT_NEAR(a.primal_objective, b.primal_objective, 1e-7 * (1 + std::abs(b.primal_objective)));
 }
 
 // A feasible point without an accurate pair is "feasible" with its objective

@@ -1,0 +1,437 @@
+#include "lmi/primal_dual.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace hinfdob::lmi::internal {
+
+double Merit(const SdpProblem& p, const Eigen::VectorXd& x, const BlockMatrix& Zfull) {
+  const BlockMatrix Z(Zfull.begin(), Zfull.begin() + p.num_blocks());
+  const double pobj = p.c.dot(x), dobj = InnerWithF(p, 0, Z);
+  const double gap = (pobj - dobj) / (1.0 + std::abs(pobj) + std::abs(dobj));
+  const double cinf = p.c.size() ? p.c.cwiseAbs().maxCoeff() : 0.0;
+  return std::max(std::abs(gap), (ApplyAdjoint(p, Z) - p.c).norm() / (1.0 + cinf));
+}
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Iterations without progress after which the phase stops. Progress is a
+// certified pair kProgressFactor better than the best so far, or mu down by
+// kProgressFactor while n mu is still above a tenth of the gap tolerance.
+constexpr int kNoProgressIterations = 3;
+constexpr double kProgressFactor = 0.9;
+// The Schur complement's Jacobi-scaled matrix (unit diagonal) gets this shift,
+// raised by 100x up to kMaxShift, when its Cholesky factorization fails
+// (linearly dependent F_i, as in SDPLIB's qap problems, make M singular near
+// the optimum). Iterative refinement against the unshifted M removes most of
+// the shift's effect on the step.
+// The barrier's corrected dual costs a Hessian: it is tried only once the
+// dual residual is this small relative to 1 + |c|_inf (before, the projection
+// fails because the iterate is far from dual feasible, not from rounding).
+constexpr double kBarrierDualResidual = 1e-4;
+constexpr double kFirstShift = 1e-14;
+// Diagonal entries of M below this times its largest are rounding (see SchurSolver::Factor).
+constexpr double kDiagonalFloor = 1e-16;
+constexpr double kMaxShift = 1e-6;
+// A step this short in both spaces, kShortStepsInARow times in a row, means the
+// iterate lost the neighbourhood of the central path.
+constexpr double kShortStep = 1e-3;
+constexpr int kShortStepsInARow = 3;
+// Step to this fraction of the way to the cone's boundary, raised towards
+// kMaxStepFraction when the predictor's steps are long (as SDPT3 does): close
+// to the boundary the next Schur complement loses digits.
+constexpr double kMinStepFraction = 0.9;
+constexpr double kMaxStepFraction = 0.99;
+
+// The Nesterov-Todd scaling of one block: X = G^-T D G^-1, Z = G D G^T with D
+// diagonal, so that G^T X G = G^-1 Z G^-T = D and V = G G^T satisfies V X V = Z.
+// Diagonal blocks: G = (Z/X)^(1/4) and D = sqrt(X Z) elementwise.
+struct NtBlock {
+  bool diagonal = false;
+  MatrixXd G;  // dense: n x n; diagonal: n x 1
+  VectorXd d;
+  MatrixXd V;  // G G^T (diagonal: G^2)
+};
+
+bool Scale(const MatrixXd& X, const MatrixXd& Z, bool diagonal, NtBlock* out) {
+  out->diagonal = diagonal;
+  if (diagonal) {
+    if ((X.array() <= 0).any() || (Z.array() <= 0).any()) return false;
+    out->V = (Z.array() / X.array()).sqrt().matrix();
+    out->G = out->V.array().sqrt().matrix();
+    out->d = (X.array() * Z.array()).sqrt().matrix();
+    return out->d.allFinite() && out->V.allFinite();
+  }
+  Eigen::LLT<MatrixXd> lx(X), lz(Z);
+  if (lx.info() != Eigen::Success || lz.info() != Eigen::Success) return false;
+  const MatrixXd Lz = lz.matrixL();
+  const MatrixXd K = Lz.transpose() * lx.matrixL();  // = U D W^T
+  Eigen::BDCSVD<MatrixXd> svd(K, Eigen::ComputeFullU);
+  out->d = svd.singularValues();
+  if (!(out->d.minCoeff() > 0) || !out->d.allFinite()) return false;
+  out->G = Lz * svd.matrixU() * out->d.cwiseInverse().cwiseSqrt().asDiagonal();
+  out->V = out->G * out->G.transpose();
+  return out->G.allFinite();
+}
+
+// G^T A G (the scaled primal direction).
+MatrixXd ScaledPrimal(const NtBlock& s, const MatrixXd& A) {
+  if (s.diagonal) return s.V.cwiseProduct(A);
+  return s.G.transpose() * A * s.G;
+}
+// G E G^T (back from the scaled dual space).
+MatrixXd Unscaled(const NtBlock& s, const MatrixXd& E) {
+  if (s.diagonal) return s.V.cwiseProduct(E);
+  MatrixXd u = s.G * E * s.G.transpose();
+  return 0.5 * (u + u.transpose());
+}
+
+// Largest alpha with D + alpha A positive semidefinite (infinity if all alpha).
+double MaxStep(const NtBlock& s, const MatrixXd& A) {
+  const VectorXd r = s.d.cwiseInverse().cwiseSqrt();
+  double lmin;
+  if (s.diagonal) {
+    lmin = (A.array() / s.d.array()).minCoeff();
+  } else {
+    const MatrixXd T = r.asDiagonal() * A * r.asDiagonal();
+    lmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (T + T.transpose()), Eigen::EigenvaluesOnly)
+               .eigenvalues()(0);
+  }
+  return lmin < 0 ? -1.0 / lmin : std::numeric_limits<double>::infinity();
+}
+
+// sum_i v_i F_i (no F_0).
+BlockMatrix LinearPart(const SdpProblem& p, const VectorXd& v) {
+  BlockMatrix out(p.num_blocks());
+  for (int b = 0; b < p.num_blocks(); ++b)
+    out[b] = p.IsDiagonal(b) ? MatrixXd::Zero(p.BlockDim(b), 1) : MatrixXd::Zero(p.BlockDim(b), p.BlockDim(b));
+  for (int i = 0; i < p.num_vars(); ++i) {
+    if (v[i] == 0.0) continue;
+    for (const auto& t : p.F[i + 1]) {
+      if (p.IsDiagonal(t.block)) {
+        out[t.block](t.row, 0) += v[i] * t.value;
+      } else {
+        out[t.block](t.row, t.col) += v[i] * t.value;
+        if (t.row != t.col) out[t.block](t.col, t.row) += v[i] * t.value;
+      }
+    }
+  }
+  return out;
+}
+
+// The Schur complement M, Jacobi-scaled and factored once per iteration, with
+// two steps of iterative refinement per solve (M inherits the barrier
+// Hessian's conditioning, 1e12 and more on control LMIs).
+class SchurSolver {
+ public:
+  bool Factor(const MatrixXd& M) {
+    M_ = &M;
+    // A variable that M hardly sees (M_ii at rounding level, even negative:
+    // the exact M_ii = tr(F_i V F_i V) is positive) is scaled from the floor
+    // and gets a unit diagonal after scaling, like every other variable.
+    const double floor = kDiagonalFloor * std::max(M.diagonal().maxCoeff(), 1e-300);
+    d_ = M.diagonal().cwiseMax(floor).cwiseSqrt().cwiseInverse();
+    MatrixXd Ms = d_.asDiagonal() * M * d_.asDiagonal();
+    for (Eigen::Index i = 0; i < Ms.rows(); ++i)
+      if (!(M(i, i) > floor)) Ms(i, i) = 1.0;
+    llt_.compute(Ms);
+    for (double shift = kFirstShift; llt_.info() != Eigen::Success && shift <= kMaxShift; shift *= 100.0)
+      llt_.compute(Ms + shift * MatrixXd::Identity(Ms.rows(), Ms.cols()));
+    return llt_.info() == Eigen::Success;
+  }
+  VectorXd Solve(const VectorXd& v) const {
+    auto once = [&](const VectorXd& r) -> VectorXd {
+      return d_.cwiseProduct(llt_.solve(d_.cwiseProduct(r)));
+    };
+    VectorXd y = once(v);
+    for (int k = 0; k < 2; ++k) y += once(v - (*M_) * y);
+    return y;
+  }
+
+ private:
+  const MatrixXd* M_ = nullptr;
+  VectorXd d_;
+  Eigen::LLT<MatrixXd> llt_;
+};
+
+}  // namespace
+
+bool PositiveDefinite(const SdpProblem& p, const BlockMatrix& A) {
+  for (int b = 0; b < p.num_blocks(); ++b) {
+    if (p.IsDiagonal(b)) {
+      if (!((A[b].array() > 0).all())) return false;
+    } else if (Eigen::LLT<MatrixXd>(A[b]).info() != Eigen::Success) {
+      return false;
+    }
+  }
+  return true;
+}
+
+PrimalDualStart CsdpStart(const SdpProblem& p, int box_block) {
+  // CSDP's initial point (Helmberg, Rendl, Vanderbei and Wolkowicz's scaling),
+  // in this convention: X = beta I with beta = (1 + max(||F_i||_F, ||F_0||_F)) / sqrt(n),
+  // Z = alpha I with alpha = n max_i (1 + |c_i|) / (1 + ||F_i||_F), x = 0. The
+  // box block starts where it is feasible, X = X(0) = B I, with Z = alpha beta / B
+  // (the same complementarity as the other blocks).
+  const int m = p.num_vars();
+  const double n = p.TotalDim();
+  std::vector<double> fn(m + 1, 0.0);
+  for (int i = 0; i <= m; ++i) {
+    double s2 = 0.0;
+    for (const auto& t : p.F[i]) {
+      if (t.block == box_block) continue;
+      s2 += (t.row == t.col || p.IsDiagonal(t.block) ? 1.0 : 2.0) * t.value * t.value;
+    }
+    fn[i] = std::sqrt(s2);
+  }
+  double fmax = fn[0], alpha = 0.0;
+  for (int i = 1; i <= m; ++i) {
+    fmax = std::max(fmax, fn[i]);
+    alpha = std::max(alpha, n * (1.0 + std::abs(p.c[i - 1])) / (1.0 + fn[i]));
+  }
+  alpha = std::max(alpha, 1.0);
+  const double beta = (1.0 + fmax) / std::sqrt(n);
+  PrimalDualStart st;
+  st.x = VectorXd::Zero(m);
+  const BlockMatrix X0 = EvaluateSlack(p, st.x);
+  st.X.resize(p.num_blocks());
+  st.Z.resize(p.num_blocks());
+  for (int b = 0; b < p.num_blocks(); ++b) {
+    const int d = p.BlockDim(b);
+    if (b == box_block) {
+      st.X[b] = X0[b];
+      st.Z[b] = (alpha * beta) * X0[b].cwiseInverse();
+    } else if (p.IsDiagonal(b)) {
+      st.X[b] = VectorXd::Constant(d, beta);
+      st.Z[b] = VectorXd::Constant(d, alpha);
+    } else {
+      st.X[b] = beta * MatrixXd::Identity(d, d);
+      st.Z[b] = alpha * MatrixXd::Identity(d, d);
+    }
+  }
+  return st;
+}
+
+PrimalDualOutcome RunPrimalDual(BarrierOracle& oracle, const SdpProblem& orig, const PrimalDualStart& start,
+                                const PrimalDualSettings& s) {
+  const SdpProblem& p = oracle.problem();
+  const int nb = p.num_blocks();
+  const double n = p.TotalDim();
+  PrimalDualOutcome out;
+  out.best_merit = std::numeric_limits<double>::infinity();
+  VectorXd x = start.x;
+  BlockMatrix S = start.X, Z = start.Z;
+  const double f0max = 1.0 + MaxAbsF0(p);
+  std::vector<NtBlock> nt(nb);
+  BlockMatrix V(nb);
+  MatrixXd M;
+  SchurSolver schur;
+  int since_progress = 0, short_steps = 0;
+  double mu_ref = 0.0, infeasibility_ref = 0.0;  // the last values that counted as progress
+  for (;;) {
+    // The primal residual R = X(x) - S (zero once a primal step of 1 is taken).
+    const BlockMatrix Xx = EvaluateSlack(p, x);
+    BlockMatrix R(nb);
+    double rp = 0.0;
+    for (int b = 0; b < nb; ++b) {
+      R[b] = Xx[b] - S[b];
+      rp = std::max(rp, R[b].cwiseAbs().maxCoeff());
+    }
+    rp /= f0max;
+    const bool primal_feasible = PositiveDefinite(p, Xx);
+    if (primal_feasible) {
+      out.last_x = x;
+      if (out.lowest_x.size() == 0 || p.c.dot(x) < p.c.dot(out.lowest_x)) out.lowest_x = x;
+    }
+    const double mu = Inner(p, S, Z) / n;
+    out.last_mu = mu;
+    bool progress = false;
+    if (out.iterations == 0) mu_ref = mu, infeasibility_ref = std::numeric_limits<double>::infinity();
+    bool scaled = true;
+    for (int b = 0; b < nb && scaled; ++b) {
+      scaled = Scale(S[b], Z[b], p.IsDiagonal(b), &nt[b]);
+      V[b] = nt[b].V;
+    }
+    if (!scaled) {
+      out.stop = "no Nesterov-Todd scaling (X or Z numerically singular)";
+      break;
+    }
+    oracle.ScaledHessian(V, &M);
+    if (!M.allFinite() || !schur.Factor(M)) {
+      out.stop = "the Schur complement could not be factored";
+      break;
+    }
+    // Certify: where X(x) is positive definite, remove the dual residual
+    // r = c - A(Z) along V dX(u) V, M u = r (A(V dX(u) V) = M u), and keep
+    // the pair if Z stays positive definite.
+    const VectorXd rd = p.c - ApplyAdjoint(p, Z);
+    if (primal_feasible) {
+      const BlockMatrix dU = LinearPart(p, schur.Solve(rd));
+      BlockMatrix Zc(nb);
+      for (int b = 0; b < nb; ++b) {
+        if (p.IsDiagonal(b)) {
+          Zc[b] = Z[b] + V[b].cwiseAbs2().cwiseProduct(dU[b]);
+        } else {
+          const MatrixXd z = Z[b] + V[b] * dU[b] * V[b];
+          Zc[b] = 0.5 * (z + z.transpose());
+        }
+      }
+      bool certified = PositiveDefinite(p, Zc);
+      // Near the optimum Z's small eigenvalues fall below what the projection
+      // moves (its size is the solves' rounding, not mu): then the barrier's
+      // dual at this x and mu, whose residual scales with mu, can still certify.
+      if (!certified && s.barrier_dual && rd.norm() <= kBarrierDualResidual * (1.0 + p.c.lpNorm<Eigen::Infinity>()))
+        certified = s.barrier_dual(x, mu, &Zc);
+      if (certified) {
+        const double merit = Merit(orig, x, Zc);
+        if (merit < out.best_merit) {
+          if (merit < kProgressFactor * out.best_merit) progress = true;
+          out.best_merit = merit;
+          out.best_x = x;
+          out.best_Z = Zc;
+          out.has_pair = true;
+        }
+      }
+    }
+    if (s.verbose)
+      std::fprintf(stderr, "  pd %d obj %.10g dual %.10g mu %.3e primal res %.3e dual res %.3e best merit %.3e\n",
+                   out.iterations, p.c.dot(x), InnerWithF(p, 0, Z), mu, rp, rd.norm(), out.best_merit);
+    if (out.best_merit <= s.gap_tol) {
+      out.converged = true;
+      break;
+    }
+    const double infeasibility = std::max(rp, rd.norm() / (1.0 + p.c.lpNorm<Eigen::Infinity>()));
+    if (mu < kProgressFactor * mu_ref && n * mu > 0.1 * s.gap_tol * (1.0 + std::abs(p.c.dot(x)))) {
+      mu_ref = mu;
+      progress = true;
+    }
+    if (infeasibility < kProgressFactor * infeasibility_ref && infeasibility > s.gap_tol) {
+      infeasibility_ref = infeasibility;
+      progress = true;
+    }
+    since_progress = progress ? 0 : since_progress + 1;
+    if (since_progress > kNoProgressIterations) {
+      out.stop = "no progress in " + std::to_string(kNoProgressIterations) + " primal-dual iterations";
+      break;
+    }
+    if (out.iterations >= s.max_iterations) {
+      out.stop = "iteration limit";
+      break;
+    }
+    if (s.remaining && s.remaining() <= 0) {
+      out.stop = "time limit";
+      break;
+    }
+    ++out.iterations;
+    // With dX = sum dx_i F_i + R (primal residual removed by a full step) and
+    // dZ = G E G^T - V dX V, the dual equation A(dZ) = r_d gives
+    //   M dx = A(G E G^T) - A(V R V) - r_d.
+    BlockMatrix VRV(nb);
+    for (int b = 0; b < nb; ++b)
+      VRV[b] = p.IsDiagonal(b) ? MatrixXd(V[b].cwiseAbs2().cwiseProduct(R[b])) : MatrixXd(V[b] * R[b] * V[b]);
+    const VectorXd base = -ApplyAdjoint(p, VRV) - rd;
+    auto primal_step = [&](const VectorXd& dx) {
+      BlockMatrix d = LinearPart(p, dx);
+      for (int b = 0; b < nb; ++b) d[b] += R[b];
+      return d;
+    };
+    // Predictor (affine scaling): sigma = 0, E = -D, G E G^T = -Z.
+    const VectorXd dxa = schur.Solve(-ApplyAdjoint(p, Z) + base);
+    const BlockMatrix dXa = primal_step(dxa);
+    std::vector<MatrixXd> sX(nb), sZ(nb);  // scaled predictor directions
+    double ap = 1.0, ad = 1.0;
+    for (int b = 0; b < nb; ++b) {
+      sX[b] = ScaledPrimal(nt[b], dXa[b]);
+      sZ[b] = -sX[b];
+      if (nt[b].diagonal)
+        sZ[b] -= nt[b].d;
+      else
+        sZ[b].diagonal() -= nt[b].d;
+      ap = std::min(ap, MaxStep(nt[b], sX[b]));
+      ad = std::min(ad, MaxStep(nt[b], sZ[b]));
+    }
+    double mu_aff = 0.0;
+    for (int b = 0; b < nb; ++b) {
+      if (nt[b].diagonal) {
+        mu_aff += ((nt[b].d + ap * sX[b]).array() * (nt[b].d + ad * sZ[b]).array()).sum();
+      } else {
+        MatrixXd a = ap * sX[b], c = ad * sZ[b];
+        a.diagonal() += nt[b].d;
+        c.diagonal() += nt[b].d;
+        mu_aff += (a.array() * c.array()).sum();
+      }
+    }
+    mu_aff /= n;
+    const double expon = std::max(1.0, 3.0 * std::min(ap, ad) * std::min(ap, ad));
+    const double sigma = std::min(1.0, std::pow(std::max(0.0, mu_aff) / mu, expon));
+    const double fraction = std::min(kMaxStepFraction, kMinStepFraction + 0.09 * std::min(ap, ad));
+    // Corrector: the scaled complementarity D dZ~ + dX~ D (symmetrized) =
+    // sigma mu I - D^2 - sym(dX~_a dZ~_a), solved entrywise as
+    // E_kl = 2 C_kl / (d_k + d_l) with E = dX~ + dZ~.
+    BlockMatrix GEG(nb);
+    std::vector<MatrixXd> E(nb);
+    for (int b = 0; b < nb; ++b) {
+      const VectorXd& d = nt[b].d;
+      if (nt[b].diagonal) {
+        const VectorXd C = (sigma * mu - d.array().square() - sX[b].array() * sZ[b].array()).matrix();
+        E[b] = C.cwiseQuotient(d);
+      } else {
+        MatrixXd C = -0.5 * (sX[b] * sZ[b] + sZ[b] * sX[b]);
+        C.diagonal().array() += sigma * mu - d.array().square();
+        E[b] = MatrixXd(C.rows(), C.cols());
+        for (int l = 0; l < C.cols(); ++l)
+          for (int k = 0; k < C.rows(); ++k) E[b](k, l) = 2.0 * C(k, l) / (d[k] + d[l]);
+      }
+      GEG[b] = Unscaled(nt[b], E[b]);
+    }
+    const VectorXd dx = schur.Solve(ApplyAdjoint(p, GEG) + base);
+    const BlockMatrix dX = primal_step(dx);
+    double sp = std::numeric_limits<double>::infinity(), sd = sp;
+    BlockMatrix dZ(nb);
+    for (int b = 0; b < nb; ++b) {
+      const MatrixXd tX = ScaledPrimal(nt[b], dX[b]);
+      const MatrixXd tZ = E[b] - tX;
+      sp = std::min(sp, MaxStep(nt[b], tX));
+      sd = std::min(sd, MaxStep(nt[b], tZ));
+      dZ[b] = Unscaled(nt[b], tZ);
+    }
+    double alpha_p = std::min(1.0, fraction * sp), alpha_d = std::min(1.0, fraction * sd);
+    // Rounding at the boundary: shorten until the Cholesky factors exist.
+    auto stepped = [&](const BlockMatrix& A, const BlockMatrix& dA, double a) {
+      BlockMatrix r(nb);
+      for (int b = 0; b < nb; ++b) r[b] = A[b] + a * dA[b];
+      return r;
+    };
+    BlockMatrix Sn = stepped(S, dX, alpha_p), Zn = stepped(Z, dZ, alpha_d);
+    for (int k = 0; k < 30 && !PositiveDefinite(p, Sn); ++k) Sn = stepped(S, dX, alpha_p *= 0.5);
+    for (int k = 0; k < 30 && !PositiveDefinite(p, Zn); ++k) Zn = stepped(Z, dZ, alpha_d *= 0.5);
+    if (s.verbose)
+      std::fprintf(stderr, "     sigma %.3e alpha_p %.3e alpha_d %.3e (predictor %.3e %.3e)\n", sigma, alpha_p,
+                   alpha_d, ap, ad);
+    short_steps = (alpha_p < kShortStep && alpha_d < kShortStep) ? short_steps + 1 : 0;
+    x += alpha_p * dx;
+    S = std::move(Sn);
+    Z = std::move(Zn);
+    if (short_steps >= kShortStepsInARow) {
+      out.stop = "steps too short (the iterate left the central path's neighbourhood)";
+      break;
+    }
+  }
+  // Stopped short of gap_tol: the best pair still counts as converged when it
+  // meets the DIMACS tolerance of an optimal answer.
+  if (!out.converged && out.has_pair) {
+    const BlockMatrix Zo(out.best_Z.begin(), out.best_Z.begin() + orig.num_blocks());
+    double worst = 0.0;
+    for (double e : DimacsErrors(orig, out.best_x, EvaluateSlack(orig, out.best_x), Zo))
+      worst = std::max(worst, std::abs(e));
+    out.converged = worst <= s.dimacs_tol;
+  }
+  return out;
+}
+
+}  // namespace hinfdob::lmi::internal

@@ -1,0 +1,70 @@
+// Internal: the primal-dual phase of IpoptSdpSolver, an infeasible-start
+// Nesterov-Todd predictor-corrector (Mehrotra).
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "lmi/barrier_oracle.h"
+#include "lmi/sdp_problem.h"
+
+namespace hinfdob::lmi::internal {
+
+/// max(|relative gap|, relative dual residual) of (x, Z) for problem p, where Z
+/// may carry extra trailing blocks (the solver's box) that p does not have.
+double Merit(const SdpProblem& p, const Eigen::VectorXd& x, const BlockMatrix& Zfull);
+
+struct PrimalDualSettings {
+  double gap_tol = 1e-8;     ///< stop when a certified pair's Merit is at most this
+  /// A phase that stops short of gap_tol still counts as converged when its
+  /// best pair's DIMACS errors are all at most this (what "optimal" requires).
+  double dimacs_tol = 1e-7;
+  int max_iterations = 100;  ///< Newton iterations (one Schur complement each)
+  /// Seconds left for this phase (the solve's time limit minus what is spent).
+  std::function<double()> remaining;
+  /// Optional: the barrier method's corrected dual at (x, mu) (false if it is
+  /// not positive definite), tried where the projected dual is not.
+  std::function<bool(const Eigen::VectorXd& x, double mu, BlockMatrix* Z)> barrier_dual;
+  bool verbose = false;
+};
+
+struct PrimalDualOutcome {
+  bool converged = false;   ///< best_merit <= gap_tol, or stopped with a pair within dimacs_tol
+  bool has_pair = false;    ///< best_x / best_Z are a certified pair
+  Eigen::VectorXd best_x;   ///< strictly feasible
+  BlockMatrix best_Z;       ///< positive definite with F_i . Z = c_i (projected)
+  double best_merit = 0.0;  ///< Merit(orig, best_x, best_Z)
+  Eigen::VectorXd last_x;   ///< the last iterate with X(x) positive definite (empty if none)
+  Eigen::VectorXd lowest_x; ///< the one of those with the smallest objective
+  double last_mu = 0.0;     ///< X . Z / n at the last iterate
+  int iterations = 0;
+  std::string stop;         ///< why it stopped short of gap_tol (empty when converged)
+};
+
+/// A start (x, X, Z) for RunPrimalDual: X and Z positive definite; X need
+/// not equal X(x) (the primal residual X(x) - X is removed by the steps).
+struct PrimalDualStart {
+  Eigen::VectorXd x;
+  BlockMatrix X, Z;
+};
+
+/// CSDP's scaled identities (x = 0), with the solver's box block (index
+/// box_block, -1 for none) started at X(0).
+PrimalDualStart CsdpStart(const SdpProblem& p, int box_block);
+
+/// Whether every block of A is positive definite (a Cholesky factor exists).
+bool PositiveDefinite(const SdpProblem& p, const BlockMatrix& A);
+
+/// Infeasible-start Nesterov-Todd steps with Mehrotra's corrector on
+///   X(x) = sum x_i F_i - F_0 = X,  F_i . Z = c_i,  X Z = sigma mu I,
+/// for p = oracle.problem() (the Schur complement M_ij = tr(V F_i V F_j) is the
+/// oracle's assembly with the scaling V, V X V = Z). Wherever X(x) itself is
+/// positive definite, the dual residual is removed along V dX(u) V (M u = the
+/// residual) and the pair, if Z stays positive definite, is certified.
+/// orig is p without the solver's box block (the merit is measured on it).
+PrimalDualOutcome RunPrimalDual(BarrierOracle& oracle, const SdpProblem& orig, const PrimalDualStart& start,
+                                const PrimalDualSettings& s);
+
+}  // namespace hinfdob::lmi::internal
