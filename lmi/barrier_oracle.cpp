@@ -203,17 +203,17 @@ bool BarrierOracle::EvaluateAt(const Eigen::VectorXd& x) {
 
 const Eigen::MatrixXd& BarrierOracle::Hessian() {
   if (hessian_valid_) return H_;
-  Assemble(W_, H_);
+  Assemble(W_, false, H_);
   hessian_valid_ = true;
   return H_;
 }
 
 void BarrierOracle::ScaledHessian(const BlockMatrix& V, Eigen::MatrixXd* H) const {
   if (H->rows() != p_.num_vars() || H->cols() != p_.num_vars()) H->resize(p_.num_vars(), p_.num_vars());
-  Assemble(V, *H);
+  Assemble(V, true, *H);
 }
 
-void BarrierOracle::Assemble(const BlockMatrix& Wb, Eigen::MatrixXd& H) const {
+void BarrierOracle::Assemble(const BlockMatrix& Wb, bool entrywise, Eigen::MatrixXd& H) const {
   H.setZero();
   for (int b = 0; b < p_.num_blocks(); ++b) {
     if (structured_[b]) {
@@ -239,8 +239,35 @@ void BarrierOracle::Assemble(const BlockMatrix& Wb, Eigen::MatrixXd& H) const {
       continue;
     }
     Eigen::MatrixXd G(n, n), Fd(n, n);
+    // later[a]: entries of F_c in this block over c >= a (what row a of H reads).
+    std::vector<double> later(uses.size() + 1, 0.0);
+    for (size_t a = uses.size(); a-- > 0;) later[a] = later[a + 1] + static_cast<double>(uses[a].entries.size());
     for (size_t a = 0; a < uses.size(); ++a) {
       const auto& ea = uses[a].entries;
+      // Row a of H reads G = W F_a W only at the entries of the later F_c. When
+      // allowed (entrywise) and
+      // those are fewer than G's n^2 entries (SDPA files with sparse F_i: theta,
+      // arch, mcp), each is summed directly over F_a's entries,
+      //   G_pq = sum_rs v_rs (W_pr W_sq + W_ps W_rq)   (once for r = s),
+      // at nnz_a * later[a] operations instead of nnz_a * 2 n^2.
+      if (entrywise && later[a] < 0.5 * static_cast<double>(n) * n) {
+        auto g = [&](int p, int q) {
+          double v = 0.0;
+          for (const auto& t : ea) {
+            if (t.row == t.col)
+              v += t.value * W(p, t.row) * W(t.row, q);
+            else
+              v += t.value * (W(p, t.row) * W(t.col, q) + W(p, t.col) * W(t.row, q));
+          }
+          return v;
+        };
+        for (size_t c = a; c < uses.size(); ++c) {
+          double s = 0.0;
+          for (const auto& t : uses[c].entries) s += (t.row == t.col ? 1.0 : 2.0) * t.value * g(t.row, t.col);
+          H(uses[a].var, uses[c].var) += s;
+        }
+        continue;
+      }
       // G = W F_a W: as a sum of rank-one terms when F_a is sparse, else dense products.
       if (2 * ea.size() < static_cast<size_t>(n)) {
         G.setZero();

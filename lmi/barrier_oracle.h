@@ -46,8 +46,11 @@ class BarrierOracle {
   bool have_point_ = false, point_ok_ = false;
   // A block's Hessian part from its Kronecker structure (SdpProblem::structure).
   void AddStructuredHessian(int b, const Eigen::MatrixXd& W, Eigen::MatrixXd& H) const;
-  // H_ij = tr(W F_i W F_j) over all blocks.
-  void Assemble(const BlockMatrix& W, Eigen::MatrixXd& H) const;
+  // H_ij = tr(W F_i W F_j) over all blocks. entrywise: generic sparse blocks may
+  // sum G = W F_a W only where it is read (fewer operations, other rounding).
+  // The barrier path's Hessian does not: on SDPLIB's hinf1 (cond(H) ~ 1e20) the
+  // other rounding leaves its last stages inaccurate (docs/benchmarks.md).
+  void Assemble(const BlockMatrix& W, bool entrywise, Eigen::MatrixXd& H) const;
   // Scalar index (relative to the variable) of entry (a, b) of term t's E matrix.
   static std::vector<int> EntryMap(const KronTerm& t);
   const SdpProblem& p_;

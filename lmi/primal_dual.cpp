@@ -288,7 +288,13 @@ PrimalDualOutcome RunPrimalDual(BarrierOracle& oracle, const SdpProblem& orig, c
       if (!certified && s.barrier_dual && rd.norm() <= kBarrierDualResidual * (1.0 + p.c.lpNorm<Eigen::Infinity>()))
         certified = s.barrier_dual(x, mu, &Zc);
       if (certified) {
-        const double merit = Merit(orig, x, Zc);
+        // The merit with complementarity on top (DIMACS err6 on orig): with the
+        // box's duals a pair can have a tiny gap and a dual residual within
+        // rounding, yet X . Z far from zero on orig's blocks (SDPLIB hinf1).
+        const BlockMatrix Xo(Xx.begin(), Xx.begin() + orig.num_blocks()), Zo(Zc.begin(), Zc.begin() + orig.num_blocks());
+        const double pobj = orig.c.dot(x), dobj = InnerWithF(orig, 0, Zo);
+        const double merit =
+            std::max(Merit(orig, x, Zc), Inner(orig, Xo, Zo) / (1.0 + std::abs(pobj) + std::abs(dobj)));
         if (merit < out.best_merit) {
           if (merit < kProgressFactor * out.best_merit) progress = true;
           out.best_merit = merit;

@@ -35,7 +35,7 @@ struct PrimalDualOutcome {
   bool has_pair = false;    ///< best_x / best_Z are a certified pair
   Eigen::VectorXd best_x;   ///< strictly feasible
   BlockMatrix best_Z;       ///< positive definite with F_i . Z = c_i (projected)
-  double best_merit = 0.0;  ///< Merit(orig, best_x, best_Z)
+  double best_merit = 0.0;  ///< max(Merit(orig, best_x, best_Z), DIMACS err6 on orig)
   Eigen::VectorXd last_x;   ///< the last iterate with X(x) positive definite (empty if none)
   Eigen::VectorXd lowest_x; ///< the one of those with the smallest objective
   double last_mu = 0.0;     ///< X . Z / n at the last iterate

@@ -23,7 +23,7 @@ using hinfdob::lmi::IpoptSdpSolver;
 using hinfdob::lmi::ReadSdpaFile;
 using hinfdob::lmi::SdpResult;
 
-const char* kProblems[] = {"control1", "control2", "hinf1", "hinf2", "hinf4", "hinf9", "truss1", "theta1"};
+const char* kProblems[] = {"control1", "control2", "hinf1", "hinf2", "hinf3", "hinf4", "hinf7", "hinf9", "truss1", "theta1"};
 
 std::string Dir() { return std::string(HINFDOB_SDPLIB_DIR); }
 
@@ -87,32 +87,32 @@ int main(int argc, char** argv) {
     return 0;
   }
   // Side-by-side table: medians of 7 alternating runs, so all three see the same
-  // machine load: the default path (tangent predictor + Ipopt corrector, mu x0.3),
-  // the long-step path (no predictor, mu x0.02: what synth uses) and CSDP.
-  hinfdob::lmi::SdpSolverOptions long_step;
-  long_step.predictor = false;
-  long_step.mu_factor = 0.02;
-  std::printf("\n| problem | ours s | its | status | objective | max DIMACS | long-step s | its | status | CSDP s | its |"
-              " CSDP | ours/CSDP time | ours/CSDP its |\n");
+  // machine load: the default (the primal-dual phase, with the barrier path as
+  // its fallback), the barrier path alone (primal_dual off: tangent predictor +
+  // Ipopt's centering) and CSDP.
+  hinfdob::lmi::SdpSolverOptions barrier;
+  barrier.primal_dual = false;
+  std::printf("\n| problem | ours s | its (primal-dual) | status | objective | max DIMACS | barrier path s | its | status |"
+              " CSDP s | its | CSDP | ours/CSDP time | ours/CSDP its |\n");
   std::printf("|---|---:|---:|---|---:|---:|---:|---:|---|---:|---:|---|---:|---:|\n");
   std::vector<std::pair<std::string, std::string>> rows;
   for (const char* name : kProblems) rows.push_back({name, Dir() + "/" + name + ".dat-s"});
   rows.push_back({"example synthesis LMI", example});
-  std::vector<double> time_ratio, its_ours, its_long;
+  std::vector<double> time_ratio, its_ours, its_barrier;
   for (const auto& [label, file] : rows) {
     const char* name = label.c_str();
     const auto p = ReadSdpaFile(file);
     const IpoptSdpSolver solver;
-    std::vector<double> ours, longs, theirs;
-    SdpResult r, rl;
+    std::vector<double> ours, bars, theirs;
+    SdpResult r, rb;
     hinfdob::testing::CsdpRun cr;
     for (int k = 0; k < 7; ++k) {
       auto t0 = std::chrono::steady_clock::now();
       r = solver.Solve(p);
       ours.push_back(Seconds(t0));
       t0 = std::chrono::steady_clock::now();
-      rl = solver.Solve(p, long_step);
-      longs.push_back(Seconds(t0));
+      rb = solver.Solve(p, barrier);
+      bars.push_back(Seconds(t0));
       if (csdp) {
         cr = hinfdob::testing::RunCsdp(file);
         theirs.push_back(cr.seconds);
@@ -120,24 +120,33 @@ int main(int argc, char** argv) {
     }
     double worst = 0;
     for (double e : r.dimacs) worst = std::max(worst, std::abs(e));
-    const double mo = Median(ours), ml = Median(longs);
-    its_ours.push_back(r.iterations);
-    its_long.push_back(rl.iterations);
+    const double mo = Median(ours), mb = Median(bars);
+    // The median iteration counts are over the SDPLIB problems only.
+    if (label != "example synthesis LMI") {
+      its_ours.push_back(r.iterations);
+      its_barrier.push_back(rb.iterations);
+    }
     if (csdp) {
       const double mc = Median(theirs);
-      time_ratio.push_back(mo / mc);
-      std::printf("| %s | %.4f | %d | %s | %.9g | %.1e | %.4f | %d | %s | %.4f | %d | %s | %.2f | %.2f |\n", name, mo,
-                  r.iterations, hinfdob::lmi::ToString(r.status).c_str(), r.primal_objective, worst, ml, rl.iterations,
-                  hinfdob::lmi::ToString(rl.status).c_str(), mc, cr.iterations, cr.status.c_str(), mo / mc,
-                  static_cast<double>(r.iterations) / cr.iterations);
+      if (label != "example synthesis LMI") time_ratio.push_back(mo / mc);
+      std::printf("| %s | %.4f | %d (%d) | %s | %.9g | %.1e | %.4f | %d | %s | %.4f | %d | %s | %.2f | %.2f |\n", name,
+                  mo, r.iterations, r.primal_dual_iterations, hinfdob::lmi::ToString(r.status).c_str(),
+                  r.primal_objective, worst, mb, rb.iterations, hinfdob::lmi::ToString(rb.status).c_str(), mc,
+                  cr.iterations, cr.status.c_str(), mo / mc, static_cast<double>(r.iterations) / cr.iterations);
     } else {
-      std::printf("| %s | %.4f | %d | %s | %.9g | %.1e | %.4f | %d | %s | - | - | not installed | - | - |\n", name, mo,
-                  r.iterations, hinfdob::lmi::ToString(r.status).c_str(), r.primal_objective, worst, ml,
-                  rl.iterations, hinfdob::lmi::ToString(rl.status).c_str());
+      std::printf("| %s | %.4f | %d (%d) | %s | %.9g | %.1e | %.4f | %d | %s | - | - | not installed | - | - |\n", name,
+                  mo, r.iterations, r.primal_dual_iterations, hinfdob::lmi::ToString(r.status).c_str(),
+                  r.primal_objective, worst, mb, rb.iterations, hinfdob::lmi::ToString(rb.status).c_str());
     }
   }
-  std::printf("\nmedian Newton iterations: %.0f (long-step path %.0f)", Median(its_ours), Median(its_long));
-  if (!time_ratio.empty()) std::printf("; median time ratio ours/CSDP %.2f", Median(time_ratio));
+  // Median of an even count: the mean of the middle two.
+  auto median2 = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  std::printf("\nSDPLIB set: median Newton iterations %.1f (barrier path %.1f)", median2(its_ours), median2(its_barrier));
+  if (!time_ratio.empty()) std::printf("; median time ratio ours/CSDP %.2f", median2(time_ratio));
   std::printf("\n");
 
   // The experiment of docs/benchmarks.md: the cone as det(X_b)^(1/n_b) >= 0

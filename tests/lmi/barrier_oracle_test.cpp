@@ -7,6 +7,7 @@
 #include <random>
 
 #include "lmi/lmi_model.h"
+#include "lmi/sdpa_io.h"
 #include "test_util.h"
 
 namespace hinfdob::lmi {
@@ -184,6 +185,23 @@ TEST(BarrierOracle, ScaledHessianMatchesDenseTraces) {
     }
   EXPECT_LT((Ms - Md).norm(), 1e-10 * Md.norm());
   EXPECT_LT((Mg - Md).norm(), 1e-10 * Md.norm());
+}
+
+// On an SDPA file with one-entry F_i (SDPLIB theta1: a 50 x 50 block, m = 104)
+// ScaledHessian sums W F_a W only where it is read; with V = X^-1 it must equal
+// the barrier Hessian, which forms W F_a W as rank-one sums.
+TEST(BarrierOracle, EntrywiseScaledHessianEqualsTheHessian) {
+  const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/theta1.dat-s");
+  internal::BarrierOracle o(p);
+  // theta1: X(x) = x_1 I - ... is positive definite for a large first variable.
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(p.num_vars());
+  x[0] = 100.0;
+  ASSERT_TRUE(o.Evaluate(x));
+  const MatrixXd H = o.Hessian();
+  MatrixXd M;
+  o.ScaledHessian(o.W(), &M);
+  EXPECT_LT((M - H).norm(), 1e-12 * H.norm());
+  EXPECT_GT(H.norm(), 0.0);
 }
 
 }  // namespace
