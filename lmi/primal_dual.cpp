@@ -30,10 +30,6 @@ constexpr double kProgressFactor = 0.9;
 // (linearly dependent F_i, as in SDPLIB's qap problems, make M singular near
 // the optimum). Iterative refinement against the unshifted M removes most of
 // the shift's effect on the step.
-// The barrier's corrected dual costs a Hessian: it is tried only once the
-// dual residual is this small relative to 1 + |c|_inf (before, the projection
-// fails because the iterate is far from dual feasible, not from rounding).
-constexpr double kBarrierDualResidual = 1e-4;
 constexpr double kFirstShift = 1e-14;
 // Diagonal entries of M below this times its largest are rounding (see SchurSolver::Factor).
 constexpr double kDiagonalFloor = 1e-16;
@@ -217,7 +213,7 @@ PrimalDualStart CsdpStart(const SdpProblem& p, int box_block) {
   return st;
 }
 
-PrimalDualOutcome RunPrimalDual(BarrierOracle& oracle, const SdpProblem& orig, const PrimalDualStart& start,
+PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& orig, const PrimalDualStart& start,
                                 const PrimalDualSettings& s) {
   const SdpProblem& p = oracle.problem();
   const int nb = p.num_blocks();
@@ -281,12 +277,7 @@ PrimalDualOutcome RunPrimalDual(BarrierOracle& oracle, const SdpProblem& orig, c
           Zc[b] = 0.5 * (z + z.transpose());
         }
       }
-      bool certified = PositiveDefinite(p, Zc);
-      // Near the optimum Z's small eigenvalues fall below what the projection
-      // moves (its size is the solves' rounding, not mu): then the barrier's
-      // dual at this x and mu, whose residual scales with mu, can still certify.
-      if (!certified && s.barrier_dual && rd.norm() <= kBarrierDualResidual * (1.0 + p.c.lpNorm<Eigen::Infinity>()))
-        certified = s.barrier_dual(x, mu, &Zc);
+      const bool certified = PositiveDefinite(p, Zc);
       if (certified) {
         // The merit with complementarity on top (DIMACS err6 on orig): with the
         // box's duals a pair can have a tiny gap and a dual residual within

@@ -24,9 +24,6 @@ struct PrimalDualSettings {
   int max_iterations = 100;  ///< Newton iterations (one Schur complement each)
   /// Seconds left for this phase (the solve's time limit minus what is spent).
   std::function<double()> remaining;
-  /// Optional: the barrier method's corrected dual at (x, mu) (false if it is
-  /// not positive definite), tried where the projected dual is not.
-  std::function<bool(const Eigen::VectorXd& x, double mu, BlockMatrix* Z)> barrier_dual;
   bool verbose = false;
 };
 
@@ -64,7 +61,7 @@ bool PositiveDefinite(const SdpProblem& p, const BlockMatrix& A);
 /// positive definite, the dual residual is removed along V dX(u) V (M u = the
 /// residual) and the pair, if Z stays positive definite, is certified.
 /// orig is p without the solver's box block (the merit is measured on it).
-PrimalDualOutcome RunPrimalDual(BarrierOracle& oracle, const SdpProblem& orig, const PrimalDualStart& start,
+PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& orig, const PrimalDualStart& start,
                                 const PrimalDualSettings& s);
 
 }  // namespace hinfdob::lmi::internal

@@ -517,13 +517,6 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     ps.max_iterations = opt.max_iterations;
     ps.remaining = [&] { return runner.Remaining(); };
     ps.verbose = opt.verbose;
-    ps.barrier_dual = [&](const Eigen::VectorXd& xc, double mu, BlockMatrix* Z) {
-      if (!oracle.Evaluate(xc)) return false;
-      const NewtonInfo ni = Newton(oracle, p.c, mu);
-      if (!ni.ok || !(ni.delta < 1.0)) return false;
-      *Z = CorrectedDual(p, oracle, ni.dx, mu);
-      return internal::PositiveDefinite(p, *Z);
-    };
     pd = internal::RunPrimalDual(oracle, orig, start, ps);
     r.iterations += pd.iterations;
     r.primal_dual_iterations = pd.iterations;
