@@ -101,25 +101,6 @@ double MaxStep(const NtBlock& s, const MatrixXd& A) {
   return lmin < 0 ? -1.0 / lmin : std::numeric_limits<double>::infinity();
 }
 
-// sum_i v_i F_i (no F_0).
-BlockMatrix LinearPart(const SdpProblem& p, const VectorXd& v) {
-  BlockMatrix out(p.num_blocks());
-  for (int b = 0; b < p.num_blocks(); ++b)
-    out[b] = p.IsDiagonal(b) ? MatrixXd::Zero(p.BlockDim(b), 1) : MatrixXd::Zero(p.BlockDim(b), p.BlockDim(b));
-  for (int i = 0; i < p.num_vars(); ++i) {
-    if (v[i] == 0.0) continue;
-    for (const auto& t : p.F[i + 1]) {
-      if (p.IsDiagonal(t.block)) {
-        out[t.block](t.row, 0) += v[i] * t.value;
-      } else {
-        out[t.block](t.row, t.col) += v[i] * t.value;
-        if (t.row != t.col) out[t.block](t.col, t.row) += v[i] * t.value;
-      }
-    }
-  }
-  return out;
-}
-
 // The Schur complement M, Jacobi-scaled and factored once per iteration, with
 // two steps of iterative refinement per solve (M inherits the barrier
 // Hessian's conditioning, 1e12 and more on control LMIs).

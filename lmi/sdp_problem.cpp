@@ -104,6 +104,24 @@ double InnerWithF(const SdpProblem& p, int i, const BlockMatrix& Y) {
   return s;
 }
 
+BlockMatrix LinearPart(const SdpProblem& p, const Eigen::VectorXd& v) {
+  BlockMatrix out(p.num_blocks());
+  for (int b = 0; b < p.num_blocks(); ++b)
+    out[b] = p.IsDiagonal(b) ? Eigen::MatrixXd::Zero(p.BlockDim(b), 1) : Eigen::MatrixXd::Zero(p.BlockDim(b), p.BlockDim(b));
+  for (int i = 0; i < p.num_vars(); ++i) {
+    if (v[i] == 0.0) continue;
+    for (const auto& t : p.F[i + 1]) {
+      if (p.IsDiagonal(t.block)) {
+        out[t.block](t.row, 0) += v[i] * t.value;
+      } else {
+        out[t.block](t.row, t.col) += v[i] * t.value;
+        if (t.row != t.col) out[t.block](t.col, t.row) += v[i] * t.value;
+      }
+    }
+  }
+  return out;
+}
+
 Eigen::VectorXd ApplyAdjoint(const SdpProblem& p, const BlockMatrix& Y) {
   Eigen::VectorXd r(p.num_vars());
   for (int i = 0; i < p.num_vars(); ++i) r[i] = InnerWithF(p, i + 1, Y);

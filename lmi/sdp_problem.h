@@ -83,6 +83,8 @@ using BlockMatrix = std::vector<Eigen::MatrixXd>;
 
 /// X(x) = sum_i x_i F_i - F_0, block by block.
 BlockMatrix EvaluateSlack(const SdpProblem& p, const Eigen::VectorXd& x);
+/// sum_i v_i F_i, without F_0 (a direction's change of X), block by block.
+BlockMatrix LinearPart(const SdpProblem& p, const Eigen::VectorXd& v);
 /// (F_i . Y)_i for i = 1..m (the dual's linear map).
 Eigen::VectorXd ApplyAdjoint(const SdpProblem& p, const BlockMatrix& Y);
 /// F_i . Y for one i (0 gives F_0 . Y).

@@ -165,22 +165,7 @@ NewtonInfo Newton(internal::BarrierOracle& o, const Eigen::VectorXd& c, double m
 // Z = mu (W - W dX W), dX = sum dx_i F_i.
 BlockMatrix CorrectedDual(const SdpProblem& p, const internal::BarrierOracle& o, const Eigen::VectorXd& dx,
                           double mu) {
-  const Eigen::VectorXd& d = dx;
-  BlockMatrix dX(p.num_blocks());
-  for (int b = 0; b < p.num_blocks(); ++b)
-    dX[b] = p.IsDiagonal(b) ? Eigen::MatrixXd::Zero(p.BlockDim(b), 1)
-                            : Eigen::MatrixXd::Zero(p.BlockDim(b), p.BlockDim(b));
-  for (int i = 0; i < p.num_vars(); ++i) {
-    if (d[i] == 0.0) continue;
-    for (const auto& t : p.F[i + 1]) {
-      if (p.IsDiagonal(t.block)) {
-        dX[t.block](t.row, 0) += d[i] * t.value;
-      } else {
-        dX[t.block](t.row, t.col) += d[i] * t.value;
-        if (t.row != t.col) dX[t.block](t.col, t.row) += d[i] * t.value;
-      }
-    }
-  }
+  const BlockMatrix dX = LinearPart(p, dx);
   BlockMatrix Z(p.num_blocks());
   for (int b = 0; b < p.num_blocks(); ++b) {
     const Eigen::MatrixXd& W = o.W()[b];
