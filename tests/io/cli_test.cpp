@@ -161,6 +161,32 @@ TEST(Cli, SdpReportsAnInaccurateAnswerWithItsObjective) {
   EXPECT_NE(t.out.find("reason     variable bound active"), std::string::npos) << t.out;
 }
 
+// A problem the primal-dual phase solves: its iterations are reported in text
+// and JSON, with no phase I and no barrier stage; one it hands to the barrier
+// path (hinf7, above) says why in its message.
+TEST(Cli, SdpReportsThePrimalDualIterations) {
+  const std::string file = std::string(HINFDOB_SOURCE_DIR) + "/tests/data/sdplib/truss1.dat-s";
+  const CmdResult j = Exec("sdp --json " + file);
+  ASSERT_EQ(j.status, 0) << j.err;
+  const auto doc = nlohmann::json::parse(j.out);
+  EXPECT_EQ(doc.at("status"), "optimal");
+  EXPECT_GT(doc.at("primal_dual_iterations").get<int>(), 0);
+  EXPECT_EQ(doc.at("primal_dual_iterations").get<int>(), doc.at("iterations").get<int>());
+  EXPECT_EQ(doc.at("phase1_iterations").get<int>(), 0);
+  EXPECT_EQ(doc.at("stages").get<int>(), 0);
+  const CmdResult t = Exec("sdp " + file);
+  EXPECT_EQ(t.status, 0);
+  EXPECT_NE(t.out.find("(primal-dual " + std::to_string(doc.at("iterations").get<int>()) + ", phase I 0)"),
+            std::string::npos)
+      << t.out;
+  const CmdResult h = Exec("sdp --json " + std::string(HINFDOB_SOURCE_DIR) + "/tests/data/sdplib/hinf7.dat-s");
+  const auto hd = nlohmann::json::parse(h.out);
+  EXPECT_GT(hd.at("primal_dual_iterations").get<int>(), 0);
+  EXPECT_GT(hd.at("stages").get<int>(), 0);
+  EXPECT_NE(hd.at("message").get<std::string>().find("the primal-dual phase stopped after"), std::string::npos)
+      << hd.at("message");
+}
+
 // Tracing is the command line's choice (a flag), not something the library reads.
 TEST(Cli, TraceSdpPrintsTheBarrierStagesOnlyWhenAsked) {
   const std::string dir = ::testing::TempDir() + "/trace_" + std::to_string(::getpid());
