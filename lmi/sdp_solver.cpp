@@ -577,6 +577,13 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
       }
     }
     if (found) x = y.head(m);
+    // Phase I did not start the path, but the primal-dual phase had a strictly
+    // feasible point: the path starts there (a feasible point is never dropped).
+    if ((!found || !oracle.Evaluate(x)) && !certified_infeasible && pd.lowest_x.size() &&
+        oracle.Evaluate(pd.lowest_x)) {
+      x = pd.lowest_x;
+      found = true;
+    }
     if (!found || !oracle.Evaluate(x)) {
       r.time_s = elapsed();
       if (certified_infeasible) {
