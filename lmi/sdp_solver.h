@@ -39,11 +39,12 @@ struct SdpSolverOptions {
   /// predictor, mu_factor 0.02) starts from the old center (docs/benchmarks.md,
   /// "The SDP path").
   bool predictor = true;
-  /// Primal-dual phase: from the first barrier center on, Nesterov-Todd steps
-  /// with Mehrotra's corrector (RunPrimalDual in lmi/primal_dual.h) take the
-  /// pair to gap_tol in one or two Newton systems per mu; where they stop
-  /// short, the barrier path below goes on from their last iterate
-  /// (docs/design/sdp_solver.md, "Phase II").
+  /// Primal-dual phase first: infeasible-start Nesterov-Todd steps with
+  /// Mehrotra's corrector (RunPrimalDual in lmi/primal_dual.h), one Schur
+  /// complement per iteration; where they stop short of a pair within
+  /// gap_tol or dimacs_tol, phase I and the barrier path below run afresh and
+  /// the better pair is reported (docs/design/sdp_solver.md, "The primal-dual
+  /// phase"). Not used for c = 0 or with initial_mu / max_stages set.
   bool primal_dual = true;
   /// Barrier reduction mu <- mu_factor * mu per stage. 0.3 with the predictor;
   /// the long-step path wants 0.02 (0.1 leaves SDPLIB's control2 and hinf1
