@@ -245,9 +245,9 @@ void BarrierOracle::Assemble(const BlockMatrix& Wb, bool entrywise, Eigen::Matri
     for (size_t a = 0; a < uses.size(); ++a) {
       const auto& ea = uses[a].entries;
       // Row a of H reads G = W F_a W only at the entries of the later F_c. When
-      // allowed (entrywise) and
-      // those are fewer than G's n^2 entries (SDPA files with sparse F_i: theta,
-      // arch, mcp), each is summed directly over F_a's entries,
+      // allowed (entrywise) and those are fewer than G's n^2 entries (SDPA files
+      // with sparse F_i: theta, arch, mcp), each is summed directly over F_a's
+      // entries,
       //   G_pq = sum_rs v_rs (W_pr W_sq + W_ps W_rq)   (once for r = s),
       // at nnz_a * later[a] operations instead of nnz_a * 2 n^2.
       if (entrywise && later[a] < 0.5 * static_cast<double>(n) * n) {

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "lmi/lmi_model.h"
-#include "lmi/sdpa_io.h"
+#include "sdp_examples.h"
 #include "test_util.h"
 
 namespace hinfdob::lmi {
@@ -191,7 +191,7 @@ TEST(BarrierOracle, ScaledHessianMatchesDenseTraces) {
 // ScaledHessian sums W F_a W only where it is read; with V = X^-1 it must equal
 // the barrier Hessian, which forms W F_a W as rank-one sums.
 TEST(BarrierOracle, EntrywiseScaledHessianEqualsTheHessian) {
-  const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/theta1.dat-s");
+  const SdpProblem p = testing::SdplibProblem("theta1");
   internal::BarrierOracle o(p);
   // theta1: X(x) = x_1 I - ... is positive definite for a large first variable.
   Eigen::VectorXd x = Eigen::VectorXd::Zero(p.num_vars());

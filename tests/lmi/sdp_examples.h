@@ -7,8 +7,14 @@
 #include <Eigen/Dense>
 
 #include "lmi/lmi_model.h"
+#include "lmi/sdpa_io.h"
 
 namespace hinfdob::testing {
+
+/// The SDPLIB problem `name` (e.g. "control1") of the repository's subset in tests/data/sdplib.
+inline lmi::SdpProblem SdplibProblem(const std::string& name) {
+  return lmi::ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/" + name + ".dat-s");
+}
 
 struct KnownSdp {
   std::string name;

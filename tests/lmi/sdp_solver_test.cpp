@@ -185,7 +185,7 @@ TEST(SdpSolver, PredictorAndLongStepPathsAgree) {
   long_step.predictor = false;
   long_step.mu_factor = 0.02;
   for (const char* name : {"control1", "theta1", "hinf4", "truss1"}) {
-    const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/" + name + ".dat-s");
+    const SdpProblem p = testing::SdplibProblem(name);
     const SdpResult a = kSolver.Solve(p, predictor), b = kSolver.Solve(p, long_step);
     EXPECT_EQ(a.primal_dual_iterations, 0) << name;
     ASSERT_EQ(a.status, SdpStatus::kOptimal) << name << ": " << a.message;
@@ -202,7 +202,7 @@ TEST(SdpSolver, PrimalDualPhaseAgreesWithTheBarrierPath) {
   SdpSolverOptions barrier;
   barrier.primal_dual = false;
   for (const char* name : {"control1", "control2", "hinf9", "truss1", "theta1"}) {
-    const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/" + name + ".dat-s");
+    const SdpProblem p = testing::SdplibProblem(name);
     const SdpResult a = kSolver.Solve(p), b = kSolver.Solve(p, barrier);
     ASSERT_EQ(a.status, SdpStatus::kOptimal) << name << ": " << a.message;
     ASSERT_EQ(b.status, SdpStatus::kOptimal) << name << ": " << b.message;
@@ -228,7 +228,7 @@ TEST(SdpSolver, PrimalDualPhaseAgreesWithTheBarrierPath) {
 // relative gap of ~7e-7, CSDP's answer too), phase I and the barrier path run
 // afresh and reach DIMACS 1e-7.
 TEST(SdpSolver, PrimalDualPhaseFallsBackToTheBarrierPath) {
-  const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/hinf4.dat-s");
+  const SdpProblem p = testing::SdplibProblem("hinf4");
   const SdpResult r = kSolver.Solve(p);
   ASSERT_EQ(r.status, SdpStatus::kOptimal) << r.message;
   EXPECT_GT(r.primal_dual_iterations, 0);
@@ -242,7 +242,7 @@ TEST(SdpSolver, PrimalDualPhaseFallsBackToTheBarrierPath) {
 // A strictly feasible x0 starts the phase there, with the most central dual
 // (no phase I), and ends at the same optimum as CSDP's start.
 TEST(SdpSolver, PrimalDualPhaseStartsFromAStrictlyFeasibleX0) {
-  const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/control1.dat-s");
+  const SdpProblem p = testing::SdplibProblem("control1");
   SdpSolverOptions o;
   o.max_stages = 0;
   const SdpResult start = kSolver.Solve(p, o);
@@ -260,7 +260,7 @@ TEST(SdpSolver, PrimalDualPhaseStartsFromAStrictlyFeasibleX0) {
 // (an upper bound on the optimum), never "failed": control1 cut off after 12
 // Newton iterations.
 TEST(SdpSolver, CutShortIsFeasibleNotFailed) {
-  const SdpProblem p = ReadSdpaFile(std::string(HINFDOB_SDPLIB_DIR) + "/control1.dat-s");
+  const SdpProblem p = testing::SdplibProblem("control1");
   SdpSolverOptions o;
   o.max_iterations = 12;
   const SdpResult r = kSolver.Solve(p, o);
