@@ -48,8 +48,7 @@ demo: build
 	$(BUILD)/hinfdob check out/tailsitter_xc/result.json --write-baseline out/tailsitter_xc_baseline.json
 	$(BUILD)/hinfdob check out/tailsitter_xc/result.json --baseline out/tailsitter_xc_baseline.json
 	$(BUILD)/hinfdob simulate examples/tailsitter_xc.json --result out/tailsitter_xc/result.json --out out/tailsitter_xc_simulation
-	@# exit 1 is robust's finding (a controller unstable somewhere in the family), not a failure to run
-	$(BUILD)/hinfdob robust out/tailsitter_xc/result.json --out out/tailsitter_xc_robust || [ $$? -eq 1 ]
+	$(BUILD)/hinfdob robust out/tailsitter_xc/result.json --out out/tailsitter_xc_robust
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

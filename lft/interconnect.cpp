@@ -58,13 +58,23 @@ StateSpace Connect(const StateSpace& s, const MatrixXd& Hy, const MatrixXd& Hw, 
   MatrixXd M = MatrixXd::Identity(nv, nv) - Hy * s.D;
   MatrixXd L;
   if (nv > 0) {
-    Eigen::FullPivLU<MatrixXd> lu(M);
-    // rcond from the 1-norm of M and of its inverse (exact for these small loops).
-    MatrixXd Minv = lu.inverse();
-    const double rcond = lu.isInvertible()
-                             ? 1.0 / (M.cwiseAbs().colwise().sum().maxCoeff() *
-                                      Minv.cwiseAbs().colwise().sum().maxCoeff())
-                             : 0.0;
+    // M equilibrated by rows, then columns (E = R M C): a diagonal scaling keeps
+    // a singular M singular, while one large feedthrough (a weight's D of 1e8)
+    // would otherwise make a well-posed loop look singular to the LU's pivot
+    // threshold. rcond from the 1-norms of E and of its inverse (exact for
+    // these small loops); M^-1 = C E^-1 R.
+    Eigen::VectorXd r = M.cwiseAbs().rowwise().maxCoeff();
+    for (Eigen::Index i = 0; i < r.size(); ++i) r(i) = r(i) > 0 ? 1.0 / r(i) : 1.0;
+    MatrixXd E = r.asDiagonal() * M;
+    Eigen::VectorXd c = E.cwiseAbs().colwise().maxCoeff().transpose();
+    for (Eigen::Index i = 0; i < c.size(); ++i) c(i) = c(i) > 0 ? 1.0 / c(i) : 1.0;
+    E = E * c.asDiagonal();
+    Eigen::FullPivLU<MatrixXd> lu(E);
+    const MatrixXd Einv = lu.inverse();
+    const double rcond = lu.isInvertible() ? 1.0 / (E.cwiseAbs().colwise().sum().maxCoeff() *
+                                                   Einv.cwiseAbs().colwise().sum().maxCoeff())
+                                           : 0.0;
+    const MatrixXd Minv = c.asDiagonal() * Einv * r.asDiagonal();
     if (!(rcond >= kWellPosedRcond)) {
       std::ostringstream os;
       os << "ill-posed interconnection: I - Hy*D is singular (rcond " << rcond << ")";

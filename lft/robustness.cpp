@@ -18,6 +18,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
 // Two candidate gains closer than this (relative) are one boundary.
 constexpr double kSameGainRelTol = 1e-9;
+// A pole of the loop gain this close to |z| = 1 sits on the unit circle (an
+// integrator's pole at z = 1 comes out of the eigenvalues within ~1e-15).
+constexpr double kOnUnitCircleTol = 1e-9;
 
 void RequireSiso(const StateSpace& s, const char* what) {
   if (s.inputs() != 1 || s.outputs() != 1) throw std::invalid_argument(std::string(what) + ": model is not SISO");
@@ -34,7 +37,7 @@ double ClosedLoopSpectralRadius(const StateSpace& L, double k) {
   return SpectralRadius(StateSpace(Acl, L.B, L.C, L.D, L.Ts));
 }
 
-GainRange StableGainRange(const StateSpace& L) {
+GainRange StableGainRange(const StateSpace& L, bool include_negative) {
   RequireSiso(L, "StableGainRange");
   RequireFinite(L, "StableGainRange");
   GainRange g;
@@ -53,8 +56,17 @@ GainRange StableGainRange(const StateSpace& L) {
   if (L.D(0, 0) != 0.0) cand.push_back(-1.0 / L.D(0, 0));
   std::sort(cand.begin(), cand.end());
   std::vector<double> k;
-  for (double c : cand)
+  for (double c : cand) {
+    if (std::abs(c) < kMinResolvedGain || (!include_negative && c <= 0.0)) continue;
     if (k.empty() || std::abs(c - k.back()) > kSameGainRelTol * std::max(1.0, std::abs(c))) k.push_back(c);
+  }
+  // A pole of L on the unit circle (an integrator) is a closed-loop pole there at
+  // k = 0: stability may change sign with k, so 0 is a boundary of the negative side.
+  if (include_negative) {
+    bool on_circle = false;
+    for (const Complex& p : Poles(L)) on_circle = on_circle || std::abs(std::abs(p) - 1.0) < kOnUnitCircleTol;
+    if (on_circle) k.insert(std::upper_bound(k.begin(), k.end(), 0.0), 0.0);
+  }
   auto stable = [&](double kk) { return ClosedLoopSpectralRadius(L, kk) < 1.0; };
   // Walk up from 1: each next interval (k_i, k_{i+1}) is tested at its midpoint.
   auto above = std::upper_bound(k.begin(), k.end(), 1.0);
@@ -66,9 +78,12 @@ GainRange StableGainRange(const StateSpace& L) {
       break;
     }
   }
-  g.low = -kInf;
+  // Walk down from 1; without the negative side the last interval is (0, k_lowest).
+  g.low = include_negative ? -kInf : 0.0;
   for (auto it = std::make_reverse_iterator(above); it != k.rend(); ++it) {
-    const double next = (it + 1 != k.rend()) ? 0.5 * (*it + *(it + 1)) : -2.0 * std::abs(*it) - 1.0;
+    const double next = (it + 1 != k.rend()) ? 0.5 * (*it + *(it + 1))
+                        : include_negative   ? -2.0 * std::abs(*it) - 1.0
+                                             : 0.5 * *it;
     if (!stable(next)) {
       g.low = *it;
       break;

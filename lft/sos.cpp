@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/Dense>
+
 #include "lft/freq_response.h"
 
 namespace hinfdob::lft {
@@ -151,6 +153,109 @@ std::string Exceeds(const char* what, double err, const char* of, double limit) 
 
 }  // namespace
 
+SosTable RoundSosToFloat32(const SosTable& sos, const std::function<Complex(Complex)>& reference) {
+  const std::vector<Complex> grid = CheckGrid();
+  const size_t ng = grid.size(), ns = sos.size();
+  std::vector<Complex> ref(ng), zi(ng);
+  double peak = 0.0;
+  for (size_t i = 0; i < ng; ++i) {
+    ref[i] = reference(grid[i]);
+    zi[i] = 1.0 / grid[i];
+    peak = std::max(peak, std::abs(ref[i]));
+  }
+  SosTable t = sos;
+  for (Section& sec : t)
+    for (double& v : sec) v = static_cast<double>(static_cast<float>(v));
+  if (!(peak > 0) || !std::isfinite(peak)) return t;
+  // Each section's value on the grid; the cascade is their product.
+  auto section_at = [&](const Section& c, size_t i) {
+    const Complex z1 = zi[i], z2 = z1 * z1;
+    return (c[0] + c[1] * z1 + c[2] * z2) / (1.0 + c[3] * z1 + c[4] * z2);
+  };
+  std::vector<std::vector<Complex>> hs(ns, std::vector<Complex>(ng));
+  for (size_t k = 0; k < ns; ++k)
+    for (size_t i = 0; i < ng; ++i) hs[k][i] = section_at(t[k], i);
+  // The product of all sections but k, on the grid.
+  auto others = [&](size_t k) {
+    std::vector<Complex> o(ng, Complex(1.0, 0.0));
+    for (size_t j = 0; j < ns; ++j)
+      if (j != k)
+        for (size_t i = 0; i < ng; ++i) o[i] *= hs[j][i];
+    return o;
+  };
+  auto error_of = [&](const Section& c, const std::vector<Complex>& o) {
+    double e = 0.0;
+    for (size_t i = 0; i < ng; ++i) {
+      const double d = std::abs(o[i] * section_at(c, i) - ref[i]);
+      e = std::max(e, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
+    }
+    return e;
+  };
+  // The numerators absorb the rounding of the denominators: each section's
+  // (b0, b1, b2), the others fixed, refitted in least squares on the grid to
+  // the reference and rounded; kept where the cascade's largest error drops.
+  // A numerator's float32 rounding is relative to its own O(1) coefficients,
+  // 1 + a1 + a2 of a pole pair near z = 1 is not.
+  for (size_t k = 0; k < ns; ++k) {
+    const std::vector<Complex> o = others(k);
+    std::vector<int> free;
+    for (int c = 0; c < 3; ++c)
+      if (t[k][c] != 0.0) free.push_back(c);
+    if (free.empty()) continue;
+    Eigen::MatrixXd M(2 * ng, static_cast<Eigen::Index>(free.size()));
+    Eigen::VectorXd rhs(2 * ng);
+    for (size_t i = 0; i < ng; ++i) {
+      const Complex z1 = zi[i];
+      const Complex den = 1.0 + t[k][3] * z1 + t[k][4] * z1 * z1;
+      const Complex base = o[i] / den;
+      for (size_t f = 0; f < free.size(); ++f) {
+        const Complex col = base * std::pow(z1, free[f]);
+        M(2 * i, f) = col.real();
+        M(2 * i + 1, f) = col.imag();
+      }
+      rhs(2 * i) = ref[i].real();
+      rhs(2 * i + 1) = ref[i].imag();
+    }
+    const Eigen::VectorXd b = M.colPivHouseholderQr().solve(rhs);
+    if (!b.allFinite()) continue;
+    Section trial = t[k];
+    for (size_t f = 0; f < free.size(); ++f) trial[free[f]] = static_cast<double>(static_cast<float>(b(f)));
+    if (error_of(trial, o) < error_of(t[k], o)) {
+      t[k] = trial;
+      for (size_t i = 0; i < ng; ++i) hs[k][i] = section_at(t[k], i);
+    }
+  }
+  for (int pass = 0; pass < kFloat32SearchPasses; ++pass) {
+    bool changed = false;
+    for (size_t k = 0; k < ns; ++k) {
+      const std::vector<Complex> o = others(k);
+      double best = error_of(t[k], o);
+      for (int c = 0; c < 5; ++c) {
+        if (t[k][c] == 0.0) continue;  // structural zeros (first-order sections, zeros at infinity) stay
+        const float v0 = static_cast<float>(t[k][c]);
+        float down = v0, up = v0;
+        for (int u = 1; u <= kFloat32SearchUlps; ++u) {
+          down = std::nextafter(down, -std::numeric_limits<float>::infinity());
+          up = std::nextafter(up, std::numeric_limits<float>::infinity());
+          for (float cand : {down, up}) {
+            Section trial = t[k];
+            trial[c] = static_cast<double>(cand);
+            const double e = error_of(trial, o);
+            if (e < best) {
+              best = e;
+              t[k] = trial;
+              changed = true;
+            }
+          }
+        }
+      }
+      for (size_t i = 0; i < ng; ++i) hs[k][i] = section_at(t[k], i);
+    }
+    if (!changed) break;
+  }
+  return t;
+}
+
 TableCheck CheckZpk(const std::function<Complex(Complex)>& reference, const Zpk& zpk,
                     const std::string& reference_name) {
   TableCheck c;
@@ -175,37 +280,59 @@ TableCheck CheckTables(const StateSpace& ss, const Zpk& zpk, const SosTable& sos
     throw std::invalid_argument("CheckTables: model must be SISO");
   const FrequencyEvaluator ev(ss);
   TableCheck c = CheckZpk([&ev](Complex z) { return ev(z)(0, 0); }, zpk, "the state space");
-  SosTable rounded = sos;
-  for (Section& s : rounded)
-    for (double& v : s) v = static_cast<double>(static_cast<float>(v));
   const std::vector<Complex> grid = CheckGrid();
-  std::vector<Complex> ref(grid.size()), hs(grid.size()), hf(grid.size());
+  std::vector<Complex> ref(grid.size()), hs(grid.size());
   for (size_t i = 0; i < grid.size(); ++i) {
     ref[i] = ev(grid[i])(0, 0);
     hs[i] = SosResponse(sos, grid[i]);
-    hf[i] = SosResponse(rounded, grid[i]);
   }
   c.sos_error = MaxError(hs, ref, c.peak);
-  c.sos_f32_error = MaxError(hf, ref, c.peak);
-  // The float32 run against the double state space on the same (float) input.
+  // The float32 run is compared with the double state space on the same (float) input.
   std::vector<float> u(kTableRunSamples);
   unsigned s = 12345u;
   for (float& v : u) {
     s = s * 1664525u + 1013904223u;
     v = static_cast<float>((s >> 8) * (1.0 / 16777216.0) - 0.5);
   }
-  const std::vector<float> yf = RunSosDf1Float32(sos, u);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(ss.order());
-  double peak_y = 0.0, e_run = 0.0;
-  for (int k = 0; k < kTableRunSamples; ++k) {
-    const double uk = u[k];
-    const double y = (ss.C * x)(0) + ss.D(0, 0) * uk;
-    x = (ss.A * x + ss.B * uk).eval();
-    peak_y = std::max(peak_y, std::abs(y));
-    const double d = std::abs(static_cast<double>(yf[k]) - y);
-    e_run = std::max(e_run, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
+  std::vector<double> y_ss(kTableRunSamples);
+  double peak_y = 0.0;
+  {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(ss.order());
+    for (int k = 0; k < kTableRunSamples; ++k) {
+      const double uk = u[k];
+      y_ss[k] = (ss.C * x)(0) + ss.D(0, 0) * uk;
+      x = (ss.A * x + ss.B * uk).eval();
+      peak_y = std::max(peak_y, std::abs(y_ss[k]));
+    }
   }
-  c.run_f32_error = peak_y > 0 ? e_run / peak_y : e_run;
+  // Two float32 tables, plain rounding and RoundSosToFloat32's: the one with the
+  // smaller of the larger of its two errors is kept (the search lowers the
+  // response error, the run also carries the arithmetic's rounding).
+  const SosTable plain = [&] {
+    SosTable t = sos;
+    for (Section& sec : t)
+      for (double& v : sec) v = static_cast<double>(static_cast<float>(v));
+    return t;
+  }();
+  bool first = true;
+  for (const SosTable& cand : {plain, RoundSosToFloat32(sos, [&ev](Complex z) { return ev(z)(0, 0); })}) {
+    std::vector<Complex> hf(grid.size());
+    for (size_t i = 0; i < grid.size(); ++i) hf[i] = SosResponse(cand, grid[i]);
+    const double e_f = MaxError(hf, ref, c.peak);
+    const std::vector<float> yf = RunSosDf1Float32(cand, u);
+    double e_run = 0.0;
+    for (int k = 0; k < kTableRunSamples; ++k) {
+      const double d = std::abs(static_cast<double>(yf[k]) - y_ss[k]);
+      e_run = std::max(e_run, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
+    }
+    e_run = peak_y > 0 ? e_run / peak_y : e_run;
+    if (first || std::max(e_f, e_run) < std::max(c.sos_f32_error, c.run_f32_error)) {
+      c.sos_f32 = cand;
+      c.sos_f32_error = e_f;
+      c.run_f32_error = e_run;
+    }
+    first = false;
+  }
   if (c.why.empty()) {
     if (!(c.sos_error <= kTableTolDouble))
       c.why = Exceeds("sections differ from the state space", c.sos_error, "gain", kTableTolDouble);

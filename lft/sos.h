@@ -48,12 +48,28 @@ inline constexpr double kTableTolFloat32 = 1e-4;
 /// Samples of the float32 run (a deterministic uniform input in [-0.5, 0.5]).
 inline constexpr int kTableRunSamples = 20000;
 
+/// Rounds a table to float32 coefficients and then moves each coefficient by
+/// up to kFloat32SearchUlps units in the last place where that lowers the
+/// cascade's largest error against `reference` on the check grid (relative to
+/// the peak of `reference`). Plain rounding moves poles near z = 1 by up to
+/// 1.5e-7 in 1 + a1 + a2, a relative error of 1.5e-7 / |1 - p|^2 at DC; the
+/// search picks, among the neighbouring floats, the set whose sums keep the
+/// response. Deterministic; the result's entries are all exactly floats.
+inline constexpr int kFloat32SearchUlps = 3;
+/// Passes of the coordinate search over all coefficients (it stops earlier
+/// when a pass changes nothing).
+inline constexpr int kFloat32SearchPasses = 4;
+SosTable RoundSosToFloat32(const SosTable& sos, const std::function<Complex(Complex)>& reference);
+
 struct TableCheck {
   double peak = 0.0;           ///< max |H_ss| on the grid
   double zpk_error = 0.0;      ///< zpk, double
   double sos_error = 0.0;      ///< sections, double
   double sos_f32_error = 0.0;  ///< sections rounded to float32, frequency response
   double run_f32_error = 0.0;  ///< float32 DF1 run against the double state space, / peak |y|
+  /// The float32 coefficients checked (RoundSosToFloat32 of the sections): what
+  /// a float header writes. Empty for CheckZpk.
+  SosTable sos_f32;
   bool ok = false;
   std::string why;             ///< empty when ok; otherwise which comparison failed and by how much
 };
@@ -65,7 +81,7 @@ TableCheck CheckZpk(const std::function<Complex(Complex)>& reference, const Zpk&
                     const std::string& reference_name);
 
 /// Compares zpk and sos with ss (SISO): CheckZpk, then the sections in double,
-/// rounded to float32, and run in float32.
+/// rounded to float32 (RoundSosToFloat32), and run in float32 with those coefficients.
 TableCheck CheckTables(const StateSpace& ss, const Zpk& zpk, const SosTable& sos);
 
 }  // namespace hinfdob::lft

@@ -1,9 +1,12 @@
 #include "synth/design.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <future>
 
+#include "lft/analysis.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
 
@@ -26,6 +29,48 @@ const char* ToString(DesignStatus s) {
     case DesignStatus::kTooLarge: return "too_large";
   }
   return "unknown";
+}
+
+DobSize SizeOf(const lft::StateSpace& dob) {
+  DobSize z;
+  for (const auto& p : lft::Poles(dob))
+    z.fastest_pole_rad_s =
+        std::max(z.fastest_pole_rad_s,
+                 std::abs(lft::Complex(std::log(std::max(std::abs(p), 1e-300)), std::arg(p))) / dob.Ts);
+  z.spectral_radius = lft::SpectralRadius(dob);
+  z.peak_gain = lft::HinfNorm(dob).value;
+  return z;
+}
+
+DesignWarnings AnalysisWarnings(const DobAnalysis& a) {
+  DesignWarnings w;
+  char b[240];
+  const EstimationBandwidth& bw = a.bandwidth;
+  if (std::isfinite(bw.dc_gain_db) && std::abs(bw.dc_gain_db) > kWarnDcBiasDb) {
+    std::snprintf(b, sizeof b,
+                  "d_hat is biased at DC: |d -> d_hat| = %.2f dB (%.0f %% of a constant disturbance is estimated); "
+                  "give Wd a pole nearer z = 1",
+                  bw.dc_gain_db, 100.0 * std::pow(10.0, bw.dc_gain_db / 20.0));
+    w.push_back({"dc_bias", b, bw.dc_gain_db});
+  }
+  const lft::LoopMargins& m = a.with_dob;
+  const double gm = std::abs(m.gain_margin_db);
+  if (std::isfinite(gm) && gm < kWarnGainMarginDb) {
+    std::snprintf(b, sizeof b, "gain margin with the DOB is %.2f dB (baseline %.2f dB), below %.0f dB", gm,
+                  std::abs(a.baseline.gain_margin_db), kWarnGainMarginDb);
+    w.push_back({"low_gain_margin", b, gm});
+  }
+  if (std::isfinite(m.phase_margin_deg) && m.phase_margin_deg < kWarnPhaseMarginDeg) {
+    std::snprintf(b, sizeof b, "phase margin with the DOB is %.1f deg (baseline %.1f deg), below %.0f deg",
+                  m.phase_margin_deg, a.baseline.phase_margin_deg, kWarnPhaseMarginDeg);
+    w.push_back({"low_phase_margin", b, m.phase_margin_deg});
+  }
+  if (a.baseline.disk.alpha > 0 && m.disk.alpha < kWarnDiskMarginFraction * a.baseline.disk.alpha) {
+    std::snprintf(b, sizeof b, "disk margin with the DOB is alpha %.3f, less than half of the baseline's %.3f",
+                  m.disk.alpha, a.baseline.disk.alpha);
+    w.push_back({"disk_margin_drop", b, m.disk.alpha});
+  }
+  return w;
 }
 
 DobDesign DesignDob(const DobModels& models, const SynthesisOptions& options, const DesignOptions& design) {
@@ -51,6 +96,16 @@ DobDesign DesignDob(const DobModels& models, const SynthesisOptions& options, co
     return d;
   }
   const SynthesisResult& r = d.synthesis;
+  if (!(r.gamma > 0.0) || !std::isfinite(r.gamma)) {
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  "synthesis failed: the verified closed-loop norm is %g, not a positive number: the generalized plant "
+                  "lost its channels to rounding (check the weights' scaling: gains of 1e8 against zeros near z = 1)",
+                  r.gamma);
+    d.status = DesignStatus::kSynthesisFailed;
+    d.message = b;
+    return d;
+  }
   d.parts = SplitDob(r.dob);
   d.gamma_baseline =
       lft::HinfNorm(lft::Select(d.gp.P, {PlantChannels::kZ}, {PlantChannels::kNoise, PlantChannels::kDisturbance}))
@@ -61,7 +116,12 @@ DobDesign DesignDob(const DobModels& models, const SynthesisOptions& options, co
   std::future<Float32Check> f32 =
       std::async(std::launch::async, [&d, &r] { return CheckFloat32(d.gp, d.modal.ss, r.gamma); });
   d.loops = BuildDobLoops(models, r.dob);
-  if (design.analyze) d.analysis = Analyze(d.loops);
+  if (design.analyze) {
+    d.analysis = Analyze(d.loops);
+    d.warnings = AnalysisWarnings(d.analysis);
+    d.analyzed = true;
+  }
+  d.size = SizeOf(r.dob);
   d.float32 = f32.get();
   d.analysis_s = Since(ta);
   if (!d.float32.Accepted()) {
@@ -72,6 +132,7 @@ DobDesign DesignDob(const DobModels& models, const SynthesisOptions& options, co
     d.message = b;
     return d;
   }
+  if (design.robustness) d.robust_hinf = AnalyzeLoopRobustness(models.plant, models.baseline, &r.dob, *design.robustness);
   d.status = DesignStatus::kOk;
   return d;
 }

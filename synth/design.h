@@ -3,6 +3,7 @@
 // simulate without a result) goes through DesignDob; none repeats a step.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "lft/modal_form.h"
@@ -12,12 +13,25 @@
 #include "synth/generalized_plant.h"
 #include "synth/hinf_synthesis.h"
 #include "synth/options.h"
+#include "synth/robustness.h"
+#include "synth/warnings.h"
 
 namespace hinfdob::synth {
 
 struct DesignOptions {
   bool analyze = true;  ///< margins and bandwidths (off for simulate, which has its own loops)
+  /// With a family: the H-inf DOB's velocity loop on it (DobDesign::robust_hinf),
+  /// what result.json's robust.hinf and `check`'s robust.hinf.* metrics hold.
+  std::optional<Uncertainty> robustness;
 };
+
+/// How fast and how large the DOB itself is (result.json's conditioning.dob_*).
+struct DobSize {
+  double spectral_radius = 0.0;
+  double fastest_pole_rad_s = 0.0;  ///< natural frequency |ln p| / Ts of its fastest pole
+  double peak_gain = 0.0;           ///< ||D||_inf (+inf when not finite)
+};
+DobSize SizeOf(const lft::StateSpace& dob);
 
 enum class DesignStatus {
   kNotRun,           ///< DesignDob was not called
@@ -44,10 +58,27 @@ struct DobDesign {
   Float32Check float32;
   DobLoops loops;
   DobAnalysis analysis;  ///< with options.analyze
+  bool analyzed = false;  ///< analysis (and warnings) were computed
+  DobSize size;           ///< of synthesis.dob
+  std::optional<LoopRobustness> robust_hinf;  ///< with options.robustness
+  /// What a reviewer should know about the verified design (AnalysisWarnings; with options.analyze).
+  DesignWarnings warnings;
   double plant_s = 0.0, analysis_s = 0.0;  ///< wall times; analysis_s covers the float32 check too
 
   bool ok() const { return status == DesignStatus::kOk; }
 };
+
+/// Thresholds of AnalysisWarnings (docs/warnings.md): the classical margins a
+/// flight loop is asked to keep (6 dB, 30 deg), a disk margin that keeps at
+/// least half of the baseline's, and a DC bias of d_hat beyond the +-1 dB band.
+inline constexpr double kWarnGainMarginDb = 6.0;
+inline constexpr double kWarnPhaseMarginDeg = 30.0;
+inline constexpr double kWarnDiskMarginFraction = 0.5;
+inline constexpr double kWarnDcBiasDb = kBandDb;
+
+/// The warnings of a verified design's analysis: "dc_bias", "low_gain_margin",
+/// "low_phase_margin", "disk_margin_drop".
+DesignWarnings AnalysisWarnings(const DobAnalysis& a);
 
 /// The whole design for the spec's models. Solver trouble and rejected results
 /// are returned in status/message, not thrown; exceptions are for broken

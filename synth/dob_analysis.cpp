@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <future>
 
 #include "lft/analysis.h"
@@ -83,6 +84,15 @@ EstimationBandwidth Bandwidth(const DobLoops& l) {
     }
   }
   if (inside && std::isnan(b.band_high_hz)) b.band_high_hz = kPi / ts * to_hz;  // in band up to Nyquist
+  {
+    const lft::Complex dc = ev(lft::Complex(1.0, 0.0))(0, 0);
+    b.dc_gain_db = std::isfinite(std::abs(dc)) ? Db(std::abs(dc)) : mag_db(w_lo);
+  }
+  char why[160];
+  if (std::isnan(b.band_low_hz)) {
+    std::snprintf(why, sizeof why, "d_hat never comes within +-%.0f dB of d (DC gain %.2f dB)", kBandDb, b.dc_gain_db);
+    b.band_why = why;
+  }
   // -3 dB: the first downward crossing
   b.bw_3db_hz = std::nan("");
   const double l3 = std::pow(10.0, -3.0 / 20.0);
@@ -91,6 +101,11 @@ EstimationBandwidth Bandwidth(const DobLoops& l) {
       b.bw_3db_hz = w * to_hz;
       break;
     }
+  if (std::isnan(b.bw_3db_hz)) {
+    std::snprintf(why, sizeof why, "|d -> d_hat| never falls below -3 dB%s",
+                  mag_db(w_lo) < -3.0 ? " from above: it starts below it" : " up to Nyquist");
+    b.bw_3db_why = why;
+  }
   const lft::HinfNormResult hd = lft::HinfNorm(l.d_to_dhat), hn = lft::HinfNorm(l.n_to_dhat);
   b.d_peak_db = Db(hd.value), b.d_peak_hz = hd.peak_w * to_hz;
   b.n_peak_db = Db(hn.value), b.n_peak_hz = hn.peak_w * to_hz;

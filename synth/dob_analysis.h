@@ -8,6 +8,8 @@
 //   L0 = C G (baseline),   L_dob = (C + D2) G / (1 + D1)   (negative feedback).
 #pragma once
 
+#include <string>
+
 #include "lft/margins.h"
 #include "lft/state_space.h"
 #include "synth/generalized_plant.h"
@@ -37,6 +39,10 @@ inline constexpr double kBandDb = 1.0;
 struct EstimationBandwidth {
   double band_low_hz = 0.0, band_high_hz = 0.0;
   double bw_3db_hz = 0.0;
+  /// |d -> d_hat| at DC (z = 1) in dB: 0 for an unbiased estimate of a constant d.
+  double dc_gain_db = 0.0;
+  /// Why band_low_hz/band_high_hz or bw_3db_hz are NaN, in words ("" when both exist).
+  std::string band_why, bw_3db_why;
   double d_peak_db = 0.0, d_peak_hz = 0.0;
   double n_peak_db = 0.0, n_peak_hz = 0.0;
 };

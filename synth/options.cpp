@@ -49,13 +49,6 @@ bool ParseConventionalTuning(const std::string& text, ConventionalTuning* t) {
   return true;
 }
 
-// The wind force that moves the example's baseline about 0.6 m at worst in the
-// constant stage, as in the paper's tables (docs/benchmarks.md); negative so that
-// the wind first pushes toward -x as in the paper's Fig. 14.
-constexpr double kDefaultWindAmplitude = -0.063;
-
-SimulationOptions::SimulationOptions() : wind_amplitude(kDefaultWindAmplitude) {}
-
 double SimulationOptions::StageSamples(double ts) const {
   const double periodic = (2.0 * periodic_cycles - 1.0) * periodic_half_period_s;
   return (lead_in_s + std::max(constant_duration_s, periodic) + settle_s) / ts + 1.0;
@@ -67,8 +60,10 @@ void SimulationOptions::Validate() const {
   };
   auto finite_pos = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!finite_pos(position_gain) || position_gain > 100) bad("position_gain", "must be in (0, 100]");
-  if (!(std::isfinite(wind_amplitude) && wind_amplitude != 0.0)) bad("wind_amplitude", "must be finite and nonzero");
-  if (!(std::isfinite(noise_std) && noise_std >= 0.0)) bad("noise_std", "must be finite and >= 0");
+  if (!(std::isfinite(wind_amplitude) && std::abs(wind_amplitude) <= 1e6))
+    bad("wind_amplitude", "must be finite, |value| <= 1e6 (0: derived from the spec)");
+  if (!(std::isfinite(noise_std) && noise_std >= 0.0 && noise_std <= 100.0))
+    bad("noise_std", "must be in [0, 100] m/s");
   if (!finite_pos(constant_duration_s) || constant_duration_s > 3600) bad("constant_duration_s", "must be in (0, 3600]");
   if (!finite_pos(periodic_half_period_s) || periodic_half_period_s > 3600)
     bad("periodic_half_period_s", "must be in (0, 3600]");
@@ -79,7 +74,8 @@ void SimulationOptions::Validate() const {
   if (!(std::isfinite(settle_hold_s) && settle_hold_s >= 0)) bad("settle_hold_s", "must be finite and >= 0");
   if (!(std::isfinite(conventional_tau_s) && conventional_tau_s >= 0 && conventional_tau_s <= 20))
     bad("conventional_tau_s", "must be in [0, 20] (0: tune it)");
-  if (!(std::isfinite(actuator_limit) && actuator_limit >= 0)) bad("actuator_limit", "must be finite and >= 0 (0: none)");
+  if (!(actuator_limit == 0.0 || (actuator_limit >= 1e-6 && actuator_limit <= 1e6)))
+    bad("actuator_limit", "must be 0 (none) or in [1e-6, 1e6]");
   if (!(conventional_min_disk_alpha >= 0 && conventional_min_disk_alpha < 2))
     bad("conventional_min_disk_alpha", "must be in [0, 2) (0: match the H-inf DOB)");
 }

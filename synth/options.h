@@ -69,9 +69,13 @@ struct SimulationOptions {
   /// Position P gain (m/s per m), PX4's MPC_XY_P: v_sp = -position_gain * x.
   double position_gain = 0.95;
   /// Wind force at the plant input while the fans are on, in the units of the
-  /// controller output u. The default makes the baseline's worst error in the
-  /// constant-wind stage about 0.6 m, as in the paper's Tables I and II.
-  double wind_amplitude = 0.0;  // set in options.cpp (kDefaultWindAmplitude)
+  /// controller output u. 0 (the default): derived for the spec by
+  /// ResolveWindAmplitude (the wind that moves the baseline kDefaultWindPeakErrorM
+  /// at worst in the constant stage); with reference "paper", the paper's -0.063.
+  double wind_amplitude = 0.0;
+  /// "reference": "paper": the spec reproduces the letter's experiment (its
+  /// wind amplitude by default, its Table II ratios shown beside ours).
+  bool reference_paper = false;
   /// Standard deviation of the white noise on the velocity measurement (m/s).
   double noise_std = 0.01;
   /// Seed of the noise (SplitMix64 + Box-Muller: the same series on every platform).
@@ -101,7 +105,12 @@ struct SimulationOptions {
   /// 0: no limit.
   double actuator_limit = 0.0;
 
-  SimulationOptions();
+  /// The paper's wind force (normalized thrust): with it the example's baseline
+  /// errs about 0.6 m at worst in the constant stage, as in its Tables I and II.
+  static constexpr double kPaperWindAmplitude = -0.063;
+  /// The derived default: the wind that moves the baseline this far (m) at worst
+  /// in the constant stage (the paper's experiment on the example: 0.6 m).
+  static constexpr double kDefaultWindPeakErrorM = 0.5;
   void Validate() const;  ///< throws std::invalid_argument("<key>: <reason>")
   /// Samples of the longer of the two stages (lead-in, wind, settling) at
   /// sample time ts.

@@ -1,5 +1,7 @@
 #include "synth/robustness.h"
 
+#include "lft/margins.h"
+
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <cmath>
@@ -16,7 +18,7 @@ namespace hinfdob::synth {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 // The default mode grid (Uncertainty::Default).
-constexpr double kModeLowHz = 2.0, kModeHighNyquist = 0.95;
+constexpr double kModeHighNyquist = 0.95;
 constexpr int kModeFrequencies = 12, kModeDampings = 6;
 constexpr double kDampingLow = 0.005, kDampingHigh = 0.2;
 
@@ -33,10 +35,18 @@ std::string Num(double v) {
 }
 }  // namespace
 
-Uncertainty Uncertainty::Default(double ts) {
+double DefaultModeLowHz(const lft::StateSpace& L0, double ts) {
+  const double top = kModeHighNyquist * 0.5 / ts;
+  double wc = 0.0;
+  for (const lft::GainCrossover& c : lft::Margins(L0).gain_crossovers) wc = std::max(wc, c.w);
+  const double f = wc / (2 * kPi) * std::pow(10.0, kModeLowDecadesAboveCrossover);
+  return wc > 0 ? std::min(f, 0.5 * top) : 0.5 * top;
+}
+
+Uncertainty Uncertainty::Default(double ts, double mode_low_hz) {
   Uncertainty u;
   const double nyquist = 0.5 / ts;
-  for (double f : LogSpace(kModeLowHz, kModeHighNyquist * nyquist, kModeFrequencies))
+  for (double f : LogSpace(mode_low_hz, kModeHighNyquist * nyquist, kModeFrequencies))
     for (double z : LogSpace(kDampingLow, kDampingHigh, kModeDampings)) u.modes.push_back({f, z});
   return u;
 }

@@ -33,10 +33,20 @@ struct Uncertainty {
   /// this seed (FamilyMember::Draw).
   int monte_carlo_samples = 100;
   unsigned long long monte_carlo_seed = 1;
-  /// The defaults at sample time ts: gain 0.5-2, 3 samples, modes from 2 Hz to
-  /// 0.95 Nyquist (12 log-spaced frequencies) x damping 0.005-0.2 (6 log-spaced).
-  static Uncertainty Default(double ts);
+  /// The defaults at sample time ts: gain 0.5-2, 3 samples, modes from
+  /// mode_low_hz to 0.95 Nyquist (12 log-spaced frequencies) x damping
+  /// 0.005-0.2 (6 log-spaced). A spec's default mode_low_hz is
+  /// DefaultModeLowHz of its baseline loop.
+  static Uncertainty Default(double ts, double mode_low_hz);
 };
+
+/// Where the default flexible-mode grid starts: a decade above the baseline
+/// loop's highest gain crossover (a structural mode below it is part of the
+/// rigid-body model the PID was tuned on, not an unmodelled one), at most half
+/// of the grid's top (0.95 Nyquist), so that the grid spans an octave at least.
+inline constexpr double kModeLowDecadesAboveCrossover = 1.0;
+double DefaultModeLowHz(const lft::StateSpace& L0, double ts);
+
 
 /// A unit-DC-gain flexible mode omega^2 / (s^2 + 2 zeta omega s + omega^2),
 /// omega = 2 pi f, discretized with a zero-order hold (exact at the samples).

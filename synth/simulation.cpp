@@ -87,7 +87,9 @@ lft::StateSpace HoverLoop(const DobModels& m, const lft::StateSpace* dob, double
 }
 
 double NoiseActuatorGain(const DobModels& m, const lft::StateSpace* dob, double kp) {
-  return lft::H2Norm(lft::Select(HoverLoop(m, dob, kp), {2}, {1}));  // n -> u_e
+  const lft::StateSpace loop = HoverLoop(m, dob, kp);
+  if (!(lft::SpectralRadius(loop) < 1.0)) return std::numeric_limits<double>::infinity();  // the noise grows without bound
+  return lft::H2Norm(lft::Select(loop, {2}, {1}));  // n -> u_e
 }
 
 ConventionalRequirement ConventionalRequirement::DiskMargin(double alpha) {
@@ -256,6 +258,7 @@ Trace SimulateHover(const DobModels& m, const lft::StateSpace* dob, double kp, c
 
 StageMetrics Stage(const Trace& tr, double ts, double on, double off, const SimulationOptions& o) {
   StageMetrics s;
+  s.simulated = true;
   const std::vector<double>& x = tr.x;
   const size_t k0 = static_cast<size_t>(std::llround(on / ts));
   const size_t koff = static_cast<size_t>(std::llround(off / ts));
@@ -320,29 +323,72 @@ std::vector<Scenario> WindScenarios(const SimulationOptions& o, double ts) {
   return out;
 }
 
-std::vector<Scenario> RunScenarios(const DobModels& m, const lft::StateSpace& conventional, const lft::StateSpace& hinf,
-                                   const SimulationOptions& o) {
+std::vector<Scenario> RunScenarios(const DobModels& m, const lft::StateSpace* conventional, const lft::StateSpace& hinf,
+                                   const SimulationOptions& o, const std::string& conventional_missing) {
   const double ts = m.plant.Ts, kp = o.position_gain;
   std::vector<Scenario> out = WindScenarios(o, ts);
+  auto stable = [&](const lft::StateSpace* dob) { return lft::SpectralRadius(HoverLoop(m, dob, kp)) < 1.0; };
+  const bool run_b = stable(nullptr), run_c = conventional && stable(conventional), run_h = stable(&hinf);
+  auto run = [&](const Scenario& s, const lft::StateSpace* dob, bool ok, const std::string& why, Trace* tr,
+                 StageMetrics* mt) {
+    if (!ok) {
+      mt->not_run = why;
+      return;
+    }
+    *tr = SimulateHover(m, dob, kp, s.d, s.n, o.actuator_limit);
+    *mt = Stage(*tr, ts, s.wind_on_s, s.wind_off_s, o);
+  };
   for (Scenario& s : out) {
-    s.baseline = SimulateHover(m, nullptr, kp, s.d, s.n, o.actuator_limit);
-    s.conventional = SimulateHover(m, &conventional, kp, s.d, s.n, o.actuator_limit);
-    s.hinf = SimulateHover(m, &hinf, kp, s.d, s.n, o.actuator_limit);
-    s.m_baseline = Stage(s.baseline, ts, s.wind_on_s, s.wind_off_s, o);
-    s.m_conventional = Stage(s.conventional, ts, s.wind_on_s, s.wind_off_s, o);
-    s.m_hinf = Stage(s.hinf, ts, s.wind_on_s, s.wind_off_s, o);
+    run(s, nullptr, run_b, "unstable", &s.baseline, &s.m_baseline);
+    run(s, conventional, run_c, conventional ? "unstable" : conventional_missing, &s.conventional, &s.m_conventional);
+    run(s, &hinf, run_h, "unstable", &s.hinf, &s.m_hinf);
   }
   return out;
 }
 
-SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o,
+double ResolveWindAmplitude(const DobModels& m, const SimulationOptions& o, std::string* how) {
+  char b[200];
+  if (o.wind_amplitude != 0.0) {
+    std::snprintf(b, sizeof b, "%g (simulation.wind_amplitude)", o.wind_amplitude);
+    *how = b;
+    return o.wind_amplitude;
+  }
+  if (o.reference_paper) {
+    std::snprintf(b, sizeof b, "%g (the paper's, simulation.reference \"paper\")", SimulationOptions::kPaperWindAmplitude);
+    *how = b;
+    return SimulationOptions::kPaperWindAmplitude;
+  }
+  SimulationOptions unit = o;
+  unit.wind_amplitude = 1.0;
+  unit.noise_std = 0.0;
+  const Scenario s = WindScenarios(unit, m.plant.Ts).front();  // the constant stage
+  double peak = 0.0;
+  if (lft::SpectralRadius(HoverLoop(m, nullptr, o.position_gain)) < 1.0) {
+    const Trace tr = SimulateHover(m, nullptr, o.position_gain, s.d, s.n);
+    for (double x : tr.x) peak = std::max(peak, std::abs(x));
+  }
+  if (!(peak > 0) || !std::isfinite(peak)) {
+    std::snprintf(b, sizeof b, "%g (the paper's: the baseline's hover loop gives no finite peak to scale by)",
+                  SimulationOptions::kPaperWindAmplitude);
+    *how = b;
+    return SimulationOptions::kPaperWindAmplitude;
+  }
+  const double a = -SimulationOptions::kDefaultWindPeakErrorM / peak;
+  std::snprintf(b, sizeof b, "%.4g (derived: moves the baseline %g m at worst in the constant stage)", a,
+                SimulationOptions::kDefaultWindPeakErrorM);
+  *how = b;
+  return a;
+}
+
+SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o_in,
                                     const Uncertainty& family, const lft::StateSpace* true_plant) {
   SimulationResult r;
+  SimulationOptions o = o_in;
+  o.wind_amplitude = r.wind_amplitude = ResolveWindAmplitude(m, o_in, &r.wind_source);
   const double kp = o.position_gain;
   // Both DOBs are designed (and the conventional one tuned) for the design plant.
   r.requirement = RequiredConventional(m, o, hinf, family);
   r.conventional = DesignConventionalDob(m, o, r.requirement);
-  if (!r.conventional.ok) throw std::runtime_error("conventional DOB of [18]: " + r.conventional.message);
   DobModels truth = m;
   if (true_plant) {
     truth.plant = *true_plant;
@@ -355,15 +401,17 @@ SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& h
   r.hinf_hover_spectral_radius = lft::SpectralRadius(HoverLoop(truth, &hinf, kp));
   r.baseline_hover_stable = r.baseline_hover_spectral_radius < 1.0;
   r.hinf_hover_stable = r.hinf_hover_spectral_radius < 1.0;
-  r.conventional_hover_spectral_radius = lft::SpectralRadius(HoverLoop(truth, &r.conventional.dob, kp));
-  const bool conv_stable = r.conventional_hover_spectral_radius < 1.0;
+  const lft::StateSpace* conv = r.conventional.ok ? &r.conventional.dob : nullptr;
+  r.conventional_hover_spectral_radius =
+      conv ? lft::SpectralRadius(HoverLoop(truth, conv, kp)) : std::numeric_limits<double>::quiet_NaN();
+  const bool conv_stable = conv && r.conventional_hover_spectral_radius < 1.0;
   auto gain = [&](const lft::StateSpace* dob, bool stable) {
     return stable ? NoiseActuatorGain(truth, dob, kp) : std::numeric_limits<double>::infinity();
   };
   r.baseline_noise_gain = gain(nullptr, r.baseline_hover_stable);
-  r.conventional_noise_gain = gain(&r.conventional.dob, conv_stable);
+  r.conventional_noise_gain = conv ? gain(conv, conv_stable) : std::numeric_limits<double>::quiet_NaN();
   r.hinf_noise_gain = gain(&hinf, r.hinf_hover_stable);
-  r.scenarios = RunScenarios(truth, r.conventional.dob, hinf, o);
+  r.scenarios = RunScenarios(truth, conv, hinf, o, "not found: " + r.conventional.message);
   return r;
 }
 

@@ -46,8 +46,8 @@ lft::StateSpace HoverController(const DobModels& m, double position_gain);
 lft::StateSpace HoverLoop(const DobModels& m, const lft::StateSpace* dob, double position_gain);
 
 /// The RMS of u_e that white measurement noise of unit standard deviation puts
-/// into the hover loop in steady state: ||n -> u_e||_2 (lft::H2Norm).
-/// dob == nullptr: the baseline alone.
+/// into the hover loop in steady state: ||n -> u_e||_2 (lft::H2Norm); +inf
+/// when the hover loop is unstable. dob == nullptr: the baseline alone.
 double NoiseActuatorGain(const DobModels& m, const lft::StateSpace* dob, double position_gain);
 
 /// What the conventional DOB's tau is raised until (SimulationOptions::conventional_tuning).
@@ -109,6 +109,10 @@ Trace SimulateHover(const DobModels& m, const lft::StateSpace* dob, double posit
                     const std::vector<double>& d, const std::vector<double>& n, double actuator_limit = 0.0);
 
 struct StageMetrics {
+  /// false: the loop was not simulated (not_run says why: an unstable loop, a
+  /// controller not found); the numbers below are then meaningless.
+  bool simulated = false;
+  std::string not_run;
   double start_s = 0.0, end_s = 0.0;  ///< wind on .. settled (|x| < band for hold) after the last wind-off
   bool settled = false;               ///< false: the run ended first (end_s = its last sample)
   double mean_abs_error = 0.0, max_neg_error = 0.0, max_pos_error = 0.0;  ///< m
@@ -133,11 +137,23 @@ struct Scenario {
 std::vector<Scenario> WindScenarios(const SimulationOptions& o, double ts);
 
 /// The two wind scenarios of the experiment (constant, periodic) on truth.plant
-/// (the plant simulated) for the baseline, `conventional` and `hinf`.
-std::vector<Scenario> RunScenarios(const DobModels& truth, const lft::StateSpace& conventional,
-                                   const lft::StateSpace& hinf, const SimulationOptions& o);
+/// (the plant simulated) for the baseline, `conventional` and `hinf`. A loop
+/// whose hover loop is unstable is not simulated (its metrics say "unstable"),
+/// nor is a conventional DOB that was not found (conventional == nullptr).
+std::vector<Scenario> RunScenarios(const DobModels& truth, const lft::StateSpace* conventional,
+                                   const lft::StateSpace& hinf, const SimulationOptions& o,
+                                   const std::string& conventional_missing = "not found");
+
+/// The wind amplitude of the experiment: o.wind_amplitude when set; the paper's
+/// with reference "paper"; else the wind that moves the baseline's hover loop
+/// kDefaultWindPeakErrorM at worst in the noise-free constant stage (the loop
+/// is linear, so one run at unit wind gives it; the actuator limit is left out
+/// of that run), negative as in the paper. `how` says which, for the output.
+double ResolveWindAmplitude(const DobModels& m, const SimulationOptions& o, std::string* how);
 
 struct SimulationResult {
+  double wind_amplitude = 0.0;  ///< the amplitude simulated (ResolveWindAmplitude)
+  std::string wind_source;      ///< where it came from, in words
   ConventionalDob conventional;
   ConventionalRequirement requirement;  ///< what the conventional DOB was tuned to
   bool on_true_plant = false;           ///< simulated on a plant other than the design plant
@@ -153,8 +169,9 @@ struct SimulationResult {
 /// The whole experiment for the H-inf DOB `hinf` (inputs [u_e, y_m]), designed
 /// (as the conventional DOB is tuned) for m.plant, with `family` the plant
 /// family of the kPaper rule. true_plant: the plant simulated (and whose
-/// margins are reported) instead of m.plant. Throws std::runtime_error if the
-/// conventional DOB cannot be tuned.
+/// margins are reported) instead of m.plant. A conventional DOB that cannot be
+/// tuned is reported (conventional.ok false, its message), not thrown: the
+/// baseline and the H-inf DOB are simulated all the same.
 SimulationResult RunHoverExperiment(const DobModels& m, const lft::StateSpace& hinf, const SimulationOptions& o,
                                     const Uncertainty& family, const lft::StateSpace* true_plant = nullptr);
 

@@ -16,7 +16,7 @@ namespace hinfdob::cli {
 
 int RunCheck(const std::string& result_path, const std::string& baseline, const std::string& write_baseline) {
   using namespace hinfdob;
-  if (!write_baseline.empty()) io::CheckOutputFile(write_baseline, "--write-baseline");
+  if (!write_baseline.empty()) io::CheckOutputFile(write_baseline, "--write-baseline", {result_path, baseline});
   const nlohmann::json result = io::ParseJsonFile(result_path);
   if (!write_baseline.empty()) {
     nlohmann::json b;

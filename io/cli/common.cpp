@@ -31,8 +31,23 @@ void PrintAnalysis(const hinfdob::synth::DobAnalysis& a) {
   PrintMargins("margins, baseline", a.baseline);
   PrintMargins("margins, with DOB", a.with_dob);
   const auto& b = a.bandwidth;
-  std::printf("  d -> d_hat           within +-%.0f dB from %.3g to %.3g Hz, -3 dB at %.3f Hz, peak %.2f dB\n",
-              hinfdob::synth::kBandDb, b.band_low_hz, b.band_high_hz, b.bw_3db_hz, b.d_peak_db);
+  std::string band, bw;
+  char buf[160];
+  if (b.band_why.empty()) {
+    std::snprintf(buf, sizeof buf, "within +-%.0f dB from %.3g to %.3g Hz", hinfdob::synth::kBandDb, b.band_low_hz,
+                  b.band_high_hz);
+    band = buf;
+  } else {
+    band = b.band_why;
+  }
+  if (b.bw_3db_why.empty()) {
+    std::snprintf(buf, sizeof buf, "-3 dB at %.3f Hz", b.bw_3db_hz);
+    bw = buf;
+  } else {
+    bw = "no -3 dB point (" + b.bw_3db_why + ")";
+  }
+  std::printf("  d -> d_hat           %s, %s, DC %.2f dB, peak %.2f dB\n", band.c_str(), bw.c_str(), b.dc_gain_db,
+              b.d_peak_db);
   std::printf("  n -> d_hat           peak %.2f dB at %.3f Hz\n", b.n_peak_db, b.n_peak_hz);
 }
 LoadedResult LoadResult(const std::string& path) {

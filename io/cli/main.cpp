@@ -29,12 +29,13 @@ int main(int argc, char** argv) {
   sdp->add_flag("--json", sdp_json, "print a JSON report");
 
   std::string synth_spec, synth_out;
-  bool synth_json = false, synth_trace = false;
+  bool synth_json = false, synth_trace = false, synth_strict = false;
   CLI::App* synth = app.add_subcommand("synth", "Synthesize the H-inf DOB of a spec: result.json (and header) into DIR");
   synth->add_option("SPEC", synth_spec, "spec file (JSON)")->required();
   synth->add_option("--out", synth_out, "output folder")->required();
   synth->add_flag("--json", synth_json, "print result.json to stdout");
   synth->add_flag("--trace-sdp", synth_trace, "one line per barrier stage of each SDP solve on stderr");
+  synth->add_flag("--strict", synth_strict, "exit 1, writing nothing, when the design raises any warning (for CI)");
 
   std::string ex_spec, ex_out;
   CLI::App* exsdpa = app.add_subcommand("export-sdpa", "Write the gamma-minimizing LMI of a spec in SDPA sparse format");
@@ -104,7 +105,7 @@ int main(int argc, char** argv) {
     if (*synth) {
       // HINFDOB_SDP_TRACE=1 is the flag's environment form (for synth inside scripts)
       const char* env = std::getenv("HINFDOB_SDP_TRACE");
-      return RunSynth(synth_spec, synth_out, synth_json, synth_trace || (env && std::string(env) == "1"));
+      return RunSynth(synth_spec, synth_out, synth_json, synth_trace || (env && std::string(env) == "1"), synth_strict);
     }
     if (*exsdpa) return RunExportSdpa(ex_spec, ex_out);
     if (*bode) return RunBode(bode_result, bode_out, bode_json);

@@ -56,10 +56,14 @@ json MemberJson(const synth::FamilyMember& f) {
           {"mode", f.has_mode ? json{{"freq_hz", f.mode.freq_hz}, {"damping", f.mode.damping}} : json(nullptr)}};
 }
 
-// The hover runs of one controller over the family: members x 2 stages x stage
-// samples. 2e8 is ~1 minute per controller at the example's order (0.26 us per
-// sample), well above the default's 3.4e6.
-constexpr double kMaxRobustSimulatedSamples = 2e8;
+// The work of one controller's hover runs over the family, in state-samples:
+// per member, 2 stages x stage samples x the loop's order with the member's
+// delay, plus the stability check's eigenvalues, (order)^3 x kEigenPerCube.
+// 4e9 is ~1 minute per controller on one core (1.6e-8 s per state-sample; the
+// eigenvalues of a 1000-state loop take ~1 s, 6e7 state-samples), well above
+// the default family's 6e7 on the example.
+constexpr double kMaxRobustWork = 4e9;
+constexpr double kEigenPerCube = 0.06;
 
 // A controller of the comparison: the baseline (dob nullptr), a conventional DOB, the H-inf DOB.
 struct Controller {
@@ -76,7 +80,7 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
   if (!uncertainty_path.empty()) {
     const json doc = io::ParseJsonFile(uncertainty_path);  // its errors name the file
     try {
-      u = io::ParseUncertainty(doc, "", l.spec.sample_time);
+      u = io::ParseUncertainty(doc, "", l.spec.sample_time, l.spec.mode_low_hz);
     } catch (const io::InputError& e) {
       throw io::InputError(uncertainty_path + ": " + e.what());
     }
@@ -87,16 +91,30 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
   const size_t corners = members.size();
   for (const synth::FamilyMember& f : synth::MonteCarloMembers(u)) members.push_back(f);
   const double stage_samples = l.spec.simulation.StageSamples(l.spec.sample_time);
-  if (static_cast<double>(members.size()) * 2.0 * stage_samples > kMaxRobustSimulatedSamples)
-    throw io::InputError((uncertainty_path.empty() ? result_path : uncertainty_path) +
-                         ": uncertainty.monte_carlo.samples: " + std::to_string(members.size()) +
-                         " members of 2 stages of " + std::to_string(static_cast<long long>(stage_samples)) +
-                         " samples are above the limit of " +
-                         std::to_string(static_cast<long long>(kMaxRobustSimulatedSamples)) +
-                         " simulated samples per controller (fewer members or shorter stages)");
+  {
+    // the largest loop: plant, baseline, the H-inf DOB, the position integrator (and a mode's 2 states)
+    const double n0 = static_cast<double>(l.spec.plant.ss.order() + l.spec.baseline.ss.order() + l.dob.order() + 3);
+    double work = 0.0, work_undelayed = 0.0;
+    for (const synth::FamilyMember& f : members) {
+      const double n = n0 + f.delay;
+      work += 2.0 * stage_samples * n + kEigenPerCube * n * n * n;
+      work_undelayed += 2.0 * stage_samples * n0 + kEigenPerCube * n0 * n0 * n0;
+    }
+    // the key that drives the cost: the delays when they more than double it, else the member count
+    const std::string key = work > 2.0 * work_undelayed ? "extra_delay_samples" : "monte_carlo.samples";
+    if (work > kMaxRobustWork)
+      throw io::InputError((uncertainty_path.empty() ? result_path : uncertainty_path) + ": uncertainty." + key + ": " +
+                           std::to_string(members.size()) + " members (extra delay up to " +
+                           std::to_string(u.extra_delay_samples) + " samples) of 2 stages of " +
+                           std::to_string(static_cast<long long>(stage_samples)) + " samples cost " +
+                           Cell(work, "%.3g") + " state-samples per controller, above the limit " + Cell(kMaxRobustWork, "%.3g") +
+                           " (fewer members, less delay or shorter stages)");
+  }
   io::StagedDir out(out_dir, {result_path, uncertainty_path});
   const synth::DobModels m = l.spec.Models();
-  const synth::SimulationOptions& so = l.spec.simulation;
+  synth::SimulationOptions so = l.spec.simulation;
+  std::string wind_source;
+  so.wind_amplitude = synth::ResolveWindAmplitude(m, l.spec.simulation, &wind_source);
   const lft::StateSpace Ch = synth::HoverController(m, so.position_gain);
   // The conventional DOB under both tuning rules, each for the design plant.
   std::vector<synth::ConventionalDob> conv;
@@ -151,7 +169,10 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
     synth::HoverSummary mc, all;
   };
   std::vector<HoverRow> hover;
-  j["hover_family"] = {{"corners", corners}, {"monte_carlo_samples", members.size() - corners}};
+  j["hover_family"] = {{"corners", corners},
+                       {"monte_carlo_samples", members.size() - corners},
+                       {"wind_amplitude", so.wind_amplitude},
+                       {"wind_source", wind_source}};
   for (size_t c = 0; c < ctl.size(); ++c) {
     const std::vector<synth::MemberHover>& all = runs[c];
     const std::vector<synth::MemberHover> mc(all.begin() + static_cast<long>(corners), all.end());
@@ -180,13 +201,37 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
                         std::to_string(h.all.members) + " members, e.g. " + unstable.front().get<std::string>());
     hover.push_back(h);
   }
+  // The verdict: what the H-inf DOB destabilizes that the baseline flies on
+  // (members where the baseline is unstable too are in "failing", not here).
+  std::vector<std::string> verdict;
+  for (const std::string loop : {"velocity", "hover"}) {
+    const Row *base = nullptr, *hinf = nullptr;
+    for (const Row& r : rows) {
+      if (r.loop != loop) continue;
+      if (r.controller == "baseline") base = &r;
+      if (r.controller == "hinf") hinf = &r;
+    }
+    for (const std::string& v : synth::NewInstabilities(hinf->r, base->r, u)) verdict.push_back(loop + " loop: " + v);
+  }
+  {
+    const std::vector<synth::MemberHover>& b = runs.front();
+    const std::vector<synth::MemberHover>& h = runs.back();
+    int n = 0;
+    std::string first;
+    for (size_t i = 0; i < b.size(); ++i)
+      if (b[i].stable && !h[i].stable && n++ == 0) first = b[i].member.Describe();
+    if (n > 0)
+      verdict.push_back("hover in wind: unstable on " + std::to_string(n) + " members where the baseline is stable, e.g. " +
+                        first);
+  }
   j["family_stable"] = failing.empty();
   j["failing"] = failing;
+  j["hinf_new_instabilities"] = verdict;
   out.WriteText("robust.json", j.dump(2) + "\n");
   out.Commit();
   if (as_json) {
     std::cout << j.dump(2) << "\n";
-    return failing.empty() ? kExitOk : kExitUnsolved;
+    return verdict.empty() ? kExitOk : kExitUnsolved;
   }
   std::printf("robustness of '%s' on the plant family: gain %.3g-%.3g, up to %d samples of delay, %zu flexible "
               "modes%s\n",
@@ -208,8 +253,8 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
                 Cell(100.0 * x.modes_stable_fraction, "%.0f %%").c_str(), x.family_stable ? "stable" : "UNSTABLE");
   }
   std::printf("\nhover in wind on the family (both DOBs designed for the design plant; mean |error| of the constant-wind"
-              "\nstage in m; Monte-Carlo: %d members, seed %llu; all: + %zu corners)\n",
-              u.monte_carlo_samples, u.monte_carlo_seed, corners);
+              "\nstage in m; wind %s; Monte-Carlo: %d members, seed %llu; all: + %zu corners)\n",
+              wind_source.c_str(), u.monte_carlo_samples, u.monte_carlo_seed, corners);
   std::printf("%-25s  %-22s  %-9s  %-9s  %s\n", "controller", "unstable (MC / all)", "median", "worst", "worst plant");
   for (size_t c = 0; c < ctl.size(); ++c) {
     const HoverRow& h = hover[c];
@@ -229,8 +274,11 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
                 Cell(w.periodic.mean_abs_error, "%.4f").c_str(), Cell(w.constant.quiet_u_e_rms, "%.3g").c_str());
   }
   for (const auto& f : failing) std::printf("  unstable in the family: %s\n", f.c_str());
+  if (verdict.empty())
+    std::printf("verdict: the H-inf DOB is stable on every member of the family where the baseline is\n");
+  for (const auto& v : verdict) std::printf("VERDICT: the H-inf DOB destabilizes what the baseline flies on: %s\n", v.c_str());
   std::printf("wrote %s/robust.json and the flexible-mode maps (modes_<controller>_<loop>.svg)\n", out_dir.c_str());
-  return failing.empty() ? kExitOk : kExitUnsolved;
+  return verdict.empty() ? kExitOk : kExitUnsolved;
 }
 
 }  // namespace hinfdob::cli

@@ -1,6 +1,7 @@
 // hinfdob simulate: the hover-in-wind experiment.
 #include "io/cli/commands.h"
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -56,36 +57,33 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
     std::snprintf(buf, sizeof buf, "synthesized now (gamma %.6f)", d.synthesis.gamma);
     source = buf;
   }
-  synth::SimulationResult sim;
-  try {
-    sim = synth::RunHoverExperiment(models, dob, spec.simulation, spec.uncertainty, true_plant ? &*true_plant : nullptr);
-  } catch (const std::runtime_error& e) {
-    std::cerr << "hinfdob: simulation failed: " << e.what() << "\n";
-    return kExitUnsolved;
-  }
-  io::WriteSimulation(out, sim, spec.simulation);
+  const synth::SimulationResult sim =
+      synth::RunHoverExperiment(models, dob, spec.simulation, spec.uncertainty, true_plant ? &*true_plant : nullptr);
+  io::WriteSimulation(out, sim, spec.simulation, {spec.name, spec.channel});
   out.Commit();
+  // The exit status is about the H-inf DOB: 1 when its hover loop is unstable on the simulated plant.
+  const int status = sim.hinf_hover_stable ? kExitOk : kExitUnsolved;
   if (as_json) {
     std::cout << io::SimulationJson(sim, spec.simulation).dump(2) << "\n";
-    return kExitOk;
+    return status;
   }
   std::printf("hover-in-wind simulation of '%s' (H-inf DOB: %s)\n", spec.name.c_str(), source.c_str());
   if (true_plant)
     std::printf("on the TRUE PLANT of %s (order %d); both DOBs were designed for the spec's plant\n",
                 plant_text.c_str(), static_cast<int>(true_plant->order()));
-  std::printf("hover loop (position P %.3g closed%s): spectral radius baseline %.6f, H-inf %.6f%s\n",
+  std::printf("hover loop (position P %.3g closed%s): spectral radius baseline %.6g, H-inf %.6g%s\n",
               spec.simulation.position_gain, true_plant ? ", true plant" : "", sim.baseline_hover_spectral_radius, sim.hinf_hover_spectral_radius,
               sim.hinf_hover_stable ? "" : "  UNSTABLE");
   for (const auto& [name, rho] : {std::pair<const char*, double>{"baseline", sim.baseline_hover_spectral_radius},
                                   {"conventional DOB", sim.conventional_hover_spectral_radius},
                                   {"H-inf DOB", sim.hinf_hover_spectral_radius}})
-    if (!(rho < 1.0))
-      std::printf("  UNSTABLE: the %s's hover loop (spectral radius %.6f); its errors below grow without bound\n", name,
-                  rho);
+    if (!std::isnan(rho) && !(rho < 1.0))
+      std::printf("  UNSTABLE: the %s's hover loop (spectral radius %.6g): not simulated\n", name, rho);
   std::cout << io::SimulationTables(sim, spec.simulation);
   std::printf("wrote %s/simulation.json, constant.csv, periodic.csv, position_error.svg, d_hat.svg\n",
               out_dir.c_str());
-  return kExitOk;
+  if (status != kExitOk) std::printf("the H-inf DOB's hover loop is UNSTABLE on the simulated plant\n");
+  return status;
 }
 
 }  // namespace hinfdob::cli

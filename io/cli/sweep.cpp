@@ -52,10 +52,15 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
   for (const auto& l : lines) jsonl += l.dump() + "\n";
   const std::vector<size_t> front = io::ParetoFront(lines);
   out.WriteText("sweep.jsonl", jsonl);
-  const int ok = io::WriteParetoSvg(lines, front, out.File("pareto.svg").string());
+  const int plotted = io::WriteParetoSvg(lines, front, out.File("pareto.svg").string());
   out.Commit();
-  int failed = 0;
-  for (const auto& l : lines) failed += l["status"] != "ok";
+  int ok = 0, failed = 0, no_bandwidth = 0;
+  for (const auto& l : lines) {
+    const bool good = l["status"] == "ok";
+    ok += good;
+    failed += !good;
+    no_bandwidth += good && !l["d_to_dhat_3db_hz"].is_number();
+  }
   std::printf("swept %zu of %zu grid points (shard %d/%d) on %d workers in %.1f s: %d ok, %d failed\n",
               lines.size(), grid.size(), o.shard, o.shards,
               threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())), wall, ok,
@@ -68,7 +73,12 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
   for (size_t i : by_noise)
     std::printf("  n -> d_hat peak %7.2f dB   d -> d_hat -3 dB %.3f Hz\n", lines[i]["n_to_dhat_peak_db"].get<double>(),
                 lines[i]["d_to_dhat_3db_hz"].get<double>());
-  std::printf("wrote %s/sweep.jsonl%s\n", out_dir.c_str(), ok > 0 ? ", pareto.svg" : "");
+  if (no_bandwidth > 0)
+    std::printf("  %d ok point%s without a -3 dB bandwidth (d_hat never falls 3 dB below d) left off the front\n",
+                no_bandwidth, no_bandwidth > 1 ? "s" : "");
+  if (plotted == 0)
+    std::printf("  pareto.svg not written: no ok point has both a -3 dB bandwidth and a noise peak\n");
+  std::printf("wrote %s/sweep.jsonl%s\n", out_dir.c_str(), plotted > 0 ? ", pareto.svg" : "");
   return kExitOk;
 }
 

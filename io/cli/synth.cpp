@@ -17,7 +17,7 @@
 
 namespace hinfdob::cli {
 
-int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_json, bool trace) {
+int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_json, bool trace, bool strict) {
   using namespace hinfdob;
   const auto t0 = std::chrono::steady_clock::now();
   io::Timing timing;
@@ -25,7 +25,9 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   spec.synthesis.trace = trace;
   io::StagedDir out(out_dir, {spec_path});  // the folder is checked and locked before any work
   timing.parse_s = Since(t0);
-  const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis);
+  synth::DesignOptions design;
+  design.robustness = spec.uncertainty;  // robust.hinf, for `check`
+  const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis, design);
   const synth::SynthesisResult& r = d.synthesis;
   timing.plant_s = d.plant_s;
   timing.solve_s = r.time_solve_s;
@@ -38,7 +40,6 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
     std::cerr << "hinfdob: " << (plant ? spec_path + ": " : std::string()) << d.message << "\n";
     return kExitUnsolved;
   }
-  const synth::GeneralizedPlant& gp = d.gp;
   const synth::DobParts& parts = d.parts;
   const double gamma_baseline = d.gamma_baseline;
   const synth::Float32Check& f32 = d.float32;
@@ -46,24 +47,15 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   const synth::DobAnalysis& an = d.analysis;
   // Every exported coefficient is checked before anything is written.
   const io::HeaderPlan plan = io::PlanHeader(spec, d.modal, r.dob, parts);
-  if (!plan.ok) {
-    std::cerr << "hinfdob: synthesis failed: exported table " << plan.why << "; nothing written\n";
+  const synth::DesignWarnings warnings = io::AllWarnings(d, &plan);
+  if (strict && !warnings.empty()) {
+    for (const auto& w : warnings) std::cerr << "hinfdob: warning [" << w.code << "]: " << w.message << "\n";
+    std::cerr << "hinfdob: --strict: " << warnings.size() << " warning" << (warnings.size() > 1 ? "s" : "")
+              << " raised; nothing written\n";
     return kExitUnsolved;
   }
   timing.total_s = Since(t0);
-  nlohmann::json j = io::ResultJson(spec, gp, r, parts, timing);
-  j["gamma_baseline"] = gamma_baseline;
-  j["float32"] = {{"stable", f32.stable}, {"spectral_radius", f32.spectral_radius}, {"gamma", f32.gamma},
-                  {"gamma_rel_change", f32.gamma_rel_change}, {"max_pole_shift", f32.max_pole_shift}};
-  j["header"] = io::HeaderJson(spec, plan);
-  const nlohmann::json aj = io::AnalysisJson(an);
-  j["margins"] = {{"baseline", aj["baseline"]}, {"dob", aj["dob"]}};
-  j["bandwidth"] = aj["bandwidth"];
-  // The H-inf DOB's velocity loop on the spec's plant family (for `check`).
-  const synth::LoopRobustness rb = synth::AnalyzeLoopRobustness(spec.plant.ss, spec.baseline.ss, &r.dob, spec.uncertainty);
-  j["robust"]["hinf"] = io::LoopRobustnessJson(rb, /*with_modes=*/false);
-  j["robust"]["hinf"]["loop"] = "velocity";
-  j["spec"] = spec.json;  // result.json is self-contained: bode, check and simulate need the models
+  const nlohmann::json j = io::ResultJson(spec, d, &plan, timing);
   io::WriteBode(out, "plots", loops, r.dob);
   out.WriteText("result.json", j.dump(2) + "\n");
   if (r.lower_bound.ok) out.WriteText("lower_bound.csv", io::LowerBoundCsv(r.lower_bound));
@@ -111,6 +103,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   std::printf("  float32              %s, gamma %.6f (%.2g relative change)\n", f32.stable ? "stable" : "UNSTABLE",
               f32.gamma, f32.gamma_rel_change);
   PrintAnalysis(an);
+  for (const auto& w : warnings) std::printf("  warning              [%s] %s\n", w.code.c_str(), w.message.c_str());
   std::printf("  wrote                %s/result.json, %s/%s_dob.h, %s/plots/ (Bode CSV + SVG)\n", out_dir.c_str(),
               out_dir.c_str(), spec.name.c_str(), out_dir.c_str());
   return kExitOk;

@@ -90,21 +90,23 @@ HeaderPlan PlanHeader(const Spec& spec, const lft::ModalRealization& modal, cons
   p.input_limit_y = spec.export_options.input_limit_y;
   // Coefficient tables, each checked against its own state space.
   const bool gn_filter = parts.Gn_inv.proper && parts.Gn_inv.stable;
+  const ExportOptions& x = spec.export_options;
   const struct {
     const char* tag;
     const char* what;
     const synth::SisoPart* part;
-    bool filter;
-  } defs[] = {{"D1", "D1 (u_e -> d_hat)", &parts.D1, true},
-              {"D2", "D2 (y_m -> d_hat) = Q Gn^-1", &parts.D2, true},
-              {"Q", "Q = -D1", &parts.Q, true},
-              {"GN_INV", "Gn^-1 = -D1^-1 D2", &parts.Gn_inv, gn_filter}};
+    bool filter, requested;
+  } defs[] = {{"D1", "D1 (u_e -> d_hat)", &parts.D1, true, x.table_d1},
+              {"D2", "D2 (y_m -> d_hat) = Q Gn^-1", &parts.D2, true, x.table_d2},
+              {"Q", "Q = -D1", &parts.Q, true, x.table_q},
+              {"GN_INV", "Gn^-1 = -D1^-1 D2", &parts.Gn_inv, gn_filter, x.table_gn_inv}};
   for (const auto& d : defs) {
     ExportedPart e;
     e.tag = d.tag;
     e.what = d.what;
     e.part = d.part;
     e.filter = d.filter;
+    e.requested = d.requested;
     if (d.filter) {
       e.sos = lft::ZpkToSos(d.part->zpk);
       e.check = lft::CheckTables(d.part->ss, d.part->zpk, e.sos);
@@ -115,8 +117,22 @@ HeaderPlan PlanHeader(const Spec& spec, const lft::ModalRealization& modal, cons
       const lft::FrequencyEvaluator ev(d.part->ss);
       e.check = lft::CheckZpk([&ev](Complex z) { return ev(z)(0, 0); }, d.part->zpk, "the state space");
     }
-    if (!e.check.ok && p.why.empty()) p.why = e.tag + ": " + e.check.why;
+    if (!e.check.ok && e.requested) {
+      const double err = std::max({e.check.zpk_error, e.check.sos_error, e.check.sos_f32_error, e.check.run_f32_error});
+      p.warnings.push_back({"table_omitted",
+                            "table " + e.tag + (e.filter ? " left out of the header: " : " (zpk in result.json) unverified: ") +
+                                e.check.why + "; the DOB's step is checked on its own",
+                            std::isfinite(err) ? std::optional<double>(err) : std::nullopt});
+    }
     p.parts.push_back(std::move(e));
+  }
+  if (!x.input_limit_given) {
+    char b[220];
+    std::snprintf(b, sizeof b,
+                  "the fault guard uses the default input limit %g: it catches non-finite samples only; set "
+                  "export.input_limit to the mixer's and the sensor's range",
+                  ExportOptions::kDefaultInputLimit);
+    p.warnings.push_back({"default_input_limit", b, ExportOptions::kDefaultInputLimit});
   }
   // Fault guard: exact peak-to-peak bounds of each state for inputs within the limits.
   p.x_bound = VectorXd::Zero(n);
@@ -151,7 +167,6 @@ HeaderPlan PlanHeader(const Spec& spec, const lft::ModalRealization& modal, cons
   // Multiply-adds: output C x + D [u; y] (n + 2), update per 1x1 block 3, per
   // 2x2 block 8 (4 for the block, 4 for B); dense: n^2 + 2n.
   p.macs_per_step = n + 2 + (p.modal.modal ? 3 * p.modal.n_real + 8 * p.modal.n_pairs : n * n + 2 * n);
-  p.ok = p.why.empty();
   return p;
 }
 
@@ -202,13 +217,18 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
     << " *               " << (f32.stable ? "stable" : "UNSTABLE") << ", spectral radius " << G6(f32.spectral_radius)
     << ", gamma " << G6(f32.gamma) << " (relative change " << G6(f32.gamma_rel_change) << "),\n"
     << " *               largest DOB pole shift " << G6(f32.max_pole_shift) << "\n"
-    << " * tables        D1, D2, Q" << (plan.parts.size() > 3 && plan.parts[3].filter ? ", Gn^-1" : "")
-    << " checked against their state spaces on " << lft::kTableCheckPoints << " frequencies:\n";
+    << " * tables        second-order sections checked against their state spaces on " << lft::kTableCheckPoints
+    << " frequencies:\n";
   for (const ExportedPart& e : plan.parts) {
     if (!e.filter) continue;
-    o << " *               " << e.tag << ": double " << G6(std::max(e.check.zpk_error, e.check.sos_error))
-      << ", float32 coefficients " << G6(e.check.sos_f32_error) << ", float32 DF1 run " << G6(e.check.run_f32_error)
-      << " (of peak)\n";
+    o << " *               " << e.tag << ": ";
+    if (e.written())
+      o << "double " << G6(std::max(e.check.zpk_error, e.check.sos_error)) << ", float32 coefficients "
+        << G6(e.check.sos_f32_error) << ", float32 DF1 run " << G6(e.check.run_f32_error) << " (of peak)\n";
+    else if (!e.requested)
+      o << "not written (not in export.tables)\n";
+    else
+      o << "NOT WRITTEN: " << e.check.why << "\n";
   }
   o << " * precision     " << T << (f64 ? " (double-precision variant; the float32 check above is for the float header)" : "") << "\n"
     << " *\n"
@@ -256,7 +276,8 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
       o << "#define " << NM << "_GN_INV_PROPER " << (e.part->proper ? 1 : 0) << "\n";
       o << "#define " << NM << "_GN_INV_USABLE " << (gn_ok ? 1 : 0) << "\n";
     }
-    if (!e.filter) continue;
+    o << "#define " << NM << "_HAS_" << e.tag << "_SOS " << (e.written() ? 1 : 0) << "\n";
+    if (!e.written()) continue;
     o << "#define " << NM << "_" << e.tag << "_STABLE " << (e.part->stable ? 1 : 0) << "\n";
     o << "#define " << NM << "_" << e.tag << "_SECTIONS " << e.sos.size() << "\n";
   }
@@ -281,7 +302,7 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
   o << "/* Second-order sections, CMSIS-DSP biquad order {b0, b1, b2, a1, a2} with a1, a2 NEGATED\n"
     << " * (y = b0 x + b1 x1 + b2 x2 + a1 y1 + a2 y2); pairing and order as scipy's zpk2sos. */\n";
   for (const ExportedPart& e : plan.parts) {
-    if (!e.filter) continue;
+    if (!e.written()) continue;
     o << "/* " << e.what << (e.part->stable ? "" : " -- UNSTABLE: poles outside the unit circle") << " */\n";
     o << "extern const " << T << " " << nm << "_" << e.tag << "_sos[" << std::max<size_t>(1, e.sos.size()) << "][5];\n";
   }
@@ -334,11 +355,12 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
   }
   o << "\n";
   for (const ExportedPart& e : plan.parts) {
-    if (!e.filter) continue;
+    if (!e.written()) continue;
     o << "const " << T << " " << nm << "_" << e.tag << "_sos[" << std::max<size_t>(1, e.sos.size()) << "][5] = {";
-    for (size_t k = 0; k < e.sos.size(); ++k)
-      o << (k ? ",\n    " : "\n    ") << "{" << F(e.sos[k][0]) << ", " << F(e.sos[k][1]) << ", " << F(e.sos[k][2])
-        << ", " << F(-e.sos[k][3]) << ", " << F(-e.sos[k][4]) << "}";
+    const lft::SosTable& t = f64 ? e.sos : e.check.sos_f32;  // float: the coefficients the check ran
+    for (size_t k = 0; k < t.size(); ++k)
+      o << (k ? ",\n    " : "\n    ") << "{" << F(t[k][0]) << ", " << F(t[k][1]) << ", " << F(t[k][2]) << ", "
+        << F(-t[k][3]) << ", " << F(-t[k][4]) << "}";
     if (e.sos.empty()) o << "{" << F(0.0) << ", " << F(0.0) << ", " << F(0.0) << ", " << F(0.0) << ", " << F(0.0) << "}";
     o << "};\n";
   }
@@ -436,12 +458,15 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
 nlohmann::json HeaderJson(const Spec& spec, const HeaderPlan& plan) {
   nlohmann::json t = nlohmann::json::object();
   for (const ExportedPart& e : plan.parts) {
-    nlohmann::json c = {{"exported_as_sections", e.filter}, {"peak_gain", e.check.peak}, {"zpk_error", e.check.zpk_error}};
+    nlohmann::json c = {{"exported_as_sections", e.written()}, {"peak_gain", e.check.peak},
+                        {"zpk_error", FiniteOrNull(e.check.zpk_error)}, {"passed", e.check.ok}};
+    if (!e.check.ok) c["why"] = e.check.why;
+    if (e.filter && !e.requested) c["why_not_written"] = "not in export.tables";
     if (e.filter) {
       c["sections"] = e.sos.size();
-      c["sos_error"] = e.check.sos_error;
-      c["sos_float32_error"] = e.check.sos_f32_error;
-      c["float32_run_error"] = e.check.run_f32_error;
+      c["sos_error"] = FiniteOrNull(e.check.sos_error);
+      c["sos_float32_error"] = FiniteOrNull(e.check.sos_f32_error);
+      c["float32_run_error"] = FiniteOrNull(e.check.run_f32_error);
     }
     t[e.tag] = c;
   }

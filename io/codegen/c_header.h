@@ -12,6 +12,7 @@
 #include "synth/dob_parts.h"
 #include "synth/float32_check.h"
 #include "synth/generalized_plant.h"
+#include "synth/warnings.h"
 
 namespace hinfdob::io {
 
@@ -31,8 +32,11 @@ struct ExportedPart {
   std::string what;  ///< comment text
   const synth::SisoPart* part = nullptr;
   bool filter = true;  ///< false: only its zpk is exported (Gn^-1 improper or unstable)
+  bool requested = true;  ///< listed in export.tables
   lft::SosTable sos;
   lft::TableCheck check;
+  /// The header holds this part's sections: a filter, asked for, and its check passed.
+  bool written() const { return filter && requested && check.ok; }
 };
 
 /// Everything the header holds beyond the spec, computed and checked before a
@@ -47,13 +51,16 @@ struct HeaderPlan {
   Eigen::VectorXd xss_u, xss_y;    ///< (I - A)^-1 B_u, (I - A)^-1 B_y
   double recursion_radius = 0.0;   ///< spectral radius of the step's recursion A - B_u C / (1 + D1(inf))
   int macs_per_step = 0;           ///< multiply-adds of one _step
-  bool ok = false;
-  std::string why;                 ///< first failed check, "<table>: <reason>"
+  /// One "table_omitted" warning per part whose check failed: its table is left
+  /// out of the header (the modal step, the flight path, is checked on its own);
+  /// "default_input_limit" when export.input_limit is not given.
+  synth::DesignWarnings warnings;
 };
 
 /// From the modal form of `dob`: the sections, the guard's bounds and the
 /// steady-state vectors, and the check of every table (lft::CheckTables; the
-/// improper Gn^-1's zpk against -D1^-1 D2 of the DOB itself).
+/// improper Gn^-1's zpk against -D1^-1 D2 of the DOB itself). A table that
+/// fails its check is not written and gets a warning; it never refuses the DOB.
 HeaderPlan PlanHeader(const Spec& spec, const lft::ModalRealization& modal, const lft::StateSpace& dob,
                       const synth::DobParts& parts);
 

@@ -5,6 +5,8 @@
 #include <cstdio>
 
 #include "io/format/json_path.h"
+#include "io/codegen/c_header.h"
+#include "io/report/bode.h"
 #include "io/report/report.h"
 #include "lft/analysis.h"
 #include "lft/hinf_norm.h"
@@ -43,8 +45,23 @@ json SisoJson(const synth::SisoPart& p) {
   return j;
 }
 
-json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth::SynthesisResult& r,
-                const synth::DobParts& parts, const Timing& t) {
+json WarningsJson(const synth::DesignWarnings& w) {
+  json a = json::array();
+  for (const auto& x : w)
+    a.push_back({{"code", x.code}, {"message", x.message}, {"value", x.value ? FiniteOrNull(*x.value) : json(nullptr)}});
+  return a;
+}
+
+synth::DesignWarnings AllWarnings(const synth::DobDesign& d, const HeaderPlan* plan) {
+  synth::DesignWarnings w = d.warnings;
+  if (plan) w.insert(w.end(), plan->warnings.begin(), plan->warnings.end());
+  return w;
+}
+
+json ResultJson(const Spec& spec, const synth::DobDesign& d, const HeaderPlan* plan, const Timing& t) {
+  const synth::GeneralizedPlant& gp = d.gp;
+  const synth::SynthesisResult& r = d.synthesis;
+  const synth::DobParts& parts = d.parts;
   json j;
   j["name"] = spec.name;
   j["gamma"] = r.gamma;
@@ -84,14 +101,9 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
                        {"backoff", r.conditioning.backoff},
                        {"loop_shift_rcond", r.loop_shift_rcond},
                        {"retries", r.retries}};
-  {  // the DOB itself: how fast (natural frequency |ln p|/Ts of its fastest pole) and how large its gain
-    double fastest = 0.0;
-    for (const auto& p : lft::Poles(r.dob))
-      fastest = std::max(fastest, std::abs(std::log(std::max(std::abs(p), 1e-300)) + lft::Complex(0, std::arg(p))) / r.dob.Ts);
-    j["conditioning"]["dob_spectral_radius"] = lft::SpectralRadius(r.dob);
-    j["conditioning"]["dob_fastest_pole_rad_s"] = fastest;
-    j["conditioning"]["dob_peak_gain"] = FiniteOrNull(lft::HinfNorm(r.dob).value);
-  }
+  j["conditioning"]["dob_spectral_radius"] = d.size.spectral_radius;
+  j["conditioning"]["dob_fastest_pole_rad_s"] = d.size.fastest_pole_rad_s;
+  j["conditioning"]["dob_peak_gain"] = FiniteOrNull(d.size.peak_gain);
   j["formulation"] = synth::ToString(r.formulation);
   j["solver"] = {{"name", "ipopt-barrier"},
                  {"status", lmi::ToString(r.gamma_solve.status)},
@@ -111,6 +123,22 @@ json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth
                  {"lower_bound_s", t.lower_bound_s},
                  {"verify_s", t.verify_s}, {"analysis_s", t.analysis_s}, {"total_s", t.total_s}};
   j["provenance"] = {{"generator_version", HINFDOB_VERSION}, {"spec_sha256", spec.sha256}};
+  j["gamma_baseline"] = d.gamma_baseline;
+  const synth::Float32Check& f32 = d.float32;
+  j["float32"] = {{"stable", f32.stable}, {"spectral_radius", f32.spectral_radius}, {"gamma", f32.gamma},
+                  {"gamma_rel_change", f32.gamma_rel_change}, {"max_pole_shift", f32.max_pole_shift}};
+  if (plan) j["header"] = HeaderJson(spec, *plan);
+  if (d.analyzed) {
+    const json aj = AnalysisJson(d.analysis);
+    j["margins"] = {{"baseline", aj["baseline"]}, {"dob", aj["dob"]}};
+    j["bandwidth"] = aj["bandwidth"];
+  }
+  if (d.robust_hinf) {
+    j["robust"]["hinf"] = LoopRobustnessJson(*d.robust_hinf, /*with_modes=*/false);
+    j["robust"]["hinf"]["loop"] = "velocity";
+  }
+  j["warnings"] = WarningsJson(AllWarnings(d, plan));
+  j["spec"] = spec.json;  // result.json is self-contained: bode, check and simulate need the models
   return j;
 }
 

@@ -1,11 +1,11 @@
 // result.json of `hinfdob synth`: the keys users and tests rely on.
 #pragma once
 
-#include "io/format/spec.h"
 #include <nlohmann/json.hpp>
 
 #include "io/format/spec.h"
 #include "synth/dob_parts.h"
+#include "synth/design.h"
 #include "synth/hinf_synthesis.h"
 
 namespace hinfdob::io {
@@ -17,8 +17,17 @@ struct Timing {
   double parse_s = 0, plant_s = 0, solve_s = 0, verify_s = 0, lower_bound_s = 0, analysis_s = 0, total_s = 0;
 };
 
-nlohmann::json ResultJson(const Spec& spec, const synth::GeneralizedPlant& gp, const synth::SynthesisResult& r,
-                          const synth::DobParts& parts, const Timing& t);
+struct HeaderPlan;
+
+/// Every warning of a design: the analysis' (DobDesign::warnings), then the
+/// header plan's (tables left out, the default input limit) when there is one.
+synth::DesignWarnings AllWarnings(const synth::DobDesign& d, const HeaderPlan* plan);
+
+/// result.json, the one writer (synth's result, sweep's points take its parts):
+/// the synthesis, the parts, the DOB's size, the float32 check, the analysis
+/// (when d.analyzed), robust.hinf (when d.robust_hinf), the header's summary
+/// (when plan), AllWarnings, timing, provenance and the spec itself.
+nlohmann::json ResultJson(const Spec& spec, const synth::DobDesign& d, const HeaderPlan* plan, const Timing& t);
 
 /// The lower bound's certificate as CSV: k, the disturbance (n', d'), the open
 /// loop's z, u_e, y_m (u_e, y_m zero to rounding). Written as DIR/lower_bound.csv.
@@ -26,6 +35,9 @@ std::string LowerBoundCsv(const synth::ZeroOutputBound& b);
 
 /// Model description: num/den (descending z), zeros, poles, gain, stable, proper.
 nlohmann::json SisoJson(const synth::SisoPart& p);
+
+/// result.json's "warnings": [{"code", "message", "value"}] (value null without a number).
+nlohmann::json WarningsJson(const synth::DesignWarnings& w);
 
 /// The DOB state space back from result.json["dob"] (for bode/check/simulate),
 /// checked as input: two inputs (u_e, y_m), one output, A n x n with n at most

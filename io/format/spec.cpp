@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <regex>
 #include <set>
 
 #include "lft/analysis.h"
+#include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
 #include "lft/pid.h"
 
@@ -80,6 +82,17 @@ lft::Roots ParseRoots(const json& v, const std::string& path) {
 lft::Zpk ParseTf(const json& v, const std::string& path, double ts) {
   CheckKeys(v, path, {"num", "den"}, {"num", "den"});
   lft::Tf tf{ParsePoly(v["num"], JoinPath(path, "num")), ParsePoly(v["den"], JoinPath(path, "den")), ts};
+  // A polynomial whose value at z = 1 is the difference of coefficients more
+  // than kMaxDcCancellation times larger has lost that many digits there: its
+  // root near z = 1 (and the model's DC gain) is rounding, not the model.
+  for (const char* side : {"num", "den"}) {
+    const Eigen::VectorXd& c = std::string(side) == "num" ? tf.num : tf.den;
+    const double at1 = std::abs(c.sum()), size = c.cwiseAbs().sum();
+    if (at1 > kRootAtOneRelTol * size && size > kMaxDcCancellation * at1)
+      Fail(JoinPath(path, side), "its value at z = 1 (" + Num(c.sum()) + ") is the difference of coefficients " +
+                                     Num(size / at1) + " times larger: the root near z = 1 is lost to rounding; "
+                                     "give the model as zpk or factors");
+  }
   if (tf.num.size() > tf.den.size())
     Fail(path, "improper: numerator degree " + std::to_string(tf.num.size() - 1) + " > denominator degree " +
                    std::to_string(tf.den.size() - 1));
@@ -193,23 +206,38 @@ void RoleChecks(const SpecModel& m, const std::string& fp, Role role);
 SpecModel ParseModel(const json& v, const std::string& path, double ts, Role role) {
   std::vector<std::string> forms{"tf", "zpk", "factors", "ss"};
   if (role == Role::kBaseline) forms.push_back("pid");
-  CheckKeys(v, path, forms, {});
-  if (v.size() != 1) {
+  std::vector<std::string> keys = forms;
+  keys.push_back("scale");
+  CheckKeys(v, path, keys, {});
+  std::vector<std::string> given;
+  for (const auto& f : forms)
+    if (v.contains(f)) given.push_back(f);
+  if (given.size() != 1) {
     std::string list;
     for (const auto& f : forms) list += (list.empty() ? "" : ", ") + f;
-    if (v.empty()) Fail(path, "expected exactly one of " + list);
-    Fail(path, "more than one model form given (" + v.begin().key() + ", " + std::next(v.begin()).key() + ")");
+    if (given.empty()) Fail(path, "expected exactly one of " + list);
+    Fail(path, "more than one model form given (" + given[0] + ", " + given[1] + ")");
   }
   SpecModel m;
-  m.form = v.begin().key();
+  m.form = given[0];
   const std::string fp = JoinPath(path, m.form);
-  const json& body = v.begin().value();
+  const json& body = v[m.form];
   try {
     BuildModel(body, fp, ts, m);
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {  // lft's checks of what it was given
     Fail(fp, std::string("cannot be realized: ") + e.what());
+  }
+  if (v.contains("scale")) {
+    // "scale": k multiplies the model (its output), whatever its form.
+    const std::string sp = JoinPath(path, "scale");
+    const double k = GetNumber(v["scale"], sp);
+    if (!(std::isfinite(k) && k != 0.0 && std::abs(k) >= 1e-9 && std::abs(k) <= 1e9))
+      Fail(sp, "must be a nonzero number with 1e-9 <= |scale| <= 1e9");
+    m.ss.C *= k;
+    m.ss.D *= k;
+    if (m.has_zpk) m.zpk.gain *= k;
   }
   if (m.ss.order() > kMaxModelOrder)
     Fail(fp, "order " + std::to_string(m.ss.order()) + " is above the limit " + std::to_string(kMaxModelOrder));
@@ -257,6 +285,10 @@ void RoleChecks(const SpecModel& m, const std::string& fp, Role role) {
                      " >= 1");
     if (lft::MinimalRealization(m.ss).order() == 0 && m.ss.D(0, 0) == 0.0)
       Fail(fp, "the weight is identically zero");
+    const double peak = lft::HinfNorm(m.ss).value;
+    if (!(peak >= kMinWeightPeak))
+      Fail(fp, "the weight's peak gain " + Num(peak) + " is below " + Num(kMinWeightPeak) +
+                   " (numerically zero; rescale the signal units)");
   }
 }
 
@@ -316,7 +348,8 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
   CheckKeys(v, path,
             {"position_gain", "wind_amplitude", "noise_std", "seed", "constant_duration_s", "periodic_half_period_s",
              "periodic_cycles", "lead_in_s", "settle_s", "settle_band_m", "settle_hold_s",
-             "conventional_min_disk_alpha", "conventional_tau_s", "actuator_limit", "conventional_tuning", "true_plant"},
+             "conventional_min_disk_alpha", "conventional_tau_s", "actuator_limit", "conventional_tuning", "true_plant",
+             "reference"},
             {});
   synth::SimulationOptions o;
   auto num = [&](const char* k, double& dst) {
@@ -338,6 +371,12 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
       !synth::ParseConventionalTuning(GetString(v["conventional_tuning"], JoinPath(path, "conventional_tuning")),
                                       &o.conventional_tuning))
     Fail(JoinPath(path, "conventional_tuning"), "must be \"paper\" or \"disk_margin\"");
+  if (v.contains("reference")) {
+    const std::string rp = JoinPath(path, "reference");
+    const std::string ref = GetString(v["reference"], rp);
+    if (ref != "paper" && ref != "none") Fail(rp, "must be \"paper\" or \"none\"");
+    o.reference_paper = ref == "paper";
+  }
   if (v.contains("periodic_cycles")) o.periodic_cycles = GetInt(v["periodic_cycles"], JoinPath(path, "periodic_cycles"));
   if (v.contains("seed")) o.seed = GetSeed(v["seed"], JoinPath(path, "seed"));
   ApplyValidate(o, path);
@@ -345,14 +384,31 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
 }
 
 ExportOptions ParseExport(const json& v, const std::string& path) {
-  CheckKeys(v, path, {"double_precision", "self_test_samples", "input_limit", "source_file"}, {});
+  CheckKeys(v, path, {"double_precision", "self_test_samples", "input_limit", "source_file", "tables"}, {});
   ExportOptions o;
+  if (v.contains("tables")) {
+    const std::string tp = JoinPath(path, "tables");
+    const json& t = GetArray(v["tables"], tp);
+    o.table_d1 = o.table_d2 = o.table_q = o.table_gn_inv = false;
+    for (size_t i = 0; i < t.size(); ++i) {
+      const std::string at = IndexPath(tp, i);
+      const std::string name = GetString(t[i], at);
+      bool* flag = name == "D1" ? &o.table_d1 : name == "D2" ? &o.table_d2 : name == "Q" ? &o.table_q
+                 : name == "Gn_inv" ? &o.table_gn_inv : nullptr;
+      if (!flag) Fail(at, "unknown table '" + name + "' (expected \"D1\", \"D2\", \"Q\" or \"Gn_inv\")");
+      if (*flag) Fail(at, "table '" + name + "' is listed twice");
+      *flag = true;
+    }
+  }
   if (v.contains("input_limit")) {
     const std::string lp = JoinPath(path, "input_limit");
     const json& l = v["input_limit"];
+    o.input_limit_given = true;
     auto limit = [](const json& x, const std::string& at) {
       const double d = GetNumber(x, at);
-      if (!(std::isfinite(d) && d > 0 && d <= 1e30)) Fail(at, "must be a number in (0, 1e30]");
+      // the header compares in float32: the limit must be a normal float (>= FLT_MIN)
+      if (!(std::isfinite(d) && d >= static_cast<double>(std::numeric_limits<float>::min()) && d <= 1e30))
+        Fail(at, "must be a number in [1.2e-38, 1e30] (a normal float32: the header's guard compares in float)");
       return d;
     };
     if (l.is_object()) {
@@ -374,10 +430,10 @@ ExportOptions ParseExport(const json& v, const std::string& path) {
 
 }  // namespace
 
-synth::Uncertainty ParseUncertainty(const json& v, const std::string& path, double ts) {
+synth::Uncertainty ParseUncertainty(const json& v, const std::string& path, double ts, double mode_low_hz) {
   CheckKeys(v, path, {"gain_scale", "extra_delay_samples", "flexible_modes", "multiplicative", "monte_carlo", "comment"},
             {});
-  synth::Uncertainty u = synth::Uncertainty::Default(ts);
+  synth::Uncertainty u = synth::Uncertainty::Default(ts, mode_low_hz);
   const double nyquist = 0.5 / ts;
   if (v.contains("gain_scale")) {
     const std::string gp = JoinPath(path, "gain_scale");
@@ -474,7 +530,8 @@ synth::DobModels Spec::Models() const {
 
 Spec ParseSpec(const json& doc) {
   CheckKeys(doc, "",
-            {"name", "sample_time", "plant", "baseline", "weights", "synthesis", "export", "simulation", "uncertainty"},
+            {"name", "sample_time", "plant", "baseline", "weights", "synthesis", "export", "simulation", "uncertainty",
+             "channel", "comment"},
             {"name", "sample_time", "plant", "baseline", "weights"});
   Spec s;
   s.json = doc;
@@ -484,8 +541,20 @@ Spec ParseSpec(const json& doc) {
     Fail("name", "must be a C identifier of at most 64 characters ([A-Za-z_][A-Za-z0-9_]*), got " +
                      json(s.name).dump());
   if (IsCKeyword(s.name)) Fail("name", "'" + s.name + "' is a C/C++ keyword");
-  if (s.name.rfind("__", 0) == 0 || (s.name.size() > 1 && s.name[0] == '_' && std::isupper(s.name[1])))
-    Fail("name", "'" + s.name + "' is reserved in C (leading __ or _ and a capital)");
+  // The header's identifiers are <name>_dob_* and <NAME>_DOB_*: a leading '_'
+  // makes the macros (_ and a capital) and the file-scope names reserved in C.
+  if (s.name[0] == '_') {
+    std::string upper = s.name;
+    for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    Fail("name", "'" + s.name + "': the header's identifiers " + s.name + "_dob_* and " + upper +
+                     "_DOB_* would start with an underscore, reserved in C; start the name with a letter");
+  }
+  if (doc.contains("channel")) {
+    s.channel = GetString(doc["channel"], "channel");
+    static const std::regex label("[A-Za-z0-9][A-Za-z0-9 _.-]{0,31}");
+    if (!std::regex_match(s.channel, label))
+      Fail("channel", "must be a short label (1-32 letters, digits, ' ', '_', '.', '-'), got " + json(s.channel).dump());
+  }
   s.sample_time = GetNumber(doc["sample_time"], "sample_time");
   if (!(s.sample_time >= kMinSampleTime && s.sample_time <= kMaxSampleTime))
     Fail("sample_time", "must be in [" + Num(kMinSampleTime) + ", " + Num(kMaxSampleTime) + "] seconds, got " +
@@ -504,8 +573,9 @@ Spec ParseSpec(const json& doc) {
     if (doc["simulation"].contains("true_plant"))
       s.true_plant = ParsePlantModel(doc["simulation"]["true_plant"], "simulation.true_plant", ts);
   }
-  s.uncertainty =
-      doc.contains("uncertainty") ? ParseUncertainty(doc["uncertainty"], "uncertainty", ts) : synth::Uncertainty::Default(ts);
+  if (s.simulation.conventional_tau_s > 0 && s.simulation.conventional_tau_s < kMinTauSamples * ts)
+    Fail("simulation.conventional_tau_s", "must be 0 (tuned) or at least " + Num(kMinTauSamples * ts) +
+                                              " s (a hundredth of a sample: Q's discretization is lost below)");
   const double samples = s.simulation.StageSamples(ts);
   if (samples > synth::SimulationOptions::kMaxStageSamples)
     Fail("simulation", "a stage of " + Num(samples) + " samples at sample_time " + Num(ts) + " s is above the limit " +
@@ -528,6 +598,9 @@ Spec ParseSpec(const json& doc) {
   if (worst >= 1.0)
     Fail("baseline", "baseline loop unstable: closed-loop pole " + synth::FormatRoot(worst_p) + " at " +
                          Num(std::abs(std::arg(worst_p)) / ts) + " rad/s (|z| = " + Num(worst) + ")");
+  s.mode_low_hz = synth::DefaultModeLowHz(lft::Series(s.baseline.ss, s.plant.ss), ts);
+  s.uncertainty = doc.contains("uncertainty") ? ParseUncertainty(doc["uncertainty"], "uncertainty", ts, s.mode_low_hz)
+                                              : synth::Uncertainty::Default(ts, s.mode_low_hz);
   s.sha256 = Sha256Hex(doc.dump());
   return s;
 }

@@ -26,7 +26,11 @@ struct ExportOptions {
   /// mixer's real range to catch corrupt finite samples too.
   double input_limit_u = kDefaultInputLimit, input_limit_y = kDefaultInputLimit;
   static constexpr double kDefaultInputLimit = 1e4;
+  bool input_limit_given = false;  ///< "input_limit" is in the spec (else the default, and a warning)
   bool source_file = false;       ///< also write <name>_dob.c, the one TU with the tables
+  /// Which SOS tables the header holds ("tables": a subset of "D1", "D2", "Q",
+  /// "Gn_inv"); a table that misses its float32 check is left out all the same.
+  bool table_d1 = true, table_d2 = true, table_q = true, table_gn_inv = true;
   void Validate() const;          ///< throws std::invalid_argument("<key>: <reason>")
 };
 
@@ -40,6 +44,17 @@ constexpr int kMaxModelOrder = 64;
 /// in the units of a flight loop is a unit error; beyond it the loop's
 /// interconnections lose every digit against the other models' O(1) entries.
 constexpr double kMaxCoefficient = 1e9;
+/// A tf polynomial may lose at most 6 of its 16 digits at z = 1 (sum |c_i| <=
+/// 1e6 |sum c_i|): beyond it a root near z = 1 is rounding (the example's Wn
+/// loses 3.5 digits, its Wd 3.7). A sum within kRootAtOneRelTol of the
+/// coefficients' size is a root at z = 1 itself (an integrator), not a loss.
+constexpr double kMaxDcCancellation = 1e6;
+constexpr double kRootAtOneRelTol = 1e-12;
+/// A weight's peak gain at least this: below it the H-inf computations on it
+/// (norms, crossings) divide by rounding.
+constexpr double kMinWeightPeak = 1e-9;
+/// simulation.conventional_tau_s, when set, at least this many samples.
+constexpr double kMinTauSamples = 0.01;
 /// 1 microsecond (1 MHz) to 60 s: a PID's derivative term kd / Ts and the
 /// weights' poles near z = 1 lose their digits below the first.
 constexpr double kMinSampleTime = 1e-6, kMaxSampleTime = 60.0;
@@ -54,12 +69,16 @@ struct SpecModel {
 
 struct Spec {
   std::string name;
+  /// "channel": what the loop controls, for labels ("velocity" by default; e.g. "x", "z").
+  std::string channel = "velocity";
   double sample_time = 0.0;
   SpecModel plant, baseline, noise_weight, disturbance_weight;
   synth::SynthesisOptions synthesis;
   synth::SimulationOptions simulation;
   ExportOptions export_options;
   synth::Uncertainty uncertainty;  ///< the plant family of `hinfdob robust` (defaults when absent)
+  /// Where the default flexible-mode grid starts (synth::DefaultModeLowHz of the baseline loop).
+  double mode_low_hz = 0.0;
   /// simulation.true_plant: the plant `simulate` runs the DOBs on (absent: the design plant).
   std::optional<lft::StateSpace> true_plant;
   nlohmann::json json;   ///< the parsed document
@@ -72,8 +91,8 @@ struct Spec {
 /// gain_scale [lo, hi], extra_delay_samples, flexible_modes (a list of
 /// {"freq_hz", "damping"} or a log grid {"freq_hz": [lo, hi, n], "damping":
 /// [lo, hi, n]}), multiplicative MODEL (a stable weight W_m). Missing keys keep
-/// synth::Uncertainty::Default(ts).
-synth::Uncertainty ParseUncertainty(const nlohmann::json& v, const std::string& path, double ts);
+/// synth::Uncertainty::Default(ts, mode_low_hz).
+synth::Uncertainty ParseUncertainty(const nlohmann::json& v, const std::string& path, double ts, double mode_low_hz);
 constexpr size_t kMaxUncertaintyModes = 10000;
 /// Monte-Carlo members of `robust`: each runs 4 controllers through the two
 /// wind scenarios, ~20 ms at the example's size, so 10000 take ~2 minutes on

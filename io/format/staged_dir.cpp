@@ -68,6 +68,9 @@ void CheckOutputDir(const fs::path& dir, const std::vector<fs::path>& inputs) {
   for (const fs::path& in : inputs)
     if (!in.empty() && IsPrefix(c, Canonical(in)))
       Refuse(opt, dir, "holds the input " + in.string() + ", and the folder is replaced whole; name another folder");
+  const fs::file_status lst = fs::symlink_status(dir, ec);
+  if (fs::is_symlink(lst) && !fs::exists(fs::status(dir, ec)))
+    Refuse(opt, dir, "is a symbolic link to nothing (the folder is replaced whole by a rename); name a folder");
   const fs::file_status st = fs::status(dir, ec);
   if (!fs::exists(st)) return;
   if (!fs::is_directory(st)) Refuse(opt, dir, "exists and is not a folder");
@@ -79,12 +82,22 @@ void CheckOutputDir(const fs::path& dir, const std::vector<fs::path>& inputs) {
                "); it would be replaced whole, so name a new folder");
 }
 
-void CheckOutputFile(const fs::path& file, const std::string& option) {
+void CheckOutputFile(const fs::path& file, const std::string& option, const std::vector<fs::path>& inputs) {
   if (file.empty()) Refuse(option, file, "empty path");
   std::error_code ec;
   if (fs::is_directory(file, ec)) Refuse(option, file, "is a folder; name a file");
+  // The file is replaced by a rename: only a regular file (or nothing) may be there.
+  const fs::file_status lst = fs::symlink_status(file, ec);
+  if (fs::exists(lst) && !fs::is_regular_file(lst))
+    Refuse(option, file, "exists and is not a regular file (a device, a FIFO, a link, ...); name a new file");
+  for (const fs::path& in : inputs)
+    if (!in.empty() && Canonical(in) == Canonical(file)) Refuse(option, file, "is one of this run's inputs");
   const fs::path parent = fs::absolute(file).parent_path();
   if (fs::exists(parent, ec) && !fs::is_directory(parent, ec)) Refuse(option, file, "its parent is not a folder");
+  if (!fs::exists(parent, ec)) {
+    fs::create_directories(parent, ec);
+    if (ec) Refuse(option, file, "cannot create its folder: " + ec.message());
+  }
 }
 
 void WriteFileAtomically(const fs::path& file, const std::string& text) {

@@ -24,14 +24,17 @@ namespace hinfdob::io {
 constexpr const char* kOutputMarker = ".hinfdob-output";
 
 /// Throws InputError("--out DIR: <why>") unless DIR can be an output folder:
-/// not empty text, not an existing non-folder, not the current folder or one
+/// not empty text, not an existing non-folder or a dangling link, not the current folder or one
 /// of its ancestors, and if it exists, empty or an hinfdob output folder; and
 /// none of `inputs` (the files the run reads) inside it, since it is replaced whole.
 void CheckOutputDir(const std::filesystem::path& dir, const std::vector<std::filesystem::path>& inputs = {});
 
 /// Throws InputError("<option> FILE: <why>") unless FILE can be written in
-/// place as one file (not empty text, not an existing folder).
-void CheckOutputFile(const std::filesystem::path& file, const std::string& option);
+/// place as one file: not empty text, nothing there but a regular file (not a
+/// folder, a device, a FIFO or a link), not one of `inputs`. A missing parent
+/// folder is created (as --out creates its parent).
+void CheckOutputFile(const std::filesystem::path& file, const std::string& option,
+                     const std::vector<std::filesystem::path>& inputs = {});
 
 /// Writes `text` to `file` through a sibling temporary file and a rename: the
 /// file is either its old content or the new one.

@@ -100,8 +100,12 @@ std::vector<Bound> ParseBaseline(const json& doc, const std::string& source) {
     if (o.contains("reference")) b.has_ref = true, b.reference = GetNumber(o["reference"], JoinPath(path, "reference"));
     if (o.contains("abs_tol")) b.abs_tol = GetNumber(o["abs_tol"], JoinPath(path, "abs_tol"));
     if (o.contains("rel_tol")) b.rel_tol = GetNumber(o["rel_tol"], JoinPath(path, "rel_tol"));
+    for (const char* k : {"min", "max", "reference", "abs_tol", "rel_tol"})
+      if (o.contains(k) && !std::isfinite(o[k].get<double>())) Fail(JoinPath(path, k), "must be a finite number");
     if (b.abs_tol < 0) Fail(JoinPath(path, "abs_tol"), "must be >= 0");
     if (b.rel_tol < 0) Fail(JoinPath(path, "rel_tol"), "must be >= 0");
+    if (b.has_ref && !std::isfinite(b.abs_tol + b.rel_tol * std::abs(b.reference)))
+      Fail(path, "the tolerance abs_tol + rel_tol * |reference| overflows (not a finite number)");
     if ((o.contains("abs_tol") || o.contains("rel_tol")) && !b.has_ref)
       Fail(path, "abs_tol/rel_tol need a reference");
     if (b.has_ref && !o.contains("abs_tol") && !o.contains("rel_tol")) Fail(path, "reference needs abs_tol or rel_tol");

@@ -2,12 +2,17 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "io/format/json_path.h"
 #include "lft/analysis.h"
 
 namespace hinfdob::io {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
 
 using nlohmann::json;
 
@@ -68,6 +73,26 @@ json PlantReportJson(const Spec& spec, const synth::GeneralizedPlant& gp) {
   return j;
 }
 
+std::string PoleInHz(const lft::Complex& p, double ts) {
+  char b[160];
+  const double r = std::abs(p);
+  if (r == 0.0) {
+    std::snprintf(b, sizeof b, "%-24s a one-sample delay", synth::FormatRoot(p).c_str());
+    return b;
+  }
+  const lft::Complex sp = lft::Complex(std::log(r), std::arg(p)) / ts;  // s = ln z / Ts
+  const double wn = std::abs(sp), f = wn / (2.0 * kPi), zeta = wn > 0 ? -sp.real() / wn : 0.0;
+  const char* kind = r >= 1.0 ? (r == 1.0 && p.imag() == 0.0 ? "  (an integrator)" : "  (UNSTABLE)") : "";
+  if (p.imag() == 0.0 && p.real() > 0.0)
+    std::snprintf(b, sizeof b, "%-24s %.4g Hz (time constant %.4g s)%s", synth::FormatRoot(p).c_str(), f,
+                  wn > 0 ? 1.0 / wn : std::numeric_limits<double>::infinity(), kind);
+  else
+    std::snprintf(b, sizeof b, "%-24s %.4g Hz, damping %.3g%s", synth::FormatRoot(p).c_str(), f, zeta, kind);
+  std::string s = b;
+  for (auto pos = s.find("inf s"); pos != std::string::npos; pos = s.find("inf s")) s.replace(pos, 5, "none");
+  return s;
+}
+
 std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp) {
   const auto& c = gp.checks;
   std::ostringstream os;
@@ -84,6 +109,18 @@ std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp)
   os << "  poles   " << roots(lft::Poles(gp.P)) << "\n";
   std::snprintf(buf, sizeof buf, "  spectral radius %.6g\n", lft::SpectralRadius(gp.P));
   os << buf;
+  os << "models (poles in z, and as s = ln(z) / Ts: natural frequency and damping)\n";
+  for (const auto& [label, model] : {std::pair<const char*, const SpecModel*>{"G ", &spec.plant},
+                                     {"C ", &spec.baseline},
+                                     {"Wn", &spec.noise_weight},
+                                     {"Wd", &spec.disturbance_weight}}) {
+    const lft::Roots ps = lft::Poles(model->ss);
+    os << "  " << label << "      " << (ps.empty() ? "no poles (a static gain)" : "") << "\n";
+    for (const auto& p : ps) {
+      if (p.imag() < 0) continue;  // one line per conjugate pair
+      os << "            " << PoleInHz(p, spec.sample_time) << "\n";
+    }
+  }
   os << "baseline loop (G, C)\n";
   os << "  poles   " << roots(lft::Poles(gp.baseline_loop)) << "\n";
   std::snprintf(buf, sizeof buf, "  %s, spectral radius %.6g\n", c.baseline_stable ? "stable" : "UNSTABLE",

@@ -21,6 +21,9 @@ nlohmann::json MatrixJson(const Eigen::MatrixXd& m);
 /// `hinfdob plant --json`: order, poles, baseline_poles, checks, ...
 nlohmann::json PlantReportJson(const Spec& spec, const synth::GeneralizedPlant& gp);
 /// The same for a terminal.
+/// One pole as "z   f Hz, damping zeta" (s = ln(z) / Ts): how a user reads a z-domain pole.
+std::string PoleInHz(const lft::Complex& p, double ts);
+
 std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp);
 
 /// A loop's robustness on a plant family as robust.json writes it (and, without

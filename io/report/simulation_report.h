@@ -22,12 +22,21 @@ Ratios Improvement(const synth::StageMetrics& reference, const synth::StageMetri
 inline constexpr Ratios kPaperHinfVsBaselineConstant{4.75, 4.18, 6.89};
 inline constexpr Ratios kPaperHinfVsBaselinePeriodic{4.83, 4.18, 6.89};
 
-/// One stage's metrics as simulation.json writes them.
+/// One stage's metrics as simulation.json writes them (null numbers and
+/// "not_run" for a loop that was not simulated).
 nlohmann::json StageJson(const synth::StageMetrics& m);
 
+/// What the plots and tables name: the spec and its channel ("velocity", "z", ...).
+struct SimulationLabels {
+  std::string spec_name, channel = "velocity";
+};
+
 nlohmann::json SimulationJson(const synth::SimulationResult& r, const synth::SimulationOptions& o);
+/// The text tables; a loop that was not simulated says why in its column, the
+/// paper's Table II row only with simulation.reference "paper".
 std::string SimulationTables(const synth::SimulationResult& r, const synth::SimulationOptions& o);
 /// simulation.json, <scenario>.csv, position_error.svg, d_hat.svg into `out`.
-void WriteSimulation(const StagedDir& out, const synth::SimulationResult& r, const synth::SimulationOptions& o);
+void WriteSimulation(const StagedDir& out, const synth::SimulationResult& r, const synth::SimulationOptions& o,
+                     const SimulationLabels& labels);
 
 }  // namespace hinfdob::io

@@ -1,6 +1,8 @@
 #include "io/sweep/sweep.h"
 
 #include <poll.h>
+#include <sys/prctl.h>
+#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +20,7 @@
 #include "io/report/bode.h"
 #include "io/report/plot.h"
 #include "io/format/json_path.h"
+#include "io/format/result.h"
 #include "io/format/spec.h"
 #include "synth/dob_analysis.h"
 #include "synth/design.h"
@@ -146,7 +149,19 @@ SweepGrid ParseGrid(const json& grid, const json& spec) {
     } catch (const json::exception&) {
       present = false;  // e.g. an index into an object
     }
-    if (!present) Fail(JoinPath(at, "path"), "'" + p.path + "' is not in the spec");
+    // A MODEL's "scale" may be swept where the spec does not write it (it is 1 there).
+    const bool model_scale = !present && ptr.back() == "scale" && [&] {
+      try {
+        return spec.contains(ptr.parent_pointer()) && spec.at(ptr.parent_pointer()).is_object();
+      } catch (const json::exception&) {
+        return false;
+      }
+    }();
+    if (!present && !model_scale) Fail(JoinPath(at, "path"), "'" + p.path + "' is not in the spec");
+    if (model_scale) {
+      g.parameters.push_back(p);
+      continue;
+    }
     const json& target = spec.at(ptr);
     const bool numbers = target.is_number() || (p.scale && target.is_array() && !target.empty() &&
                                                 std::all_of(target.begin(), target.end(),
@@ -166,7 +181,9 @@ json ApplyPoint(const json& spec, const SweepGrid& grid, size_t index) {
   const std::vector<double> v = grid.Point(index);
   for (size_t k = 0; k < v.size(); ++k) {
     const auto& p = grid.parameters[k];
-    json& t = s.at(Pointer(p.path, "path"));
+    const json::json_pointer ptr = Pointer(p.path, "path");
+    if (!s.contains(ptr)) s[ptr] = 1.0;  // a MODEL's absent "scale" (ParseGrid allows only that)
+    json& t = s.at(ptr);
     if (!p.scale) {
       t = v[k];
     } else if (t.is_array()) {
@@ -208,11 +225,10 @@ json RunPoint(const json& spec, const SweepGrid& grid, size_t index) {
     line["d_to_dhat_3db_hz"] = FiniteOrNull(a.bandwidth.bw_3db_hz);
     line["d_to_dhat_band_high_hz"] = FiniteOrNull(a.bandwidth.band_high_hz);
     line["n_to_dhat_peak_db"] = FiniteOrNull(a.bandwidth.n_peak_db);
-    line["margins"] = {{"phase_margin_deg", FiniteOrNull(a.with_dob.phase_margin_deg)},
-                       {"gain_margin_abs_db", FiniteOrNull(std::abs(a.with_dob.gain_margin_db))},
-                       {"delay_margin_s", FiniteOrNull(a.with_dob.delay_margin_s)},
-                       {"disk_alpha", a.with_dob.disk.alpha},
-                       {"closed_loop_stable", a.with_dob.closed_loop_stable}};
+    // the point's figures as result.json writes them (io::ResultJson)
+    const json res = ResultJson(sp, d, nullptr, Timing{});
+    line["margins"] = res["margins"]["dob"];
+    line["warnings"] = res["warnings"];
   } catch (const std::exception& e) {
     line["status"] = "failed";
     line["reason"] = std::string("error: ") + e.what();
@@ -244,12 +260,18 @@ std::vector<json> RunSweep(const json& spec, const SweepGrid& grid, const SweepO
     bool open = true;
   };
   std::vector<Worker> workers(nw);
+  const pid_t parent = ::getpid();
   for (int w = 0; w < nw; ++w) {
     int res[2];
     if (::pipe(res) != 0) throw std::runtime_error("sweep: pipe failed");
     const pid_t pid = ::fork();
     if (pid < 0) throw std::runtime_error("sweep: fork failed");
     if (pid == 0) {  // worker
+      // A worker dies with its parent (a SIGKILLed sweep leaves no orphan holding
+      // the output folder's lock); the check after prctl covers a parent that
+      // died before it took effect.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) ::_exit(1);
       ::close(task[1]);
       ::close(res[0]);
       for (int v = 0; v < w; ++v) ::close(workers[v].fd);

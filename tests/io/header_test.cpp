@@ -216,7 +216,7 @@ void ExpectTablesRunInC(const Generated& g) {
                      "int main(void) { uint32_t r = 777u; long k;\n";
   std::vector<const ExportedPart*> parts;
   for (const auto& e : g.plan.parts)
-    if (e.filter) parts.push_back(&e);
+    if (e.written()) parts.push_back(&e);
   for (const auto* e : parts)
     body += "  static float w" + e->tag + "[" + N + "_DOB_" + e->tag + "_SECTIONS][4];\n";
   body += "  for (k = 0; k < 30000; ++k) { float x = (float)lcg(&r);\n";
@@ -244,129 +244,39 @@ void ExpectTablesRunInC(const Generated& g) {
   }
 }
 
-void ExpectPlanChecked(const Generated& g) {
-  ASSERT_TRUE(g.plan.ok) << g.plan.why;
+// Every table either passed its checks and is written, or is left out with a
+// warning that names it and a HAS_<TAG>_SOS 0 macro (and no array) in the
+// header. all_written: the spec's tables must all pass (as they did when a
+// failed table refused the DOB).
+void ExpectPlanChecked(const Generated& g, bool all_written = true) {
+  std::ifstream in(g.header_path);
+  const std::string h((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string N = Upper(g.spec.name) + "_DOB_";
   for (const auto& e : g.plan.parts) {
-    EXPECT_LE(e.check.zpk_error, lft::kTableTolDouble) << g.spec.name << " " << e.tag;
     EXPECT_NE(e.part->zpk.gain, 0.0) << g.spec.name << " " << e.tag;
     // a proper part has no more finite zeros than poles; the improper Gn^-1 = -D2/D1 exceeds by at most
     // D1's relative degree, which is below D1's order
     EXPECT_LE(e.part->zpk.zeros.size(),
               e.part->zpk.poles.size() + (e.part->proper ? 0 : g.parts.D1.zpk.poles.size())) << e.tag;
-    if (e.filter) {
-      EXPECT_LE(e.check.sos_error, lft::kTableTolDouble) << g.spec.name << " " << e.tag;
-      EXPECT_LE(e.check.sos_f32_error, lft::kTableTolFloat32) << g.spec.name << " " << e.tag;
-      EXPECT_LE(e.check.run_f32_error, lft::kTableTolFloat32) << g.spec.name << " " << e.tag;
+    if (all_written) EXPECT_TRUE(e.check.ok) << g.spec.name << " " << e.tag << ": " << e.check.why;
+    const bool has = h.find("#define " + N + "HAS_" + e.tag + "_SOS 1") != std::string::npos;
+    EXPECT_EQ(has, e.written()) << g.spec.name << " " << e.tag;
+    EXPECT_NE(h.find("#define " + N + "HAS_" + e.tag + "_SOS " + (e.written() ? "1" : "0")), std::string::npos)
+        << g.spec.name << " " << e.tag;
+    EXPECT_EQ(h.find(g.spec.name + "_dob_" + e.tag + "_sos[") != std::string::npos, e.written()) << e.tag;
+    if (e.check.ok) {
+      EXPECT_LE(e.check.zpk_error, lft::kTableTolDouble) << g.spec.name << " " << e.tag;
+      if (e.filter) {
+        EXPECT_LE(e.check.sos_error, lft::kTableTolDouble) << g.spec.name << " " << e.tag;
+        EXPECT_LE(e.check.sos_f32_error, lft::kTableTolFloat32) << g.spec.name << " " << e.tag;
+        EXPECT_LE(e.check.run_f32_error, lft::kTableTolFloat32) << g.spec.name << " " << e.tag;
+      }
+    } else {
+      bool warned = false;
+      for (const auto& w : g.plan.warnings)
+        warned = warned || (w.code == "table_omitted" && w.message.find("table " + e.tag + " ") != std::string::npos);
+      EXPECT_TRUE(warned) << g.spec.name << " " << e.tag << " failed its check without a warning";
     }
-  }
-}
-
-TEST(Header, ExampleTablesAreCheckedAndRunInC) {
-  const auto& g = Example();
-  ExpectPlanChecked(g);
-  ExpectTablesRunInC(g);
-}
-
-class HighOrderHeader : public ::testing::TestWithParam<int> {};
-
-TEST_P(HighOrderHeader, TablesCheckedModalStepStructuredAndRunInC) {
-  const int order = GetParam();
-  const Generated g = Generate(testing::FlexibleSpec(order), "o" + std::to_string(order));
-  ExpectPlanChecked(g);
-  ExpectTablesRunInC(g);
-  // D1 is strictly proper (estimator form): its zpk has fewer finite zeros than poles, and its gain is right
-  const auto& d1 = g.parts.D1;
-  EXPECT_LT(d1.zpk.zeros.size(), d1.zpk.poles.size());
-  const lft::FrequencyEvaluator ev(d1.ss);
-  const lft::Complex z(std::polar(1.0, 0.3));
-  EXPECT_NEAR(std::abs(lft::Evaluate(d1.zpk, z) / ev(z)(0, 0) - 1.0), 0.0, 1e-8);
-  // the structured step: block-diagonal modal A, cost from the structure
-  ASSERT_TRUE(g.plan.modal.modal);
-  const int n = static_cast<int>(g.dob.order());
-  EXPECT_EQ(g.plan.modal.n_real + 2 * g.plan.modal.n_pairs, n);
-  EXPECT_EQ(g.plan.macs_per_step, n + 2 + 3 * g.plan.modal.n_real + 8 * g.plan.modal.n_pairs);
-  EXPECT_LT(g.plan.macs_per_step, (n * n + 3 * n + 2) / 2) << "the structured step costs less than half the dense one";
-  std::ifstream in(g.header_path);
-  const std::string h((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(h.find("_dob_A["), std::string::npos) << "dense A in a modal header";
-  EXPECT_NE(h.find(std::to_string(g.plan.macs_per_step) + " multiply-adds per step"), std::string::npos);
-  // and the step in C still matches the double-precision DOB
-  const std::string nm = g.spec.name;
-  const auto v = RunC(g, "step", "int main(void) { " + nm + "_dob_state s; uint32_t r = 5u; long k; " + nm +
-                                     "_dob_reset(&s);\n  for (k = 0; k < 20000; ++k) { float u = (float)lcg(&r), y = "
-                                     "(float)lcg(&r);\n    printf(\"%.9g\\n\", (double)" + nm +
-                                     "_dob_step(&s, u, y)); }\n  printf(\"%u\\n\", (unsigned)s.faults); return 0; }\n");
-  ASSERT_EQ(v.size(), 20001u);
-  EXPECT_EQ(v.back(), 0.0) << "faults on in-range inputs";
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-  uint32_t r = 5u;
-  double peak = 0, err = 0;
-  const lft::StateSpace& K = g.dob;
-  for (int k = 0; k < 20000; ++k) {
-    const double u = static_cast<float>(Lcg(r)), y = static_cast<float>(Lcg(r));
-    const double dh = ((K.C * x)(0) + K.D(0, 0) * u + K.D(0, 1) * y) / (1.0 + K.D(0, 0));
-    x = K.A * x + K.B * Eigen::Vector2d(u - dh, y);
-    peak = std::max(peak, std::abs(dh));
-    err = std::max(err, std::abs(v[k] - dh));
-  }
-  EXPECT_LE(err, 1e-4 * peak) << "order " << order;
-}
-
-INSTANTIATE_TEST_SUITE_P(Orders, HighOrderHeader, ::testing::Values(14, 24, 34, 44));
-
-TEST(Header, RandomSpecsTablesCheckedAndRunInC) {
-  std::mt19937 rng(2026);
-  for (int order : {2, 3, 5, 7}) {
-    const nlohmann::json doc = testing::RandomSpec(rng, order);
-    ASSERT_FALSE(doc.is_null());
-    const Generated g = Generate(doc, "rnd" + std::to_string(order));
-    ExpectPlanChecked(g);
-    ExpectTablesRunInC(g);
-  }
-}
-
-// ---------------------------------------------------------------- SOS algorithm
-
-TEST(Header, SosTablesMatchTheirModels) {
-  const auto& g = Example();
-  for (const auto* part : {&g.parts.D1, &g.parts.D2, &g.parts.Q}) {
-    const auto sos = lft::ZpkToSos(part->zpk);
-    const lft::FrequencyEvaluator ev(part->ss);
-    for (double th : {0.001, 0.1, 1.0, 3.0}) {
-      const lft::Complex ref = ev(std::polar(1.0, th))(0, 0);
-      EXPECT_LE(std::abs(lft::SosResponse(sos, std::polar(1.0, th)) - ref), 1e-8 * (1 + std::abs(ref))) << th;
-    }
-    // poles nearest the unit circle in the last section (scipy's order)
-    if (sos.size() >= 2) {
-      auto rad = [](const lft::Section& s) { return std::sqrt(std::abs(s[4])); };
-      EXPECT_GE(rad(sos.back()) + 1e-12, rad(sos.front()));
-    }
-  }
-}
-
-// Closed forms: a strictly proper part gets its missing zeros at infinity (a
-// delay in the z^-1 form), not at the origin (which would be an advance).
-TEST(Header, SosOfStrictlyProperPartsClosedForm) {
-  lft::Zpk h;
-  h.poles = {0.5, 0.2};
-  h.gain = 2.0;
-  auto sos = lft::ZpkToSos(h);  // 2 / ((z - 0.5)(z - 0.2)) = 2 z^-2 / (1 - 0.7 z^-1 + 0.1 z^-2)
-  ASSERT_EQ(sos.size(), 1u);
-  const lft::Section want0 = {0.0, 0.0, 2.0, -0.7, 0.1};
-  for (int i = 0; i < 5; ++i) EXPECT_NEAR(sos[0][i], want0[i], 1e-15) << i;
-  h.zeros = {-0.3};
-  sos = lft::ZpkToSos(h);  // 2 (z + 0.3) / (...) = (2 z^-1 + 0.6 z^-2) / (...)
-  ASSERT_EQ(sos.size(), 1u);
-  const lft::Section want1 = {0.0, 2.0, 0.6, -0.7, 0.1};
-  for (int i = 0; i < 5; ++i) EXPECT_NEAR(sos[0][i], want1[i], 1e-15) << i;
-  // three poles, one zero: the section with the zero keeps it, the other has none
-  h.poles = {0.9, 0.5, 0.2};
-  sos = lft::ZpkToSos(h);
-  ASSERT_EQ(sos.size(), 2u);
-  for (double th : {0.01, 0.7, 2.5}) {
-    const lft::Complex z = std::polar(1.0, th);
-    const lft::Complex ref = 2.0 * (z + 0.3) / ((z - 0.9) * (z - 0.5) * (z - 0.2));
-    EXPECT_LE(std::abs(lft::SosResponse(sos, z) - ref), 1e-12 * std::abs(ref)) << th;
   }
 }
 

@@ -78,7 +78,7 @@ TEST(HostileInput, SpecReproducersExitTwoNamingTheirPath) {
            {"Ts 1 ns", "synth " + s + "sample_time_1ns.json --out " + Scratch("ts"), "sample_time: must be in"},
            {"degree 3000", "plant " + s + "polynomial_degree_3000.json", "plant.tf.den: degree 3000 is above"},
            {"order 200", "plant " + s + "plant_order_200.json", "plant.zpk.poles: 200 roots, above the limit 64"},
-           {"kp 1e8", "plant " + s + "pid_kp_1e8_ill_posed.json", "baseline: the loop of plant and baseline"},
+           {"kp 1e8", "plant " + s + "pid_kp_1e8_ill_posed.json", "baseline: baseline loop unstable"},
            // found by fuzzing: a key with a newline is quoted escaped, on one line
            {"key with newline", "plant " + s + "unknown_key_with_newline.json", "unknown key 'pla\\nt'"},
        })

@@ -39,8 +39,11 @@ std::string OutDir(const std::string& name) {
 TEST(RobustCli, DefaultFamilyAgreesWithTheMarginsAndListsWhatFails) {
   const std::string out = OutDir("default");
   const CmdResult r = Exec("robust " + ExampleResult() + " --out " + out);
-  EXPECT_EQ(r.status, 1) << r.err;  // lightly damped modes near crossover destabilize every controller
-  EXPECT_NE(r.out.find("unstable in the family: hinf (velocity loop)"), std::string::npos) << r.out;
+  // Lightly damped modes near crossover destabilize every controller, the
+  // baseline too: reported, but the H-inf DOB loses nothing the baseline flies on.
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("unstable in the family: baseline (velocity loop)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("verdict: the H-inf DOB is stable on every member"), std::string::npos) << r.out;
   const json j = json::parse(Slurp(out + "/robust.json"));
   const json res = json::parse(Slurp(ExampleResult()));
   const double ts = res["spec"]["sample_time"];

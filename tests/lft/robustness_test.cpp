@@ -9,6 +9,7 @@
 
 #include "lft/analysis.h"
 #include "lft/interconnect.h"
+#include "lft/transfer_function.h"
 #include "test_util.h"
 
 namespace hinfdob::lft {
@@ -20,13 +21,22 @@ StateSpace FirstOrder(double a, double c) { return testing::FirstOrder(a, c, 0.0
 // k in ((a - 1) / c, (a + 1) / c).
 TEST(Robustness, FirstOrderGainRangeClosedForm) {
   for (auto [a, c] : {std::pair{0.5, 0.2}, {0.9, 0.05}, {-0.3, 0.4}, {0.99, 1.5}}) {
-    const GainRange g = StableGainRange(FirstOrder(a, c));
+    const GainRange g = StableGainRange(FirstOrder(a, c), /*include_negative=*/true);
+    const GainRange gp = StableGainRange(FirstOrder(a, c));
     if ((a - 1) / c < 1 && 1 < (a + 1) / c) {
       ASSERT_TRUE(g.stable);
       EXPECT_NEAR(g.low, (a - 1) / c, 1e-9 * std::abs((a - 1) / c)) << a << " " << c;
       EXPECT_NEAR(g.high, (a + 1) / c, 1e-9 * std::abs((a + 1) / c)) << a << " " << c;
+      // as a gain error (k > 0): the same upper end, the lower end clipped at 0
+      ASSERT_TRUE(gp.stable);
+      EXPECT_EQ(gp.high, g.high);
+      if ((a - 1) / c <= 0)
+        EXPECT_EQ(gp.low, 0.0) << a << " " << c;
+      else
+        EXPECT_EQ(gp.low, g.low) << a << " " << c;
     } else {
       EXPECT_FALSE(g.stable);
+      EXPECT_FALSE(gp.stable);
     }
   }
 }
@@ -55,8 +65,11 @@ TEST(Robustness, GainRangeMatchesADenseSweepOfClosedLoopPoles) {
     StateSpace L = testing::RandomStable(2 + t % 5, 1, 1, rng, 0.95);
     L.C *= 0.3;
     if (!(ClosedLoopSpectralRadius(L, 1.0) < 1.0)) continue;
-    const GainRange g = StableGainRange(L);
+    const GainRange g = StableGainRange(L, /*include_negative=*/true);
     ASSERT_TRUE(g.stable);
+    const GainRange gp = StableGainRange(L);
+    EXPECT_EQ(gp.high, g.high) << t;
+    EXPECT_EQ(gp.low, std::max(0.0, g.low)) << t;
     const double step = 0.01;
     double lo = 1.0, hi = 1.0;
     while (hi < 50 && ClosedLoopSpectralRadius(L, hi + step) < 1.0) hi += step;
@@ -76,6 +89,36 @@ TEST(Robustness, GainRangeMatchesADenseSweepOfClosedLoopPoles) {
     ++checked;
   }
   EXPECT_GE(checked, 10);
+}
+
+// The z channel's case: a loop that is stable for 0 < k < k_max but unstable
+// for k < 0 (an integrator in G and one in the PID: k = -1 puts a pole outside
+// the unit circle). The gain range is the positive interval, 0 at its lower
+// end exactly (not a rounding-level 1e-12 from the integrators' crossings),
+// and the closed-loop poles confirm both sides.
+TEST(Robustness, TypeTwoLoopGainRangeStartsAtZero) {
+  // L = C G, G = 0.02 / ((z - 1)(z - 0.8)), C = PI: 0.5 + 0.01 / (z - 1)
+  const double ts = 0.01;
+  auto tf = [ts](std::vector<double> n, std::vector<double> d) {
+    Tf h;
+    h.num = Eigen::Map<Eigen::VectorXd>(n.data(), static_cast<Eigen::Index>(n.size()));
+    h.den = Eigen::Map<Eigen::VectorXd>(d.data(), static_cast<Eigen::Index>(d.size()));
+    h.Ts = ts;
+    return TfToSs(h);
+  };
+  const StateSpace G = tf({0.02}, {1.0, -1.8, 0.8});
+  const StateSpace C = tf({0.5, -0.49}, {1.0, -1.0});
+  const StateSpace L = Series(C, G);
+  ASSERT_LT(ClosedLoopSpectralRadius(L, 1.0), 1.0);
+  const GainRange g = StableGainRange(L);
+  ASSERT_TRUE(g.stable);
+  EXPECT_EQ(g.low, 0.0);
+  EXPECT_GT(ClosedLoopSpectralRadius(L, -1.0), 1.0);  // the negative side is unstable
+  for (double k : {1e-4, 1e-2, 0.5}) EXPECT_LT(ClosedLoopSpectralRadius(L, k), 1.0) << k;
+  EXPECT_LT(ClosedLoopSpectralRadius(L, g.high * (1 - 1e-7)), 1.0);
+  EXPECT_GE(ClosedLoopSpectralRadius(L, g.high * (1 + 1e-7)), 1.0 - 1e-9);
+  const GainRange gn = StableGainRange(L, /*include_negative=*/true);
+  EXPECT_EQ(gn.low, 0.0);  // stability is lost at k = 0 itself (the integrators)
 }
 
 }  // namespace

@@ -62,7 +62,7 @@ TEST(Robustness, FlexibleModeModelIsTheSampledMode) {
 TEST(Robustness, ModeMapAgreesWithIndependentClosedLoopPoles) {
   const io::Spec s = Example();
   const DobModels m = s.Models();
-  Uncertainty u = Uncertainty::Default(s.sample_time);
+  Uncertainty u = Uncertainty::Default(s.sample_time, s.mode_low_hz);
   const LoopRobustness r = AnalyzeLoopRobustness(m.plant, m.baseline, &ExampleDob(), u);
   ASSERT_TRUE(r.nominal_stable);
   ASSERT_EQ(r.modes.size(), 72u);
@@ -142,7 +142,7 @@ TEST(Robustness, FamilyMemberIsTheProductOfItsParts) {
 // stay in the family and spread over it (log-uniform gain: median near the
 // geometric mean; every delay and many modes drawn).
 TEST(Robustness, MonteCarloDrawsAreSeededAndCoverTheFamily) {
-  Uncertainty u = Uncertainty::Default(0.012);
+  Uncertainty u = Uncertainty::Default(0.012, 2.0);
   u.monte_carlo_samples = 2000;
   const std::vector<FamilyMember> a = MonteCarloMembers(u);
   u.monte_carlo_samples = 50;
