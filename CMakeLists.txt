@@ -85,6 +85,7 @@ add_library(hinfdob_synth STATIC
   synth/robustness.cpp
   synth/family_hover.cpp
   synth/float32_check.cpp
+  synth/header_plan.cpp
   synth/design.cpp)
 target_link_libraries(hinfdob_synth PUBLIC hinfdob_lft hinfdob_lmi Threads::Threads)
 target_compile_options(hinfdob_synth PRIVATE ${HINFDOB_WARNINGS})

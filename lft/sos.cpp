@@ -96,7 +96,7 @@ Complex SosResponse(const SosTable& sos, Complex z) {
   return h;
 }
 
-std::vector<float> RunSosDf1Float32(const SosTable& sos, const std::vector<float>& x) {
+std::vector<float> RunSosDf1Float32(const SosTable& sos, const std::vector<float>& x, bool contracted) {
   struct Df1 {
     float b0, b1, b2, a1, a2;  // a1, a2 negated, as CMSIS stores them
     float x1 = 0.0f, x2 = 0.0f, y1 = 0.0f, y2 = 0.0f;
@@ -110,10 +110,17 @@ std::vector<float> RunSosDf1Float32(const SosTable& sos, const std::vector<float
     float in = x[k];
     for (Df1& q : st) {
       float acc = q.b0 * in;
-      acc += q.b1 * q.x1;
-      acc += q.b2 * q.x2;
-      acc += q.a1 * q.y1;
-      acc += q.a2 * q.y2;
+      if (contracted) {
+        acc = std::fma(q.b1, q.x1, acc);
+        acc = std::fma(q.b2, q.x2, acc);
+        acc = std::fma(q.a1, q.y1, acc);
+        acc = std::fma(q.a2, q.y2, acc);
+      } else {
+        acc += q.b1 * q.x1;
+        acc += q.b2 * q.x2;
+        acc += q.a1 * q.y1;
+        acc += q.a2 * q.y2;
+      }
       q.x2 = q.x1;
       q.x1 = in;
       q.y2 = q.y1;
@@ -319,11 +326,13 @@ TableCheck CheckTables(const StateSpace& ss, const Zpk& zpk, const SosTable& sos
     std::vector<Complex> hf(grid.size());
     for (size_t i = 0; i < grid.size(); ++i) hf[i] = SosResponse(cand, grid[i]);
     const double e_f = MaxError(hf, ref, c.peak);
-    const std::vector<float> yf = RunSosDf1Float32(cand, u);
     double e_run = 0.0;
-    for (int k = 0; k < kTableRunSamples; ++k) {
-      const double d = std::abs(static_cast<double>(yf[k]) - y_ss[k]);
-      e_run = std::max(e_run, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
+    for (const bool fused : {false, true}) {
+      const std::vector<float> yf = RunSosDf1Float32(cand, u, fused);
+      for (int k = 0; k < kTableRunSamples; ++k) {
+        const double d = std::abs(static_cast<double>(yf[k]) - y_ss[k]);
+        e_run = std::max(e_run, std::isfinite(d) ? d : std::numeric_limits<double>::infinity());
+      }
     }
     e_run = peak_y > 0 ? e_run / peak_y : e_run;
     if (first || std::max(e_f, e_run) < std::max(c.sos_f32_error, c.run_f32_error)) {

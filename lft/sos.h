@@ -27,8 +27,10 @@ Complex SosResponse(const SosTable& sos, Complex z);
 
 /// The cascade run in float32 as CMSIS-DSP's arm_biquad_cascade_df1_f32 runs it:
 /// per section acc = b0 x + b1 x1 + b2 x2 + a1' y1 + a2' y2 with a' = -a, in that
-/// order, in float; state (x1, x2, y1, y2) starts at zero.
-std::vector<float> RunSosDf1Float32(const SosTable& sos, const std::vector<float>& x);
+/// order, in float; state (x1, x2, y1, y2) starts at zero. contracted: each
+/// "acc + b x" as one fused multiply-add (fmaf), as a compiler that contracts
+/// (GCC's default in GNU C mode, on a Cortex-M4F's vfma) builds CMSIS's source.
+std::vector<float> RunSosDf1Float32(const SosTable& sos, const std::vector<float>& x, bool contracted = false);
 
 /// Check of the coefficients a model was exported as, against the state space
 /// they came from. Frequencies: kTableCheckPoints log-spaced theta in
@@ -66,7 +68,7 @@ struct TableCheck {
   double zpk_error = 0.0;      ///< zpk, double
   double sos_error = 0.0;      ///< sections, double
   double sos_f32_error = 0.0;  ///< sections rounded to float32, frequency response
-  double run_f32_error = 0.0;  ///< float32 DF1 run against the double state space, / peak |y|
+  double run_f32_error = 0.0;  ///< float32 DF1 run against the double state space, / peak |y|: the larger of the plain and the contracted (fma) run
   /// The float32 coefficients checked (RoundSosToFloat32 of the sections): what
   /// a float header writes. Empty for CheckZpk.
   SosTable sos_f32;

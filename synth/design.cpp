@@ -132,6 +132,7 @@ DobDesign DesignDob(const DobModels& models, const SynthesisOptions& options, co
     d.message = b;
     return d;
   }
+  if (design.header) d.header = PlanHeader(*design.header, models.plant.Ts, d.modal, r.dob, d.parts);
   if (design.robustness) d.robust_hinf = AnalyzeLoopRobustness(models.plant, models.baseline, &r.dob, *design.robustness);
   d.status = DesignStatus::kOk;
   return d;

@@ -11,6 +11,7 @@
 #include "synth/dob_parts.h"
 #include "synth/float32_check.h"
 #include "synth/generalized_plant.h"
+#include "synth/header_plan.h"
 #include "synth/hinf_synthesis.h"
 #include "synth/options.h"
 #include "synth/robustness.h"
@@ -23,6 +24,8 @@ struct DesignOptions {
   /// With a family: the H-inf DOB's velocity loop on it (DobDesign::robust_hinf),
   /// what result.json's robust.hinf and `check`'s robust.hinf.* metrics hold.
   std::optional<Uncertainty> robustness;
+  /// With export options: the header's plan (DobDesign::header), checked with the design.
+  std::optional<ExportOptions> header;
 };
 
 /// How fast and how large the DOB itself is (result.json's conditioning.dob_*).
@@ -61,6 +64,7 @@ struct DobDesign {
   bool analyzed = false;  ///< analysis (and warnings) were computed
   DobSize size;           ///< of synthesis.dob
   std::optional<LoopRobustness> robust_hinf;  ///< with options.robustness
+  std::optional<HeaderPlan> header;           ///< with options.header
   /// What a reviewer should know about the verified design (AnalysisWarnings; with options.analyze).
   DesignWarnings warnings;
   double plant_s = 0.0, analysis_s = 0.0;  ///< wall times; analysis_s covers the float32 check too

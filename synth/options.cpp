@@ -40,6 +40,24 @@ void SynthesisOptions::Validate() const {
   if (!(memory_limit_mib >= 16 && memory_limit_mib <= 1048576)) bad("memory_limit_mib", "must be in [16, 1048576]");
 }
 
+void ExportOptions::Validate() const {
+  if (self_test_samples < 1 || self_test_samples > 4096)
+    throw std::invalid_argument("self_test_samples: must be in [1, 4096]");
+  if (max_rejected_samples < 0 || max_rejected_samples > 1000000)
+    throw std::invalid_argument("max_rejected_samples: must be in [0, 1e6] (0: a tenth of a second)");
+  if (reengage_samples < 0 || reengage_samples > 1000000)
+    throw std::invalid_argument("reengage_samples: must be in [0, 1e6] (0: half a second)");
+}
+
+namespace {
+int SamplesOf(int given, double seconds, double ts) {
+  return given > 0 ? given : std::max(1, static_cast<int>(std::lround(seconds / ts)));
+}
+}  // namespace
+
+int ExportOptions::MaxRejected(double ts) const { return SamplesOf(max_rejected_samples, kDefaultMaxRejectedS, ts); }
+int ExportOptions::Reengage(double ts) const { return SamplesOf(reengage_samples, kDefaultReengageS, ts); }
+
 const char* ToString(ConventionalTuning t) { return t == ConventionalTuning::kPaper ? "paper" : "disk_margin"; }
 
 bool ParseConventionalTuning(const std::string& text, ConventionalTuning* t) {

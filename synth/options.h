@@ -50,6 +50,40 @@ struct SynthesisOptions {
   void Validate() const;
 };
 
+/// Options of the generated C header (the spec's "export" object).
+struct ExportOptions {
+  bool double_precision = false;  ///< also emit a double-precision variant of the header
+  int self_test_samples = 32;     ///< length of the self-test vectors in the header
+  /// The fault guard's input range: |u|, |u_e| <= input_limit_u and |y_m| <=
+  /// input_limit_y, in the signals' own units ("input_limit": a number for both,
+  /// or {"u": .., "y_m": ..}). The default lies beyond any normalized actuator
+  /// command and any velocity in m/s, and far enough below float32's 3.4e38
+  /// that the bounded state cannot overflow; set it to the sensor's and the
+  /// mixer's real range to catch corrupt finite samples too.
+  double input_limit_u = kDefaultInputLimit, input_limit_y = kDefaultInputLimit;
+  static constexpr double kDefaultInputLimit = 1e4;
+  bool input_limit_given = false;  ///< "input_limit" is in the spec (else the default, and a warning)
+  bool source_file = false;       ///< also write <name>_dob.c, the one TU with the tables
+  /// Which SOS tables the header holds ("tables": a subset of "D1", "D2", "Q",
+  /// "Gn_inv"); a table that misses its float32 check is left out all the same.
+  bool table_d1 = true, table_d2 = true, table_q = true, table_gn_inv = true;
+  /// The fault guard's rejected-sample run: after this many rejected samples
+  /// in a row the DOB stops correcting (d_hat 0, inactive) instead of holding
+  /// a stale estimate. 0: kDefaultMaxRejectedS worth of samples.
+  int max_rejected_samples = 0;
+  static constexpr double kDefaultMaxRejectedS = 0.1;
+  /// Re-engaging after inactivity, the estimate fades in linearly over this
+  /// many samples from the steady state of the first valid inputs. 0:
+  /// kDefaultReengageS worth of samples.
+  int reengage_samples = 0;
+  static constexpr double kDefaultReengageS = 0.5;
+  /// The run and the fade at sample time ts (the defaults resolved, at least 1).
+  int MaxRejected(double ts) const;
+  int Reengage(double ts) const;
+  void Validate() const;          ///< throws std::invalid_argument("<key>: <reason>")
+};
+
+
 /// How the conventional DOB's tau is chosen (SimulationOptions::conventional_tuning).
 enum class ConventionalTuning {
   /// As the paper tuned it in flight: tau is raised until the DOB makes no plant

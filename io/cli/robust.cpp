@@ -27,7 +27,7 @@ struct Row {
   synth::LoopRobustness r;
 };
 
-void WriteModeMap(const Row& row, const std::string& path) {
+void WriteModeMap(const Row& row, const std::string& spec_name, const std::string& path) {
   io::Series st{"stable", {}, {}, 2, false, true}, un{"unstable", {}, {}, 1, false, true};
   for (const auto& p : row.r.modes) {
     io::Series& s = p.stable ? st : un;
@@ -37,7 +37,8 @@ void WriteModeMap(const Row& row, const std::string& path) {
   io::Panel panel{"log10 damping", {}, true, 0, 0, {}, false};
   if (!st.x.empty()) panel.series.push_back(st);
   if (!un.x.empty()) panel.series.push_back(un);
-  io::Figure f{"Flexible mode in series with G: " + row.controller + ", " + row.loop + " loop", "mode frequency (Hz)",
+  io::Figure f{"Flexible mode in series with G, " + spec_name + ": " + row.controller + ", " + row.loop + " loop",
+               "mode frequency (Hz)",
                true, {panel}, 900, 0};
   io::WriteSvg(f, path);
 }
@@ -153,7 +154,7 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
     for (const Controller& c : ctl) rows.push_back({c.name, loop, synth::AnalyzeLoopRobustness(m.plant, C, c.dob, u)});
   for (const Row& r : rows) {
     j[r.controller][r.loop] = io::LoopRobustnessJson(r.r, /*with_modes=*/true);
-    if (!r.r.modes.empty()) WriteModeMap(r, out.File("modes_" + r.controller + "_" + r.loop + ".svg").string());
+    if (!r.r.modes.empty()) WriteModeMap(r, l.spec.name, out.File("modes_" + r.controller + "_" + r.loop + ".svg").string());
     if (!r.r.family_stable) failing.push_back(r.controller + " (" + r.loop + " loop): " + [&] {
       std::string s;
       for (const auto& v : r.r.violations) s += (s.empty() ? "" : "; ") + v;

@@ -27,6 +27,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   timing.parse_s = Since(t0);
   synth::DesignOptions design;
   design.robustness = spec.uncertainty;  // robust.hinf, for `check`
+  design.header = spec.export_options;
   const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis, design);
   const synth::SynthesisResult& r = d.synthesis;
   timing.plant_s = d.plant_s;
@@ -45,8 +46,8 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   const synth::Float32Check& f32 = d.float32;
   const synth::DobLoops& loops = d.loops;
   const synth::DobAnalysis& an = d.analysis;
-  // Every exported coefficient is checked before anything is written.
-  const io::HeaderPlan plan = io::PlanHeader(spec, d.modal, r.dob, parts);
+  // Every exported coefficient was checked with the design, before anything is written.
+  const synth::HeaderPlan& plan = *d.header;
   const synth::DesignWarnings warnings = io::AllWarnings(d, &plan);
   if (strict && !warnings.empty()) {
     for (const auto& w : warnings) std::cerr << "hinfdob: warning [" << w.code << "]: " << w.message << "\n";
@@ -56,7 +57,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   }
   timing.total_s = Since(t0);
   const nlohmann::json j = io::ResultJson(spec, d, &plan, timing);
-  io::WriteBode(out, "plots", loops, r.dob);
+  io::WriteBode(out, "plots", loops, r.dob, spec.name);
   out.WriteText("result.json", j.dump(2) + "\n");
   if (r.lower_bound.ok) out.WriteText("lower_bound.csv", io::LowerBoundCsv(r.lower_bound));
   out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, plan, r.gamma, f32));

@@ -19,10 +19,6 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using lft::Complex;
 
-/// (I - A)^-1 is used for the steady-state reset only when the LU's reciprocal
-/// condition number is above this: closer to a pole at z = 1 the steady state
-/// of float32 inputs is not a number the recursion would hold.
-constexpr double kSteadyMinRcond = 1e-12;
 
 std::string Upper(std::string s) {
   for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -41,29 +37,6 @@ std::string G6(double v) {
 }
 
 
-// sum_k |A^k B| elementwise for one diagonal block of A (size 1 or 2, or all
-// of A when it is not modal); +inf when A is not stable or the sum does not
-// converge within the iteration budget. For the modal 2x2 blocks (a scaled
-// rotation, ||A^k|| = r^k) the tail bound |X_k| r / (1 - r) added at the end is
-// exact; for a dense A it is the asymptotic one.
-MatrixXd L1Sums(const MatrixXd& A, const MatrixXd& B) {
-  const double inf = std::numeric_limits<double>::infinity();
-  const lft::StateSpace blk(A, B, MatrixXd::Zero(0, A.rows()), MatrixXd::Zero(0, B.cols()), 1.0);
-  const double r = lft::SpectralRadius(blk);
-  if (!(r < 1.0)) return MatrixXd::Constant(B.rows(), B.cols(), inf);
-  MatrixXd X = B, S = B.cwiseAbs();
-  const double first = B.norm();
-  if (first == 0.0) return S;
-  const long budget = 1000000000L / static_cast<long>(A.rows() * A.rows() * B.cols());
-  for (long k = 0; k < budget; ++k) {
-    X = (A * X).eval();
-    S += X.cwiseAbs();
-    const double tail = X.norm() * r / (1.0 - r);
-    if (tail <= kL1TailTol * first) return (S.array() + tail).matrix();
-  }
-  return MatrixXd::Constant(B.rows(), B.cols(), inf);
-}
-
 }  // namespace
 
 // "%.9g" as a C float literal (always with a '.' or an exponent).
@@ -75,141 +48,53 @@ std::string F(double v) {
   return s + "f";
 }
 
-void SelfTestInput(int k, double* u, double* y_m) {
-  *u = 0.05 + 0.1 * std::sin(0.3 * k);
-  *y_m = -0.1 + 0.2 * std::cos(0.17 * k);
-}
 
-HeaderPlan PlanHeader(const Spec& spec, const lft::ModalRealization& modal, const lft::StateSpace& dob,
-                      const synth::DobParts& parts) {
-  HeaderPlan p;
-  p.modal = modal;
-  const lft::StateSpace& m = p.modal.ss;
-  const int n = static_cast<int>(m.order());
-  p.input_limit_u = spec.export_options.input_limit_u;
-  p.input_limit_y = spec.export_options.input_limit_y;
-  // Coefficient tables, each checked against its own state space.
-  const bool gn_filter = parts.Gn_inv.proper && parts.Gn_inv.stable;
-  const ExportOptions& x = spec.export_options;
-  const struct {
-    const char* tag;
-    const char* what;
-    const synth::SisoPart* part;
-    bool filter, requested;
-  } defs[] = {{"D1", "D1 (u_e -> d_hat)", &parts.D1, true, x.table_d1},
-              {"D2", "D2 (y_m -> d_hat) = Q Gn^-1", &parts.D2, true, x.table_d2},
-              {"Q", "Q = -D1", &parts.Q, true, x.table_q},
-              {"GN_INV", "Gn^-1 = -D1^-1 D2", &parts.Gn_inv, gn_filter, x.table_gn_inv}};
-  for (const auto& d : defs) {
-    ExportedPart e;
-    e.tag = d.tag;
-    e.what = d.what;
-    e.part = d.part;
-    e.filter = d.filter;
-    e.requested = d.requested;
-    if (d.filter) {
-      e.sos = lft::ZpkToSos(d.part->zpk);
-      e.check = lft::CheckTables(d.part->ss, d.part->zpk, e.sos);
-    } else if (!d.part->proper) {
-      // Only its zpk goes out (result.json): checked against -D2/D1 of the DOB itself.
-      e.check = lft::CheckZpk([&dob](Complex z) { return synth::GnInvAt(dob, z); }, d.part->zpk, "-D1^-1 D2");
-    } else {
-      const lft::FrequencyEvaluator ev(d.part->ss);
-      e.check = lft::CheckZpk([&ev](Complex z) { return ev(z)(0, 0); }, d.part->zpk, "the state space");
-    }
-    if (!e.check.ok && e.requested) {
-      const double err = std::max({e.check.zpk_error, e.check.sos_error, e.check.sos_f32_error, e.check.run_f32_error});
-      p.warnings.push_back({"table_omitted",
-                            "table " + e.tag + (e.filter ? " left out of the header: " : " (zpk in result.json) unverified: ") +
-                                e.check.why + "; the DOB's step is checked on its own",
-                            std::isfinite(err) ? std::optional<double>(err) : std::nullopt});
-    }
-    p.parts.push_back(std::move(e));
-  }
-  if (!x.input_limit_given) {
-    char b[220];
-    std::snprintf(b, sizeof b,
-                  "the fault guard uses the default input limit %g: it catches non-finite samples only; set "
-                  "export.input_limit to the mixer's and the sensor's range",
-                  ExportOptions::kDefaultInputLimit);
-    p.warnings.push_back({"default_input_limit", b, ExportOptions::kDefaultInputLimit});
-  }
-  // Fault guard: exact peak-to-peak bounds of each state for inputs within the limits.
-  p.x_bound = VectorXd::Zero(n);
-  std::vector<std::pair<int, int>> blocks;
-  if (p.modal.modal) {
-    for (int i = 0; i < p.modal.n_real; ++i) blocks.push_back({i, 1});
-    for (int k = 0; k < p.modal.n_pairs; ++k) blocks.push_back({p.modal.n_real + 2 * k, 2});
-  } else if (n > 0) {
-    blocks.push_back({0, n});
-  }
-  for (const auto& [s0, sz] : blocks) {
-    const MatrixXd S = L1Sums(m.A.block(s0, s0, sz, sz), m.B.middleRows(s0, sz));
-    for (int i = 0; i < sz; ++i)
-      p.x_bound(s0 + i) = kStateBoundMargin * (S(i, 0) * p.input_limit_u + S(i, 1) * p.input_limit_y);
-  }
-  const double lf = 1.0 / (1.0 + m.D(0, 0));
-  p.d_hat_bound = std::max(1.0, std::abs(lf)) *
-                  ((n > 0 ? m.C.cwiseAbs().row(0).dot(p.x_bound) : 0.0) + std::abs(m.D(0, 0)) * p.input_limit_u +
-                   std::abs(m.D(0, 1)) * p.input_limit_y);
-  if (n > 0) {
-    const Eigen::FullPivLU<MatrixXd> lu(MatrixXd::Identity(n, n) - m.A);
-    p.steady_available = lu.rcond() > kSteadyMinRcond;
-    if (p.steady_available) {
-      p.xss_u = lu.solve(m.B.col(0));
-      p.xss_y = lu.solve(m.B.col(1));
-    }
-    const lft::StateSpace rec(m.A - lf * m.B.col(0) * m.C, m.B, m.C, m.D, m.Ts);
-    p.recursion_radius = lft::SpectralRadius(rec);
-  } else {
-    p.steady_available = true;
-  }
-  // Multiply-adds: output C x + D [u; y] (n + 2), update per 1x1 block 3, per
-  // 2x2 block 8 (4 for the block, 4 for B); dense: n^2 + 2n.
-  p.macs_per_step = n + 2 + (p.modal.modal ? 3 * p.modal.n_real + 8 * p.modal.n_pairs : n * n + 2 * n);
-  return p;
-}
+namespace {
 
-std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamma, const synth::Float32Check& f32,
-                           bool f64) {
-  // stem: every identifier starts with it; the double variant can be included beside the float one.
-  const std::string nm = spec.name + (f64 ? "_dob_f64" : "_dob"), NM = Upper(nm);
-  const std::string T = f64 ? "double" : "float";
-  const double big = f64 ? std::numeric_limits<double>::max() : static_cast<double>(std::numeric_limits<float>::max());
-  auto F = [f64, big](double v) {
+// What every emitter needs: the names, the type, the literal writer.
+struct Ctx {
+  const Spec& spec;
+  const HeaderPlan& plan;
+  bool f64;
+  std::string nm, NM, T;
+  std::string S;  // "<nm>_state *s"
+  int n = 0, n1 = 1;
+  std::string Lit(double v) const {
+    const double big = f64 ? std::numeric_limits<double>::max() : static_cast<double>(std::numeric_limits<float>::max());
     v = std::clamp(v, -big, big);  // bounds of +inf become the type's largest value
     if (!f64) return io::F(v);
     std::string s = G17(v);
     if (s.find_first_of(".eE") == std::string::npos) s += ".0";
     return s;
-  };
-  const lft::ModalRealization& md = plan.modal;
-  const lft::StateSpace& m = md.ss;
-  const int n = static_cast<int>(m.order()), n1 = std::max(1, n);
-  const double d1 = m.D(0, 0), d2 = m.D(0, 1);
-  // The steady state the float recursion holds: from the coefficients as rounded.
-  VectorXd xss_u = plan.xss_u, xss_y = plan.xss_y;
-  if (!f64 && plan.steady_available && n > 0) {
-    const Eigen::FullPivLU<MatrixXd> lu(MatrixXd::Identity(n, n) - lft::RoundToFloat32(m.A));
-    const MatrixXd Bf = lft::RoundToFloat32(m.B);
-    xss_u = lu.solve(Bf.col(0));
-    xss_y = lu.solve(Bf.col(1));
   }
+  std::string Fn(const std::string& f) const { return nm + "_" + f; }
+  std::string M(const std::string& m) const { return NM + "_" + m; }
+};
+
+std::string Hex32(uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "0x%08Xu", v);
+  return b;
+}
+
+void EmitBanner(std::ostringstream& o, const Ctx& c, double gamma, const synth::Float32Check& f32) {
+  const HeaderPlan& plan = c.plan;
+  const lft::ModalRealization& md = plan.modal;
   const double rec_tau = plan.recursion_radius > 0 && plan.recursion_radius < 1
-                             ? -spec.sample_time / std::log(plan.recursion_radius)
+                             ? -c.spec.sample_time / std::log(plan.recursion_radius)
                              : std::numeric_limits<double>::infinity();
-  std::ostringstream o;
-  o << "/* " << nm << ".h: GENERATED by hinfdob " << HINFDOB_VERSION << ", DO NOT EDIT.\n"
+  o << "/* " << c.nm << ".h: GENERATED by hinfdob " << HINFDOB_VERSION << ", DO NOT EDIT.\n"
     << " *\n"
-    << " * spec sha256   " << spec.sha256 << "\n"
-    << " * sample time   " << G17(spec.sample_time) << " s\n"
+    << " * design        " << c.spec.name << " (" << c.spec.channel << " channel)\n"
+    << " * spec sha256   " << c.spec.sha256 << "\n"
+    << " * sample time   " << G17(c.spec.sample_time) << " s\n"
     << " * gamma         " << G17(gamma) << " (verified closed-loop H-inf norm, double precision)\n";
   if (md.modal)
     o << " * realization   real modal form: " << md.n_real << " 1x1 blocks, then " << md.n_pairs
       << " 2x2 [s w; -w s] blocks, states scaled so |B_i| = |C_i|\n";
   else
     o << " * realization   balanced dense A (the modal basis was too ill-conditioned)\n";
-  o << " * cost          " << plan.macs_per_step << " multiply-adds per step\n"
+  o << " * cost          " << plan.macs_per_step << " multiplies per step (C x once, kept in the state)\n"
     << " * signals       inputs u (baseline controller output this sample) and y_m (measurement);\n"
     << " *               output d_hat; the plant gets u_e = u - d_hat. The DOB itself is\n"
     << " *               d_hat = D1 u_e + D2 y_m.\n"
@@ -217,8 +102,12 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
     << " *               " << (f32.stable ? "stable" : "UNSTABLE") << ", spectral radius " << G6(f32.spectral_radius)
     << ", gamma " << G6(f32.gamma) << " (relative change " << G6(f32.gamma_rel_change) << "),\n"
     << " *               largest DOB pole shift " << G6(f32.max_pole_shift) << "\n"
+    << " * arithmetic    the functions are compiled without floating-point contraction (no fused\n"
+    << " *               multiply-add: GCC's optimize(\"fp-contract=off\"), clang's FP_CONTRACT OFF),\n"
+    << " *               the operation order the float32 checks ran\n"
     << " * tables        second-order sections checked against their state spaces on " << lft::kTableCheckPoints
-    << " frequencies:\n";
+    << " frequencies\n"
+    << " *               (float32 DF1 runs checked with and without fused multiply-adds):\n";
   for (const ExportedPart& e : plan.parts) {
     if (!e.filter) continue;
     o << " *               " << e.tag << ": ";
@@ -230,145 +119,182 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
     else
       o << "NOT WRITTEN: " << e.check.why << "\n";
   }
-  o << " * precision     " << T << (f64 ? " (double-precision variant; the float32 check above is for the float header)" : "") << "\n"
+  o << " *               CMSIS-DSP's arm_biquad_cascade_df1_f32 keeps 4 x SECTIONS floats of state\n"
+    << " *               per table (pState), and takes the table as pCoeffs as written here.\n"
+    << " * precision     " << c.T << (c.f64 ? " (double-precision variant; the float32 check above is for the float header)" : "")
+    << "\n"
     << " *\n"
-    << " * Use: in EXACTLY ONE C file, #define " << NM << "_IMPLEMENTATION before including this header;\n"
+    << " * Use: in EXACTLY ONE C file, #define " << c.M("IMPLEMENTATION") << " before including this header;\n"
     << " * every other file includes it plainly (declarations only).\n"
     << " *\n"
-    << " * Unsaturated actuator: d_hat = " << nm << "_step(&s, u, y_m); send u - d_hat.\n"
+    << " * Unsaturated actuator: d_hat = " << c.Fn("step") << "(&s, u, y_m); send u - d_hat.\n"
     << " * Saturating actuator (two phases; the state must see what the mixer applied):\n"
-    << " *   d_hat = " << nm << "_output(&s, u, y_m);  u_e = saturate(u - d_hat);\n"
-    << " *   " << nm << "_update(&s, u_e, y_m);\n"
-    << " * Engaging in flight: d0 = " << nm << "_reset_steady(&s, u_e_now, y_m_now) starts at the DOB's\n"
+    << " *   d_hat = " << c.Fn("output") << "(&s, u, y_m);  u_e = saturate(u - d_hat);\n"
+    << " *   " << c.Fn("update") << "(&s, u_e, y_m);\n"
+    << " *   The pair reads and writes the state across the mixer call: call both from the\n"
+    << " *   same task (or guard the state), never one of them from an interrupt.\n"
+    << " * Engaging in flight: d0 = " << c.Fn("reset_steady") << "(&s, u_e_now, y_m_now) starts at the DOB's\n"
     << " *   steady state (d_hat = d0); add d0 to the baseline's integrator in the same sample,\n"
     << " *   so that u - d_hat, the command, does not jump.\n"
-    << " * Faults: a non-finite input or |u|, |u_e| > " << G6(plan.input_limit_u) << ", |y_m| > " << G6(plan.input_limit_y)
-    << " rejects the sample\n"
-    << " *   (state held, the last d_hat returned, faults + 1); a state that leaves its bound\n"
-    << " *   (" << G6(kStateBoundMargin) << " x its exact peak for inputs within the limits) or is non-finite resets it\n"
-    << " *   (d_hat = 0, faults + 1). Do not build with -ffinite-math-only / -ffast-math: the\n"
-    << " *   guards rely on NaN comparing false.\n"
+    << " * Fault guard (docs/header.md has its state diagram):\n"
+    << " *   - a non-finite u, u_e or y_m, an applied u_e beyond " << G6(plan.input_limit_u) << " or |y_m| > "
+    << G6(plan.input_limit_y) << " rejects the\n"
+    << " *     sample: the state is held, the last d_hat returned, faults + 1, HEALTH_REJECTED;\n"
+    << " *   - a finite u (or _step's u - d_hat) beyond " << G6(plan.input_limit_u)
+    << " is clamped to it (ordinary saturation:\n"
+    << " *     HEALTH_CLAMPED, not a fault);\n"
+    << " *   - " << plan.max_rejected << " rejected samples in a row: the DOB stops correcting (d_hat 0, HEALTH_INACTIVE)\n"
+    << " *     and re-engages on the first valid inputs from their steady state, its estimate fading\n"
+    << " *     in over " << plan.reengage << " samples (HEALTH_REENGAGED);\n"
+    << " *   - a state that leaves its bound (" << G6(synth::kStateBoundMargin)
+    << " x its exact peak for inputs within the limits) or\n"
+    << " *     turns non-finite restarts from the steady state of the current inputs (faults + 1,\n"
+    << " *     HEALTH_RESTARTED);\n"
+    << " *   - no function returns a non-finite value or one beyond D_HAT_BOUND.\n"
+    << " *   Do not build with -ffinite-math-only / -ffast-math: the guards rely on NaN comparing false.\n"
+    << " * Rate: " << c.Fn("check_rate") << "(dt) is 1 when the call period dt is within "
+    << G6(100 * synth::kRateRelTol) << " % of TS.\n"
+    << " * Identity: " << c.M("SPEC_SHA256") << ", " << c.M("GENERATOR_VERSION") << "; " << c.Fn("tables_crc32")
+    << "() == " << c.M("TABLE_CRC32") << "\n"
+    << " *   at start-up checks the coefficients in memory.\n"
     << " * Windup: the recursion _step runs (A - B_u C / (1 + D1(inf))) has spectral radius "
     << G6(plan.recursion_radius) << "\n"
     << " *   (time constant " << G6(rec_tau) << " s): under saturation use the two-phase form.\n"
     << " * C99, no allocation, no libc beyond <stdint.h>/<string.h>.\n"
     << " */\n";
-  o << "#ifndef " << NM << "_H\n#define " << NM << "_H\n\n#include <stdint.h>\n#include <string.h>\n\n";
-  o << "#define " << NM << "_N " << n << "\n";
+}
+
+void EmitMacros(std::ostringstream& o, const Ctx& c) {
+  const HeaderPlan& plan = c.plan;
+  const lft::ModalRealization& md = plan.modal;
+  const lft::StateSpace& m = md.ss;
+  o << "#define " << c.M("N") << " " << c.n << "\n";
   if (md.modal) {
-    o << "#define " << NM << "_N_REAL " << md.n_real << "   /* states [0, N_REAL): 1x1 blocks */\n";
-    o << "#define " << NM << "_N_PAIRS " << md.n_pairs << "  /* then 2x2 blocks [s w; -w s] */\n";
+    o << "#define " << c.M("N_REAL") << " " << md.n_real << "   /* states [0, N_REAL): 1x1 blocks */\n";
+    o << "#define " << c.M("N_PAIRS") << " " << md.n_pairs << "  /* then 2x2 blocks [s w; -w s] */\n";
   }
-  o << "#define " << NM << "_TS " << F(spec.sample_time) << "\n";
+  o << "#define " << c.M("TS") << " " << c.Lit(c.spec.sample_time) << "\n";
+  o << "#define " << c.M("SPEC_SHA256") << " \"" << c.spec.sha256 << "\"\n";
+  o << "#define " << c.M("GENERATOR_VERSION") << " \"" << HINFDOB_VERSION << "\"\n";
+  o << "/* CRC-32 of every coefficient array, as " << c.Fn("tables_crc32") << "() computes it */\n";
+  o << "#define " << c.M("TABLE_CRC32") << " " << Hex32(c.f64 ? plan.crc32_f64 : plan.crc32_f32) << "\n";
   o << "/* 1/(1 + D1(inf)): d_hat = (C x + D1(inf) u + D2(inf) y_m) * LOOP_FACTOR */\n";
-  o << "#define " << NM << "_LOOP_FACTOR " << F(1.0 / (1.0 + d1)) << "\n";
-  o << "#define " << NM << "_INPUT_LIMIT_U " << F(plan.input_limit_u) << "\n";
-  o << "#define " << NM << "_INPUT_LIMIT_Y_M " << F(plan.input_limit_y) << "\n";
-  o << "#define " << NM << "_D_HAT_BOUND " << F(plan.d_hat_bound) << "\n";
-  o << "#define " << NM << "_MACS_PER_STEP " << plan.macs_per_step << "\n";
-  o << "#define " << NM << "_HAS_RESET_STEADY " << (plan.steady_available ? 1 : 0) << "\n";
+  o << "#define " << c.M("LOOP_FACTOR") << " " << c.Lit(1.0 / (1.0 + m.D(0, 0))) << "\n";
+  o << "#define " << c.M("INPUT_LIMIT_U") << " " << c.Lit(plan.input_limit_u) << "\n";
+  o << "#define " << c.M("INPUT_LIMIT_Y_M") << " " << c.Lit(plan.input_limit_y) << "\n";
+  o << "#define " << c.M("INPUT_LIMIT_GIVEN") << " " << (plan.input_limit_given ? 1 : 0)
+    << (plan.input_limit_given ? "" : "  /* the default: the guard screens non-finite values only */") << "\n";
+  o << "#define " << c.M("D_HAT_BOUND") << " " << c.Lit(plan.d_hat_bound) << "\n";
+  o << "#define " << c.M("MACS_PER_STEP") << " " << plan.macs_per_step << "\n";
+  o << "#define " << c.M("MAX_REJECTED") << " " << plan.max_rejected << "u  /* rejected samples in a row before inactive */\n";
+  o << "#define " << c.M("REENGAGE_SAMPLES") << " " << plan.reengage << "u  /* fade-in after re-engaging */\n";
+  o << "#define " << c.M("HAS_RESET_STEADY") << " " << (plan.steady_available ? 1 : 0) << "\n";
+  o << "/* health flags (" << c.Fn("health") << "): sticky until " << c.Fn("health_clear") << " */\n"
+    << "#define " << c.M("HEALTH_REJECTED") << " 0x01u   /* an input sample was rejected */\n"
+    << "#define " << c.M("HEALTH_RESTARTED") << " 0x02u  /* the state was restarted from the steady state */\n"
+    << "#define " << c.M("HEALTH_INACTIVE") << " 0x04u   /* the DOB stopped correcting (too many rejected samples) */\n"
+    << "#define " << c.M("HEALTH_CLAMPED") << " 0x08u    /* a command beyond INPUT_LIMIT_U was clamped */\n"
+    << "#define " << c.M("HEALTH_REENGAGED") << " 0x10u  /* it re-engaged after being inactive */\n";
   for (const ExportedPart& e : plan.parts) {
     if (e.tag == "GN_INV") {
       const bool gn_ok = e.filter;
       o << "/* Gn^-1 = -D1^-1 D2 is " << (e.part->proper ? "proper" : "IMPROPER") << " and "
         << (e.part->stable ? "stable" : "UNSTABLE") << (gn_ok ? "" : ": not exported as a filter; use Q Gn^-1 = D2")
         << " */\n";
-      o << "#define " << NM << "_GN_INV_PROPER " << (e.part->proper ? 1 : 0) << "\n";
-      o << "#define " << NM << "_GN_INV_USABLE " << (gn_ok ? 1 : 0) << "\n";
+      o << "#define " << c.M("GN_INV_PROPER") << " " << (e.part->proper ? 1 : 0) << "\n";
+      o << "#define " << c.M("GN_INV_USABLE") << " " << (gn_ok ? 1 : 0) << "\n";
     }
-    o << "#define " << NM << "_HAS_" << e.tag << "_SOS " << (e.written() ? 1 : 0) << "\n";
+    o << "#define " << c.M("HAS_" + e.tag + "_SOS") << " " << (e.written() ? 1 : 0) << "\n";
     if (!e.written()) continue;
-    o << "#define " << NM << "_" << e.tag << "_STABLE " << (e.part->stable ? 1 : 0) << "\n";
-    o << "#define " << NM << "_" << e.tag << "_SECTIONS " << e.sos.size() << "\n";
+    o << "#define " << c.M(e.tag + "_STABLE") << " " << (e.part->stable ? 1 : 0) << "\n";
+    o << "#define " << c.M(e.tag + "_SECTIONS") << " " << e.sos.size() << "\n";
   }
-  const int ns = spec.export_options.self_test_samples;
-  o << "#define " << NM << "_SELF_TEST_N " << ns << "\n\n";
-  o << "typedef struct {\n  " << T << " x[" << n1 << "];\n  " << T
-    << " d_hat;       /* the last estimate, returned again for a rejected sample */\n"
-    << "  uint32_t faults; /* rejected samples and state resets since the last reset */\n} " << nm << "_state;\n\n";
+  o << "#define " << c.M("SELF_TEST_N") << " " << c.spec.export_options.self_test_samples << "\n\n";
+}
+
+void EmitDeclarations(std::ostringstream& o, const Ctx& c) {
+  const std::string& T = c.T;
+  o << "typedef struct {\n"
+    << "  " << T << " x[" << c.n1 << "];\n"
+    << "  " << T << " cx;          /* C x of the state: computed once per step, read by _output */\n"
+    << "  " << T << " d_hat;       /* the last estimate returned */\n"
+    << "  uint32_t faults;   /* rejected samples and restarts since _reset */\n"
+    << "  uint32_t health;   /* HEALTH_* flags, sticky until _health_clear */\n"
+    << "  uint32_t rejected_run; /* rejected samples in a row */\n"
+    << "  uint32_t fade;     /* fade-in samples left after re-engaging */\n"
+    << "  uint8_t active;    /* 1: correcting; 0: inactive (d_hat 0) */\n"
+    << "  uint8_t held;      /* _output rejected this sample: _update holds the state */\n"
+    << "} " << c.nm << "_state;\n\n";
   o << "#ifdef __cplusplus\nextern \"C\" {\n#endif\n";
-  o << "/* Zero state, zero faults. */\n";
-  o << "void " << nm << "_reset(" << nm << "_state *s);\n";
-  if (plan.steady_available) {
-    o << "/* The steady state for constant inputs u_e0 (applied command) and y_m0; returns its d_hat. */\n";
-    o << T << " " << nm << "_reset_steady(" << nm << "_state *s, " << T << " u_e0, " << T << " y_m0);\n";
+  o << "/* Zero state, active, no faults, no health flags. */\n";
+  o << "void " << c.Fn("reset") << "(" << c.S << ");\n";
+  if (c.plan.steady_available) {
+    o << "/* The steady state for constant inputs u_e0 (applied command) and y_m0; returns its d_hat.\n"
+      << " * Keeps faults and health. */\n";
+    o << T << " " << c.Fn("reset_steady") << "(" << c.S << ", " << T << " u_e0, " << T << " y_m0);\n";
   }
   o << "/* d_hat for this sample from u (baseline output) and y_m, before the command is final. */\n";
-  o << T << " " << nm << "_output(const " << nm << "_state *s, " << T << " u, " << T << " y_m);\n";
+  o << T << " " << c.Fn("output") << "(" << c.S << ", " << T << " u, " << T << " y_m);\n";
   o << "/* Advances the state with the command the actuator really got and this sample's y_m. */\n";
-  o << "void " << nm << "_update(" << nm << "_state *s, " << T << " u_e_applied, " << T << " y_m);\n";
+  o << "void " << c.Fn("update") << "(" << c.S << ", " << T << " u_e_applied, " << T << " y_m);\n";
   o << "/* _output then _update with u_e = u - d_hat: for an actuator that does not saturate. */\n";
-  o << T << " " << nm << "_step(" << nm << "_state *s, " << T << " u, " << T << " y_m);\n\n";
+  o << T << " " << c.Fn("step") << "(" << c.S << ", " << T << " u, " << T << " y_m);\n";
+  o << "/* HEALTH_* flags raised since the last _health_clear (or _reset). */\n";
+  o << "uint32_t " << c.Fn("health") << "(const " << c.S << ");\n";
+  o << "void " << c.Fn("health_clear") << "(" << c.S << ");\n";
+  o << "/* 1 while the DOB corrects, 0 while inactive. */\n";
+  o << "int " << c.Fn("active") << "(const " << c.S << ");\n";
+  o << "/* 1 when the period dt (s) the functions are called at is within the design's tolerance of TS. */\n";
+  o << "int " << c.Fn("check_rate") << "(" << T << " dt);\n";
+  o << "/* CRC-32 of the coefficient arrays in memory; equals TABLE_CRC32 unless they are corrupted. */\n";
+  o << "uint32_t " << c.Fn("tables_crc32") << "(void);\n\n";
   o << "/* Second-order sections, CMSIS-DSP biquad order {b0, b1, b2, a1, a2} with a1, a2 NEGATED\n"
     << " * (y = b0 x + b1 x1 + b2 x2 + a1 y1 + a2 y2); pairing and order as scipy's zpk2sos. */\n";
-  for (const ExportedPart& e : plan.parts) {
+  for (const ExportedPart& e : c.plan.parts) {
     if (!e.written()) continue;
     o << "/* " << e.what << (e.part->stable ? "" : " -- UNSTABLE: poles outside the unit circle") << " */\n";
-    o << "extern const " << T << " " << nm << "_" << e.tag << "_sos[" << std::max<size_t>(1, e.sos.size()) << "][5];\n";
+    o << "extern const " << T << " " << c.Fn(e.tag + "_sos") << "[" << std::max<size_t>(1, e.sos.size()) << "][5];\n";
   }
+  const int ns = c.spec.export_options.self_test_samples;
   o << "/* Self test: from _reset, _step(u[k], y_m[k]) gives d_hat[k] (computed in double;\n"
     << " * compare with a tolerance of ~1e-5 relative to max |d_hat|). */\n";
-  for (const char* v : {"u", "y_m", "d_hat"})
-    o << "extern const " << T << " " << nm << "_self_test_" << v << "[" << ns << "];\n";
-  o << "#ifdef __cplusplus\n}\n#endif\n\n#endif /* " << NM << "_H */\n\n";
+  for (const char* v : {"u", "y_m", "d_hat"}) o << "extern const " << T << " " << c.Fn(std::string("self_test_") + v) << "[" << ns << "];\n";
+  o << "#ifdef __cplusplus\n}\n#endif\n\n";
+}
 
-  // ---------------------------------------------------------------- implementation
-  o << "#if defined(" << NM << "_IMPLEMENTATION) && !defined(" << NM << "_IMPLEMENTED)\n#define " << NM
-    << "_IMPLEMENTED\n\n";
-  auto arr = [&](const std::string& name, const VectorXd& a) {
-    o << "static const " << T << " " << nm << "_" << name << "[" << std::max<Eigen::Index>(1, a.size()) << "] = {";
-    if (a.size() == 0) o << F(0.0);
-    for (Eigen::Index i = 0; i < a.size(); ++i) o << (i ? ", " : "") << F(a(i));
-    o << "};\n";
-  };
-  if (md.modal) {
-    VectorXd ar(md.n_real), ps(md.n_pairs), pw(md.n_pairs);
-    for (int i = 0; i < md.n_real; ++i) ar(i) = m.A(i, i);
-    for (int k = 0; k < md.n_pairs; ++k) {
-      const int j = md.n_real + 2 * k;
-      ps(k) = m.A(j, j);
-      pw(k) = m.A(j, j + 1);
+void EmitArrays(std::ostringstream& o, const Ctx& c) {
+  const std::vector<synth::CoefficientArray>& arrays = c.f64 ? c.plan.arrays_f64 : c.plan.arrays_f32;
+  for (const synth::CoefficientArray& a : arrays) {
+    if (!a.comment.empty()) o << "/* " << a.comment << " */\n";
+    if (a.columns == 5) {
+      const size_t rows = a.values.size() / 5;
+      o << "const " << c.T << " " << c.Fn(a.name) << "[" << std::max<size_t>(1, rows) << "][5] = {";
+      for (size_t k = 0; k < rows; ++k) {
+        o << (k ? ",\n    " : "\n    ") << "{";
+        for (int j = 0; j < 5; ++j) o << (j ? ", " : "") << c.Lit(a.values[5 * k + j]);
+        o << "}";
+      }
+      if (rows == 0) o << "{" << c.Lit(0.0) << ", " << c.Lit(0.0) << ", " << c.Lit(0.0) << ", " << c.Lit(0.0) << ", " << c.Lit(0.0) << "}";
+      o << "};\n";
+    } else {
+      o << "static const " << c.T << " " << c.Fn(a.name) << "[" << std::max<size_t>(1, a.values.size()) << "] = {";
+      if (a.values.empty()) o << c.Lit(0.0);
+      for (size_t i = 0; i < a.values.size(); ++i) o << (i ? ", " : "") << c.Lit(a.values[i]);
+      o << "};\n";
     }
-    o << "/* x+ = A x + B_u u_e + B_y y_m, A = diag(a_real, [s w; -w s] per pair); d_hat = C x + D [u_e; y_m] */\n";
-    arr("a_real", ar);
-    arr("pair_s", ps);
-    arr("pair_w", pw);
-  } else {
-    o << "/* x+ = A x + B_u u_e + B_y y_m (A row-major); d_hat = C x + D [u_e; y_m] */\n";
-    o << "static const " << T << " " << nm << "_A[" << std::max<Eigen::Index>(1, m.A.size()) << "] = {";
-    if (n == 0) o << F(0.0);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) o << ((i || j) ? ", " : "") << F(m.A(i, j));
-    o << "};\n";
-  }
-  arr("B_u", n > 0 ? VectorXd(m.B.col(0)) : VectorXd());
-  arr("B_y", n > 0 ? VectorXd(m.B.col(1)) : VectorXd());
-  arr("C", n > 0 ? VectorXd(m.C.row(0).transpose()) : VectorXd());
-  arr("D", (VectorXd(2) << d1, d2).finished());
-  o << "/* fault guard: |x_i| <= x_bound[i] for every input sequence within the limits (x " << G6(kStateBoundMargin)
-    << ") */\n";
-  arr("x_bound", plan.x_bound);
-  if (plan.steady_available) {
-    o << "/* steady state for constant inputs: x = xss_u u_e + xss_y y_m, (I - A)^-1 B */\n";
-    arr("xss_u", n > 0 ? xss_u : VectorXd());
-    arr("xss_y", n > 0 ? xss_y : VectorXd());
   }
   o << "\n";
-  for (const ExportedPart& e : plan.parts) {
-    if (!e.written()) continue;
-    o << "const " << T << " " << nm << "_" << e.tag << "_sos[" << std::max<size_t>(1, e.sos.size()) << "][5] = {";
-    const lft::SosTable& t = f64 ? e.sos : e.check.sos_f32;  // float: the coefficients the check ran
-    for (size_t k = 0; k < t.size(); ++k)
-      o << (k ? ",\n    " : "\n    ") << "{" << F(t[k][0]) << ", " << F(t[k][1]) << ", " << F(t[k][2]) << ", "
-        << F(-t[k][3]) << ", " << F(-t[k][4]) << "}";
-    if (e.sos.empty()) o << "{" << F(0.0) << ", " << F(0.0) << ", " << F(0.0) << ", " << F(0.0) << ", " << F(0.0) << "}";
-    o << "};\n";
-  }
-  // self-test vectors: the double modal DOB from rest, algebraic loop solved
+}
+
+void EmitSelfTest(std::ostringstream& o, const Ctx& c) {
+  // the double modal DOB from rest, algebraic loop solved
+  const lft::StateSpace& m = c.plan.modal.ss;
+  const double d1 = m.D(0, 0), d2 = m.D(0, 1);
+  const int ns = c.spec.export_options.self_test_samples;
   std::vector<double> us(ns), ys(ns), ds(ns);
-  VectorXd x = VectorXd::Zero(n);
+  VectorXd x = VectorXd::Zero(c.n);
   for (int k = 0; k < ns; ++k) {
-    SelfTestInput(k, &us[k], &ys[k]);
+    synth::SelfTestInput(k, &us[k], &ys[k]);
     const double dh = ((m.C * x)(0) + d1 * us[k] + d2 * ys[k]) / (1.0 + d1);
     ds[k] = dh;
     const Eigen::Vector2d in(us[k] - dh, ys[k]);
@@ -377,81 +303,181 @@ std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamm
     x.swap(xn);
   }
   auto vec = [&](const std::string& name, const std::vector<double>& v) {
-    o << "const " << T << " " << nm << "_self_test_" << name << "[" << ns << "] = {";
-    for (int k = 0; k < ns; ++k) o << (k ? ", " : "") << F(v[k]);
+    o << "const " << c.T << " " << c.Fn("self_test_" + name) << "[" << ns << "] = {";
+    for (int k = 0; k < ns; ++k) o << (k ? ", " : "") << c.Lit(v[k]);
     o << "};\n";
   };
   vec("u", us);
   vec("y_m", ys);
   vec("d_hat", ds);
-  const std::string S = nm + "_state *s";
-  const std::string in_range = nm + "_in_range";
-  const std::string inputs_ok = nm + "_inputs_ok";
-  o << "\n/* |v| <= lim, false for NaN (every comparison with NaN is false): no <math.h> needed. */\n"
+}
+
+// The functions: the guard's helpers, then reset, reset_steady, output, update, step, health, rate, CRC.
+void EmitFunctions(std::ostringstream& o, const Ctx& c) {
+  const HeaderPlan& plan = c.plan;
+  const lft::ModalRealization& md = plan.modal;
+  const std::string& T = c.T;
+  const std::string& S = c.S;
+  const int n = c.n;
+  const std::string in_range = c.Fn("in_range"), clamp = c.Fn("clamp_cmd"), steady = c.Fn("set_steady"),
+                    restart = c.Fn("restart"), reject = c.Fn("reject"), held = c.Fn("held");
+  auto m = [&](const std::string& s) { return c.M(s); };
+  o << "\n#if defined(__clang__)\n#pragma STDC FP_CONTRACT OFF\n#elif defined(__GNUC__)\n#pragma GCC push_options\n"
+    << "#pragma GCC optimize(\"fp-contract=off\")\n#endif\n\n";
+  o << "/* |v| <= lim, false for NaN (every comparison with NaN is false): no <math.h> needed. */\n"
     << "static int " << in_range << "(" << T << " v, " << T << " lim) { return v >= -lim && v <= lim; }\n"
-    << "/* a command (u or u_e) and a measurement within the fault guard's limits */\n"
-    << "static int " << inputs_ok << "(" << T << " cmd, " << T << " y_m) {\n  return " << in_range << "(cmd, " << NM
-    << "_INPUT_LIMIT_U) && " << in_range << "(y_m, " << NM << "_INPUT_LIMIT_Y_M);\n}\n\n";
-  o << "void " << nm << "_reset(" << S << ") { memset(s, 0, sizeof *s); }\n\n";
-  // C x + D [a; b]
-  auto dot_c = [&](const std::string& a, const std::string& b) {
-    std::string r = "  " + T + " d = " + nm + "_D[0] * " + a + " + " + nm + "_D[1] * " + b + ";\n";
-    if (n > 0) r += "  int i;\n  for (i = 0; i < " + std::to_string(n) + "; ++i) d += " + nm + "_C[i] * s->x[i];\n";
-    return r;
-  };
-  if (plan.steady_available) {
-    o << T << " " << nm << "_reset_steady(" << S << ", " << T << " u_e0, " << T << " y_m0) {\n";
-    o << "  " << nm << "_reset(s);\n";
-    o << "  if (!" << inputs_ok << "(u_e0, y_m0)) {\n    s->faults = 1u;\n    return s->d_hat;\n  }\n";
-    o << "  {\n";
-    if (n > 0)
-      o << "    int k;\n    for (k = 0; k < " << n << "; ++k) s->x[k] = " << nm << "_xss_u[k] * u_e0 + " << nm
-        << "_xss_y[k] * y_m0;\n";
-    o << "  }\n  {\n" << dot_c("u_e0", "y_m0") << "  s->d_hat = d;\n  }\n  return s->d_hat;\n}\n\n";
+    << "/* a finite command beyond the limit, clamped to it (ordinary saturation) */\n"
+    << "static " << T << " " << clamp << "(" << S << ", " << T << " v) {\n"
+    << "  if (v > " << m("INPUT_LIMIT_U") << ") { s->health |= " << m("HEALTH_CLAMPED") << "; return " << m("INPUT_LIMIT_U") << "; }\n"
+    << "  if (v < -" << m("INPUT_LIMIT_U") << ") { s->health |= " << m("HEALTH_CLAMPED") << "; return -" << m("INPUT_LIMIT_U") << "; }\n"
+    << "  return v;\n}\n"
+    << "/* v finite (v - v is 0 only for a finite v) */\n"
+    << "static int " << c.Fn("finite") << "(" << T << " v) { return v - v == " << c.Lit(0.0) << "; }\n\n";
+  // C x of the state into s->cx
+  std::string cx = "  {\n    " + T + " acc = " + c.Lit(0.0) + ";\n";
+  if (n > 0) cx += "    int i;\n    for (i = 0; i < " + std::to_string(n) + "; ++i) acc += " + c.Fn("C") + "[i] * s->x[i];\n";
+  cx += "    s->cx = acc;\n  }\n";
+  o << "void " << c.Fn("reset") << "(" << S << ") {\n  memset(s, 0, sizeof *s);\n  s->active = 1u;\n}\n\n";
+  // the steady state of constant inputs (zero state without one), its C x and d_hat
+  o << "/* the state at rest for constant inputs (zero without a steady state), its C x and d_hat */\n"
+    << "static void " << steady << "(" << S << ", " << T << " u_e, " << T << " y_m) {\n";
+  if (n > 0) {
+    o << "  int k;\n";
+    if (plan.steady_available)
+      o << "  for (k = 0; k < " << n << "; ++k) s->x[k] = " << c.Fn("xss_u") << "[k] * u_e + " << c.Fn("xss_y")
+        << "[k] * y_m;\n";
+    else
+      o << "  for (k = 0; k < " << n << "; ++k) s->x[k] = " << c.Lit(0.0) << ";\n";
   }
-  const std::string guard = in_range + "(d, " + NM + "_D_HAT_BOUND) ? d : " + F(0.0);
-  o << "/* d_hat for inputs already checked; 0 if it leaves its bound (a corrupt state) */\n"
-    << "static " << T << " " << nm << "_estimate(const " << S << ", " << T << " u, " << T << " y_m) {\n"
-    << dot_c("u", "y_m") << "  d *= " << NM << "_LOOP_FACTOR;\n  return " << guard << ";\n}\n\n";
-  o << T << " " << nm << "_output(const " << S << ", " << T << " u, " << T << " y_m) {\n"
-    << "  if (!" << inputs_ok << "(u, y_m)) {\n    const " << T << " d = s->d_hat;\n    return " << guard
-    << ";\n  }\n  return " << nm << "_estimate(s, u, y_m);\n}\n\n";
-  o << "/* 1: advanced; 0: the sample was rejected (state held) or the state was reset. */\n"
-    << "static int " << nm << "_advance(" << S << ", " << T << " u_e, " << T << " y_m) {\n"
-    << "  " << T << " xn[" << n1 << "];\n  int k;\n"
-    << "  if (!" << inputs_ok << "(u_e, y_m)) {\n    s->faults++;\n    return 0;\n  }\n  {\n"
-    << dot_c("u_e", "y_m");
+  o << cx;
+  o << "  {\n    const " << T << " d = s->cx + " << c.Fn("D") << "[0] * u_e + " << c.Fn("D") << "[1] * y_m;\n"
+    << "    s->d_hat = " << in_range << "(d, " << m("D_HAT_BOUND") << ") ? d : " << c.Lit(0.0) << ";\n  }\n"
+    << "  (void)u_e;\n  (void)y_m;\n}\n\n";
+  o << "/* a corrupt or runaway state restarts from the steady state of the current inputs */\n"
+    << "static void " << restart << "(" << S << ", " << T << " u_e, " << T << " y_m) {\n"
+    << "  s->faults++;\n  s->health |= " << m("HEALTH_RESTARTED") << ";\n  " << steady << "(s, u_e, y_m);\n}\n\n";
+  o << "/* a rejected sample: counted; too many in a row and the DOB stops correcting */\n"
+    << "static void " << reject << "(" << S << ") {\n"
+    << "  s->faults++;\n  s->health |= " << m("HEALTH_REJECTED") << ";\n"
+    << "  if (s->rejected_run < " << m("MAX_REJECTED") << ") s->rejected_run++;\n"
+    << "  if (s->rejected_run >= " << m("MAX_REJECTED") << " && s->active) {\n"
+    << "    s->active = 0u;\n    s->health |= " << m("HEALTH_INACTIVE") << ";\n  }\n}\n\n";
+  o << "/* what a rejected sample returns: the last estimate while active (0 if it is corrupt), else 0 */\n"
+    << "static " << T << " " << held << "(" << S << ") {\n"
+    << "  if (!s->active || !" << in_range << "(s->d_hat, " << m("D_HAT_BOUND") << ")) s->d_hat = " << c.Lit(0.0) << ";\n"
+    << "  return s->d_hat;\n}\n\n";
+  if (plan.steady_available) {
+    o << T << " " << c.Fn("reset_steady") << "(" << S << ", " << T << " u_e0, " << T << " y_m0) {\n"
+      << "  if (!" << c.Fn("finite") << "(u_e0) || !" << in_range << "(u_e0, " << m("INPUT_LIMIT_U") << ") || !" << in_range
+      << "(y_m0, " << m("INPUT_LIMIT_Y_M") << ")) {\n"
+      << "    " << reject << "(s);\n    return " << held << "(s);\n  }\n"
+      << "  " << steady << "(s, u_e0, y_m0);\n"
+      << "  s->active = 1u;\n  s->rejected_run = 0u;\n  s->fade = 0u;\n  s->held = 0u;\n"
+      << "  return s->d_hat;\n}\n\n";
+  }
+  o << T << " " << c.Fn("output") << "(" << S << ", " << T << " u, " << T << " y_m) {\n"
+    << "  " << T << " d;\n"
+    << "  if (!" << c.Fn("finite") << "(u) || !" << in_range << "(y_m, " << m("INPUT_LIMIT_Y_M") << ")) {\n"
+    << "    " << reject << "(s);\n    s->held = 1u;\n    return " << held << "(s);\n  }\n"
+    << "  s->held = 0u;\n"
+    << "  u = " << clamp << "(s, u);\n"
+    << "  if (!s->active) {\n    s->d_hat = " << c.Lit(0.0) << ";\n    return s->d_hat;\n  }\n"
+    << "  d = (s->cx + " << c.Fn("D") << "[0] * u + " << c.Fn("D") << "[1] * y_m) * " << m("LOOP_FACTOR") << ";\n"
+    << "  if (!" << in_range << "(d, " << m("D_HAT_BOUND") << ")) {\n"
+    << "    /* a corrupt C x: restart from the steady state of u, y_m and estimate from there */\n"
+    << "    " << restart << "(s, u, y_m);\n"
+    << "    d = (s->cx + " << c.Fn("D") << "[0] * u + " << c.Fn("D") << "[1] * y_m) * " << m("LOOP_FACTOR") << ";\n"
+    << "    if (!" << in_range << "(d, " << m("D_HAT_BOUND") << ")) d = " << c.Lit(0.0) << ";\n  }\n"
+    << "  if (s->fade > 0u)  /* re-engaging: the estimate fades in */\n"
+    << "    d = d * (" << T << ")(" << m("REENGAGE_SAMPLES") << " - s->fade) / (" << T << ")" << m("REENGAGE_SAMPLES") << ";\n"
+    << "  s->d_hat = d;\n  return d;\n}\n\n";
+  o << "void " << c.Fn("update") << "(" << S << ", " << T << " u_e_applied, " << T << " y_m) {\n"
+    << "  " << T << " xn[" << c.n1 << "];\n  int k;\n"
+    << "  const " << T << " u_e = u_e_applied;\n"
+    << "  if (s->held) {  /* this sample's inputs were rejected by _output: the state is held */\n"
+    << "    s->held = 0u;\n    return;\n  }\n"
+    << "  if (!" << in_range << "(u_e, " << m("INPUT_LIMIT_U") << ") || !" << in_range << "(y_m, " << m("INPUT_LIMIT_Y_M")
+    << ")) {\n    " << reject << "(s);\n    return;\n  }\n"
+    << "  s->rejected_run = 0u;\n"
+    << "  if (!s->active) {  /* re-engage from the steady state of these inputs, fading in */\n"
+    << "    " << steady << "(s, u_e, y_m);\n    s->active = 1u;\n    s->fade = " << m("REENGAGE_SAMPLES") << ";\n"
+    << "    s->health |= " << m("HEALTH_REENGAGED") << ";\n    (void)xn;\n    (void)k;\n    return;\n  }\n";
   if (md.modal) {
     if (md.n_real > 0)
-      o << "  for (k = 0; k < " << md.n_real << "; ++k)\n    xn[k] = " << nm << "_a_real[k] * s->x[k] + " << nm
-        << "_B_u[k] * u_e + " << nm << "_B_y[k] * y_m;\n";
+      o << "  for (k = 0; k < " << md.n_real << "; ++k)\n    xn[k] = " << c.Fn("a_real") << "[k] * s->x[k] + " << c.Fn("B_u")
+        << "[k] * u_e + " << c.Fn("B_y") << "[k] * y_m;\n";
     if (md.n_pairs > 0)
       o << "  for (k = 0; k < " << md.n_pairs << "; ++k) {\n    const int j = " << md.n_real << " + 2 * k;\n"
-        << "    const " << T << " x0 = s->x[j], x1 = s->x[j + 1], ps = " << nm << "_pair_s[k], pw = " << nm
-        << "_pair_w[k];\n"
-        << "    xn[j] = ps * x0 + pw * x1 + " << nm << "_B_u[j] * u_e + " << nm << "_B_y[j] * y_m;\n"
-        << "    xn[j + 1] = ps * x1 - pw * x0 + " << nm << "_B_u[j + 1] * u_e + " << nm << "_B_y[j + 1] * y_m;\n  }\n";
+        << "    const " << T << " x0 = s->x[j], x1 = s->x[j + 1], ps = " << c.Fn("pair_s") << "[k], pw = " << c.Fn("pair_w")
+        << "[k];\n"
+        << "    xn[j] = ps * x0 + pw * x1 + " << c.Fn("B_u") << "[j] * u_e + " << c.Fn("B_y") << "[j] * y_m;\n"
+        << "    xn[j + 1] = ps * x1 - pw * x0 + " << c.Fn("B_u") << "[j + 1] * u_e + " << c.Fn("B_y") << "[j + 1] * y_m;\n  }\n";
   } else if (n > 0) {
-    o << "  for (k = 0; k < " << n << "; ++k) {\n    " << T << " acc = " << nm << "_B_u[k] * u_e + " << nm
-      << "_B_y[k] * y_m;\n    int j;\n    for (j = 0; j < " << n << "; ++j) acc += " << nm << "_A[k * " << n
+    o << "  for (k = 0; k < " << n << "; ++k) {\n    " << T << " acc = " << c.Fn("B_u") << "[k] * u_e + " << c.Fn("B_y")
+      << "[k] * y_m;\n    int j;\n    for (j = 0; j < " << n << "; ++j) acc += " << c.Fn("A") << "[k * " << n
       << " + j] * s->x[j];\n    xn[k] = acc;\n  }\n";
   }
   if (n > 0) {
-    o << "  for (k = 0; k < " << n << "; ++k)\n    if (!" << in_range << "(xn[k], " << nm << "_x_bound[k])) {\n"
-      << "      const uint32_t f = s->faults + 1u;\n      " << nm << "_reset(s);\n      s->faults = f;\n      return 0;\n"
-      << "    }\n  memcpy(s->x, xn, sizeof s->x);\n";
+    o << "  for (k = 0; k < " << n << "; ++k)\n    if (!" << in_range << "(xn[k], " << c.Fn("x_bound") << "[k])) {\n"
+      << "      " << restart << "(s, u_e, y_m);\n      return;\n    }\n  memcpy(s->x, xn, sizeof s->x);\n";
   } else {
     o << "  (void)xn;\n  (void)k;\n";
   }
-  o << "  s->d_hat = " << guard << ";\n  }\n  return 1;\n}\n\n";
-  o << "void " << nm << "_update(" << S << ", " << T << " u_e_applied, " << T << " y_m) {\n  (void)" << nm
-    << "_advance(s, u_e_applied, y_m);\n}\n\n";
-  o << T << " " << nm << "_step(" << S << ", " << T << " u, " << T << " y_m) {\n"
-    << "  " << T << " d, u_e;\n"
-    << "  if (!" << inputs_ok << "(u, y_m)) {\n    s->faults++;\n    return s->d_hat;\n  }\n"
-    << "  d = " << nm << "_estimate(s, u, y_m);\n  u_e = u - d;\n"
-    << "  return " << nm << "_advance(s, u_e, y_m) ? d : s->d_hat;\n}\n\n";
-  o << "#endif /* " << NM << "_IMPLEMENTATION */\n";
+  o << cx << "  if (s->fade > 0u) s->fade--;\n}\n\n";
+  o << T << " " << c.Fn("step") << "(" << S << ", " << T << " u, " << T << " y_m) {\n"
+    << "  const " << T << " d = " << c.Fn("output") << "(s, u, y_m);\n"
+    << "  if (s->held) {\n    s->held = 0u;\n    return d;\n  }\n"
+    << "  " << c.Fn("update") << "(s, " << clamp << "(s, " << clamp << "(s, u) - d), y_m);\n"
+    << "  return d;\n}\n\n";
+  o << "uint32_t " << c.Fn("health") << "(const " << S << ") { return s->health; }\n"
+    << "void " << c.Fn("health_clear") << "(" << S << ") { s->health = 0u; }\n"
+    << "int " << c.Fn("active") << "(const " << S << ") { return s->active ? 1 : 0; }\n\n";
+  o << "int " << c.Fn("check_rate") << "(" << T << " dt) {\n"
+    << "  const " << T << " e = dt - " << m("TS") << ";\n"
+    << "  return " << in_range << "(e, " << c.Lit(synth::kRateRelTol) << " * " << m("TS") << ");\n}\n\n";
+  // CRC-32 over the arrays, each value's bit pattern least significant byte first
+  const std::vector<synth::CoefficientArray>& arrays = c.f64 ? plan.arrays_f64 : plan.arrays_f32;
+  const std::string U = c.f64 ? "uint64_t" : "uint32_t";
+  o << "static uint32_t " << c.Fn("crc_add") << "(uint32_t crc, const " << T << " *v, int count) {\n"
+    << "  int i, b, k;\n"
+    << "  for (i = 0; i < count; ++i) {\n"
+    << "    " << U << " bits;\n    memcpy(&bits, &v[i], sizeof bits);\n"
+    << "    for (b = 0; b < " << (c.f64 ? 8 : 4) << "; ++b) {\n"
+    << "      crc ^= (uint32_t)((bits >> (8 * b)) & 0xFFu);\n"
+    << "      for (k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));\n"
+    << "    }\n  }\n  return crc;\n}\n\n";
+  o << "uint32_t " << c.Fn("tables_crc32") << "(void) {\n  uint32_t crc = 0xFFFFFFFFu;\n";
+  for (const synth::CoefficientArray& a : arrays) {
+    if (a.values.empty()) continue;
+    o << "  crc = " << c.Fn("crc_add") << "(crc, " << (a.columns ? "&" + c.Fn(a.name) + "[0][0]" : c.Fn(a.name)) << ", "
+      << a.values.size() << ");\n";
+  }
+  o << "  return crc ^ 0xFFFFFFFFu;\n}\n";
+  o << "\n#if defined(__GNUC__) && !defined(__clang__)\n#pragma GCC pop_options\n#endif\n\n";
+}
+
+}  // namespace
+
+std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamma, const synth::Float32Check& f32,
+                           bool f64) {
+  // stem: every identifier starts with it; the double variant can be included beside the float one.
+  Ctx c{spec, plan, f64, spec.name + (f64 ? "_dob_f64" : "_dob"), "", f64 ? "double" : "float"};
+  c.NM = Upper(c.nm);
+  c.S = c.nm + "_state *s";
+  c.n = static_cast<int>(plan.modal.ss.order());
+  c.n1 = std::max(1, c.n);
+  std::ostringstream o;
+  EmitBanner(o, c, gamma, f32);
+  o << "#ifndef " << c.NM << "_H\n#define " << c.NM << "_H\n\n#include <stdint.h>\n#include <string.h>\n\n";
+  EmitMacros(o, c);
+  EmitDeclarations(o, c);
+  o << "#endif /* " << c.NM << "_H */\n\n";
+  o << "#if defined(" << c.M("IMPLEMENTATION") << ") && !defined(" << c.M("IMPLEMENTED") << ")\n#define "
+    << c.M("IMPLEMENTED") << "\n\n";
+  EmitArrays(o, c);
+  EmitSelfTest(o, c);
+  EmitFunctions(o, c);
+  o << "#endif /* " << c.M("IMPLEMENTATION") << " */\n";
   return o.str();
 }
 
@@ -477,6 +503,10 @@ nlohmann::json HeaderJson(const Spec& spec, const HeaderPlan& plan) {
                       {"macs_per_step", plan.macs_per_step},
                       {"input_limit", {{"u", plan.input_limit_u}, {"y_m", plan.input_limit_y}}},
                       {"recursion_spectral_radius", plan.recursion_radius},
+                      {"d_hat_bound", plan.d_hat_bound},
+                      {"max_rejected_samples", plan.max_rejected},
+                      {"reengage_samples", plan.reengage},
+                      {"table_crc32", Hex32(plan.crc32_f32).substr(0, 10)},
                       {"reset_steady", plan.steady_available},
                       {"table_checks", t}};
   if (spec.export_options.source_file) j["source_file"] = spec.name + "_dob.c";

@@ -52,13 +52,13 @@ json WarningsJson(const synth::DesignWarnings& w) {
   return a;
 }
 
-synth::DesignWarnings AllWarnings(const synth::DobDesign& d, const HeaderPlan* plan) {
+synth::DesignWarnings AllWarnings(const synth::DobDesign& d, const synth::HeaderPlan* plan) {
   synth::DesignWarnings w = d.warnings;
   if (plan) w.insert(w.end(), plan->warnings.begin(), plan->warnings.end());
   return w;
 }
 
-json ResultJson(const Spec& spec, const synth::DobDesign& d, const HeaderPlan* plan, const Timing& t) {
+json ResultJson(const Spec& spec, const synth::DobDesign& d, const synth::HeaderPlan* plan, const Timing& t) {
   const synth::GeneralizedPlant& gp = d.gp;
   const synth::SynthesisResult& r = d.synthesis;
   const synth::DobParts& parts = d.parts;

@@ -6,6 +6,7 @@
 #include "io/format/spec.h"
 #include "synth/dob_parts.h"
 #include "synth/design.h"
+#include "synth/header_plan.h"
 #include "synth/hinf_synthesis.h"
 
 namespace hinfdob::io {
@@ -17,17 +18,15 @@ struct Timing {
   double parse_s = 0, plant_s = 0, solve_s = 0, verify_s = 0, lower_bound_s = 0, analysis_s = 0, total_s = 0;
 };
 
-struct HeaderPlan;
-
 /// Every warning of a design: the analysis' (DobDesign::warnings), then the
 /// header plan's (tables left out, the default input limit) when there is one.
-synth::DesignWarnings AllWarnings(const synth::DobDesign& d, const HeaderPlan* plan);
+synth::DesignWarnings AllWarnings(const synth::DobDesign& d, const synth::HeaderPlan* plan);
 
 /// result.json, the one writer (synth's result, sweep's points take its parts):
 /// the synthesis, the parts, the DOB's size, the float32 check, the analysis
 /// (when d.analyzed), robust.hinf (when d.robust_hinf), the header's summary
 /// (when plan), AllWarnings, timing, provenance and the spec itself.
-nlohmann::json ResultJson(const Spec& spec, const synth::DobDesign& d, const HeaderPlan* plan, const Timing& t);
+nlohmann::json ResultJson(const Spec& spec, const synth::DobDesign& d, const synth::HeaderPlan* plan, const Timing& t);
 
 /// The lower bound's certificate as CSV: k, the disturbance (n', d'), the open
 /// loop's z, u_e, y_m (u_e, y_m zero to rounding). Written as DIR/lower_bound.csv.

@@ -384,7 +384,10 @@ synth::SimulationOptions ParseSimulation(const json& v, const std::string& path)
 }
 
 ExportOptions ParseExport(const json& v, const std::string& path) {
-  CheckKeys(v, path, {"double_precision", "self_test_samples", "input_limit", "source_file", "tables"}, {});
+  CheckKeys(v, path,
+            {"double_precision", "self_test_samples", "input_limit", "source_file", "tables", "max_rejected_samples",
+             "reengage_samples"},
+            {});
   ExportOptions o;
   if (v.contains("tables")) {
     const std::string tp = JoinPath(path, "tables");
@@ -424,6 +427,10 @@ ExportOptions ParseExport(const json& v, const std::string& path) {
     o.double_precision = GetBool(v["double_precision"], JoinPath(path, "double_precision"));
   if (v.contains("self_test_samples"))
     o.self_test_samples = GetInt(v["self_test_samples"], JoinPath(path, "self_test_samples"));
+  if (v.contains("max_rejected_samples"))
+    o.max_rejected_samples = GetInt(v["max_rejected_samples"], JoinPath(path, "max_rejected_samples"));
+  if (v.contains("reengage_samples"))
+    o.reengage_samples = GetInt(v["reengage_samples"], JoinPath(path, "reengage_samples"));
   ApplyValidate(o, path);
   return o;
 }
@@ -504,10 +511,6 @@ lft::StateSpace ParsePlantModel(const json& v, const std::string& path, double t
   return ParseModel(v, path, ts, Role::kPlant).ss;
 }
 
-void ExportOptions::Validate() const {
-  if (self_test_samples < 1 || self_test_samples > 4096)
-    throw std::invalid_argument("self_test_samples: must be in [1, 4096]");
-}
 
 bool IsCKeyword(const std::string& s) { return CKeywords().count(s) > 0; }
 

@@ -14,25 +14,8 @@
 
 namespace hinfdob::io {
 
-/// Options of the generated C header (the spec's "export" object).
-struct ExportOptions {
-  bool double_precision = false;  ///< also emit a double-precision variant of the header
-  int self_test_samples = 32;     ///< length of the self-test vectors in the header
-  /// The fault guard's input range: |u|, |u_e| <= input_limit_u and |y_m| <=
-  /// input_limit_y, in the signals' own units ("input_limit": a number for both,
-  /// or {"u": .., "y_m": ..}). The default lies beyond any normalized actuator
-  /// command and any velocity in m/s, and far enough below float32's 3.4e38
-  /// that the bounded state cannot overflow; set it to the sensor's and the
-  /// mixer's real range to catch corrupt finite samples too.
-  double input_limit_u = kDefaultInputLimit, input_limit_y = kDefaultInputLimit;
-  static constexpr double kDefaultInputLimit = 1e4;
-  bool input_limit_given = false;  ///< "input_limit" is in the spec (else the default, and a warning)
-  bool source_file = false;       ///< also write <name>_dob.c, the one TU with the tables
-  /// Which SOS tables the header holds ("tables": a subset of "D1", "D2", "Q",
-  /// "Gn_inv"); a table that misses its float32 check is left out all the same.
-  bool table_d1 = true, table_d2 = true, table_q = true, table_gn_inv = true;
-  void Validate() const;          ///< throws std::invalid_argument("<key>: <reason>")
-};
+/// Options of the generated C header (the spec's "export" object): synth plans the header with them.
+using ExportOptions = synth::ExportOptions;
 
 /// Size and range limits of a spec, checked while parsing, before anything is
 /// allocated from a size (docs/spec.md). A model of order 64 is far above an

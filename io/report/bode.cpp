@@ -153,7 +153,8 @@ json AnalysisJson(const synth::DobAnalysis& a) {
 }
 
 std::vector<std::string> WriteBode(const StagedDir& out, const std::string& subdir, const synth::DobLoops& l,
-                                   const lft::StateSpace& dob) {
+                                   const lft::StateSpace& dob, const std::string& name) {
+  const std::string of = name.empty() ? std::string() : ", " + name;  // titles name the design
   std::filesystem::create_directories(out.File(subdir));
   const double ts = l.G.Ts, nyq = 0.5 / ts;
   std::vector<double> f;
@@ -174,24 +175,24 @@ std::vector<std::string> WriteBode(const StagedDir& out, const std::string& subd
     files.push_back(subdir + "/" + stem + ".svg");
   };
   const std::vector<Response> dobr{{"D1", Eval(l.D1, f)}, {"D2", Eval(l.D2, f)}};
-  emit("dob", dobr, BodeFigure("H-inf DOB D = [D1 D2]", f, dobr, {"D1 (from u_e)", "D2 (from y_m)"}, {false, false}));
+  emit("dob", dobr, BodeFigure("H-inf DOB D = [D1 D2]" + of, f, dobr, {"D1 (from u_e)", "D2 (from y_m)"}, {false, false}));
   const std::vector<Response> gr{{"G_inv", ginv}, {"Gn_inv", gn}};
   emit("gn_inv", gr,
-       BodeFigure("Reconstructed nominal inverse (Fig. 11)", f, gr, {"G^-1 (true)", "Gn^-1 = -D1^-1 D2"},
+       BodeFigure("Reconstructed nominal inverse" + of, f, gr, {"G^-1 (true)", "Gn^-1 = -D1^-1 D2"},
                   {true, false}));
   const std::vector<Response> dr{{"d_to_dhat", Eval(l.d_to_dhat, f)}};
   emit("d_to_dhat", dr,
-       BodeFigure("Disturbance estimation d -> d_hat (Fig. 12)", f, dr, {"d -> d_hat"}, {false}, true,
+       BodeFigure("Disturbance estimation d -> d_hat" + of, f, dr, {"d -> d_hat"}, {false}, true,
                   {-3.0, -synth::kBandDb, synth::kBandDb}));
   const std::vector<Response> nr{{"n_to_dhat", Eval(l.n_to_dhat, f)}};
-  emit("n_to_dhat", nr, BodeFigure("Noise to estimate n -> d_hat (Fig. 13)", f, nr, {"n -> d_hat"}, {false}));
+  emit("n_to_dhat", nr, BodeFigure("Noise to estimate n -> d_hat" + of, f, nr, {"n -> d_hat"}, {false}));
   const std::vector<Response> lr{{"L_baseline", Eval(l.L0, f)}, {"L_dob", Eval(l.L_dob, f)}};
   emit("loop_gain", lr,
-       BodeFigure("Loop gain at the plant input", f, lr, {"baseline C G", "with DOB (C + D2) G / (1 + D1)"},
+       BodeFigure("Loop gain at the plant input" + of, f, lr, {"baseline C G", "with DOB (C + D2) G / (1 + D1)"},
                   {true, false}, true, {0.0}));
   const std::vector<Response> sr{{"S_baseline", Eval(l.S0, f)}, {"S_dob", Eval(l.S_dob, f)}};
   emit("sensitivity", sr,
-       BodeFigure("Input sensitivity 1 / (1 + L)", f, sr, {"baseline", "with DOB"}, {true, false}, false, {0.0}));
+       BodeFigure("Input sensitivity 1 / (1 + L)" + of, f, sr, {"baseline", "with DOB"}, {true, false}, false, {0.0}));
   return files;
 }
 

@@ -17,12 +17,11 @@ inline constexpr int kBodePoints = 600;
 inline constexpr double kBodeMinHz = 1e-3;
 
 /// Writes into `subdir` of `out` (created): dob.csv/svg (D1, D2), gn_inv.csv/svg
-/// (reconstructed Gn^-1 against G^-1, Fig. 11), d_to_dhat (Fig. 12), n_to_dhat
-/// (Fig. 13), loop_gain and sensitivity (with and without the DOB). CSV: one
+/// (reconstructed Gn^-1 against G^-1), d_to_dhat, n_to_dhat, loop_gain and sensitivity (with and without the DOB). CSV: one
 /// header row, frequency in Hz, magnitude in dB, unwrapped phase in degrees.
 /// Returns the file names written (relative to `out`).
 std::vector<std::string> WriteBode(const StagedDir& out, const std::string& subdir, const synth::DobLoops& loops,
-                                   const lft::StateSpace& dob);
+                                   const lft::StateSpace& dob, const std::string& name = "");
 
 /// {"baseline": margins, "dob": margins, "bandwidth": {...}}; infinite or
 /// missing values are null.

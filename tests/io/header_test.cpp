@@ -25,6 +25,7 @@
 #include "lft/freq_response.h"
 #include "lft/sos.h"
 #include "synth/design.h"
+#include "synth/header_plan.h"
 #include "synth/hinf_synthesis.h"
 
 namespace hinfdob::io {
@@ -467,6 +468,250 @@ TEST(Header, CrossCompilesForCortexM4WithoutDoubles) {
   ExpectCortexM4Clean(Example());
   const Generated g24 = Generate(testing::FlexibleSpec(24), "m4_24");
   ExpectCortexM4Clean(g24);
+}
+
+
+// ---------------------------------------------------------------- the fault guard, round 2
+
+// The example with a realistic guard (the mixer's +-1, a velocity sensor's 50 m/s)
+// and a high-order spec with the same limits: the reproducers run on both.
+std::vector<const Generated*> GuardSpecs() {
+  static const Generated ex = [] {
+    nlohmann::json d = ExampleDoc();
+    d["export"] = {{"input_limit", {{"u", 1.0}, {"y_m", 50.0}}}};
+    return Generate(d, "guard_ex");
+  }();
+  static const Generated hi = [] {
+    nlohmann::json d = testing::FlexibleSpec(24);
+    d["export"] = {{"input_limit", {{"u", 1.0}, {"y_m", 50.0}}}};
+    return Generate(d, "guard_24");
+  }();
+  return {&ex, &hi};
+}
+
+// Ordinary saturation under _step: u - d_hat beyond the limit is clamped, not a
+// fault; the state keeps moving (it froze for good before: every sample rejected).
+TEST(HeaderGuard, StepNeverFreezesUnderSaturation) {
+  for (const Generated* gp : GuardSpecs()) {
+    const Generated& g = *gp;
+    const std::string n = g.spec.name, N = Upper(n) + "_DOB_";
+    // d = 1.2 against the +-1 actuator for 3 s (the case: 306 saturated samples froze the DOB)
+    const int on = 500, off = on + static_cast<int>(std::lround(3.0 / g.spec.sample_time));
+    const std::string ON = std::to_string(on), OFF = std::to_string(off);
+    const auto v = RunC(g, "freeze",
+                        LoopPrelude(g) + "static float sat(float v) { return v > 1.0f ? 1.0f : v < -1.0f ? -1.0f : v; }\n" +
+                            "int main(void) {\n  plant p = {{0}}; pid c = {0, 0}; " + n +
+                            "_dob_state s; long k, changes = 0, saturated = 0; float last = 0;\n  " + n + "_dob_reset(&s);\n" +
+                            "  for (k = 0; k < " + OFF + " + 3000; ++k) { const double d = (k >= " + ON + " && k < " + OFF +
+                            ") ? 1.2 : 0.0;\n"
+                            "    double y = plant_out(&p); float u = (float)pid_out(&c, -y), dh, ue;\n"
+                            "    dh = " + n + "_dob_step(&s, u, (float)y); ue = sat(u - dh);\n"
+                            "    if (k >= " + ON + " && k < " + OFF + " && dh != last) ++changes;\n"
+                            "    if (ue != u - dh) ++saturated;\n"
+                            "    last = dh;\n"
+                            "    pid_step(&c, -y); plant_step(&p, (double)ue + d); }\n"
+                            "  printf(\"%ld %u %u %d %ld\\n\", changes, (unsigned)s.faults, (unsigned)" + n + "_dob_health(&s), " + n +
+                            "_dob_active(&s), saturated);\n  return 0;\n}\n");
+    ASSERT_EQ(v.size(), 5u) << n;
+    EXPECT_GT(v[4], 100) << n << ": the actuator was expected to saturate";
+    EXPECT_GT(v[0], 0.9 * (off - on)) << n << ": d_hat froze";
+    EXPECT_EQ(v[1], 0) << n << ": ordinary saturation counted as faults";
+    const unsigned health = static_cast<unsigned>(v[2]);
+    EXPECT_TRUE(health & 0x08u) << n << ": HEALTH_CLAMPED";
+    EXPECT_FALSE(health & 0x01u) << n << ": nothing was rejected";
+    EXPECT_EQ(v[3], 1) << n;
+  }
+}
+
+// No path returns a non-finite value or one beyond D_HAT_BOUND: a corrupted
+// d_hat or C x, with valid and with rejected inputs, in every function.
+TEST(HeaderGuard, CorruptedEstimatesNeverLeave) {
+  for (const Generated* gp : GuardSpecs()) {
+    const Generated& g = *gp;
+    const std::string n = g.spec.name, N = Upper(n) + "_DOB_";
+    const std::string check = "  if (!(r >= -" + N + "D_HAT_BOUND && r <= " + N + "D_HAT_BOUND)) bad++;\n";
+    const auto v = RunC(g, "leak",
+                        "#include <math.h>\nint main(void) {\n  " + n + "_dob_state s; float r; int bad = 0, i;\n"
+                        "  const float junk[4] = {NAN, INFINITY, -1e30f, 1e30f};\n"
+                        "  for (i = 0; i < 4; ++i) {\n"
+                        "    " + n + "_dob_reset(&s); s.d_hat = junk[i];\n"
+                        "    r = " + n + "_dob_step(&s, NAN, 0.1f);\n" + check +
+                        "    " + n + "_dob_reset(&s); s.d_hat = junk[i];\n"
+                        "    r = " + n + "_dob_output(&s, 0.1f, NAN);\n" + check +
+                        "    " + n + "_dob_reset(&s); s.cx = junk[i];\n"
+                        "    r = " + n + "_dob_output(&s, 0.1f, 0.2f);\n" + check +
+                        "    " + n + "_dob_reset(&s); s.cx = junk[i];\n"
+                        "    r = " + n + "_dob_step(&s, 0.1f, 0.2f);\n" + check +
+                        "    " + n + "_dob_reset(&s); s.x[0] = junk[i];\n"
+                        "    r = " + n + "_dob_step(&s, 0.1f, 0.2f); r = " + n + "_dob_step(&s, 0.1f, 0.2f);\n" + check +
+                        "  }\n  printf(\"%d\\n\", bad);\n  return 0;\n}\n");
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0], 0) << n << ": a non-finite or out-of-bound d_hat left a function";
+  }
+}
+
+// Two-phase use: NaN in u is counted by _output (faults, HEALTH_REJECTED) and
+// the state is held through _update; after MAX_REJECTED in a row the DOB goes
+// inactive (d_hat 0) and re-engages on valid inputs from their steady state,
+// fading in without a jump of the command.
+TEST(HeaderGuard, RejectedRunsGoInactiveAndReengageSmoothly) {
+  for (const Generated* gp : GuardSpecs()) {
+    const Generated& g = *gp;
+    const std::string n = g.spec.name, N = Upper(n) + "_DOB_";
+    const auto v = RunC(
+        g, "inactive",
+        LoopPrelude(g) + "static float sat(float v) { return v > 1.0f ? 1.0f : v < -1.0f ? -1.0f : v; }\n" +
+            "int main(void) {\n  plant p = {{0}}; pid c = {0, 0}; " + n +
+            "_dob_state s; long k; uint32_t f_mid = 0, h_mid = 0; int act_mid = 1; double jump = 0, last_ue = 0, dh_end = 0;\n"
+            "  " + n + "_dob_reset(&s);\n"
+            "  for (k = 0; k < 6000; ++k) { const double d = k >= 300 ? 0.2 : 0.0;\n"
+            "    double y = plant_out(&p); float u = (float)pid_out(&c, -y), dh, ue;\n"
+            "    const int corrupt = k >= 2000 && k < 2100;\n"
+            "    dh = " + n + "_dob_output(&s, corrupt ? NAN : u, (float)y); ue = sat((corrupt ? u : u) - dh);\n"
+            "    " + n + "_dob_update(&s, ue, (float)y);\n"
+            "    if (k == 2099) { f_mid = s.faults; h_mid = " + n + "_dob_health(&s); act_mid = " + n + "_dob_active(&s); }\n"
+            "    if (k > 2100 && k < 2100 + 2 * " + N + "REENGAGE_SAMPLES && fabs(ue - last_ue) > jump) jump = fabs(ue - last_ue);\n"
+            "    last_ue = ue; dh_end = dh;\n"
+            "    pid_step(&c, -y); plant_step(&p, (double)ue + d); }\n"
+            "  printf(\"%u %u %d %.9g %.9g %u %d\\n\", (unsigned)f_mid, (unsigned)h_mid, act_mid, jump, dh_end, "
+            "(unsigned)" + n + "_dob_health(&s), " + n + "_dob_active(&s));\n  return 0;\n}\n");
+    ASSERT_EQ(v.size(), 7u) << n;
+    EXPECT_EQ(v[0], 100) << n << ": every NaN sample of u counted";
+    const unsigned h = static_cast<unsigned>(v[1]);
+    EXPECT_TRUE(h & 0x01u) << n << ": HEALTH_REJECTED";
+    EXPECT_EQ((h & 0x04u) != 0, 100 >= g.plan.max_rejected) << n << ": HEALTH_INACTIVE after MAX_REJECTED";
+    if (100 >= g.plan.max_rejected) {
+      EXPECT_EQ(v[2], 0) << n;
+      EXPECT_TRUE(static_cast<unsigned>(v[5]) & 0x10u) << n << ": HEALTH_REENGAGED";
+    }
+    EXPECT_EQ(v[6], 1) << n << ": active again";
+    EXPECT_NEAR(v[4], 0.2, 0.02) << n << ": the estimate is back";
+    EXPECT_LT(v[3], 0.01) << n << ": the command jumped re-engaging";
+  }
+}
+
+// A state beyond its bound restarts from the steady state of the current inputs:
+// in a settled loop the estimate and the output barely move (the old reset to
+// zero lost the estimate); faults and HEALTH_RESTARTED say it happened.
+TEST(HeaderGuard, ARunawayStateRestartsFromTheSteadyState) {
+  for (const Generated* gp : GuardSpecs()) {
+    const Generated& g = *gp;
+    if (!g.plan.steady_available) continue;
+    const std::string n = g.spec.name;
+    const auto v = RunC(
+        g, "restart",
+        LoopPrelude(g) +
+            "int main(void) {\n  plant pa = {{0}}, pb = {{0}}; pid ca = {0, 0}, cb = {0, 0}; " + n +
+            "_dob_state sa, sb; long k; double dev = 0, dh_before = 0, dh_after = 0;\n  " + n + "_dob_reset(&sa); " + n +
+            "_dob_reset(&sb);\n"
+            "  for (k = 0; k < 8000; ++k) { const double d = 0.2;\n"
+            "    double ya = plant_out(&pa), yb = plant_out(&pb); float ua = (float)pid_out(&ca, -ya), ub = (float)pid_out(&cb, -yb), da, db;\n"
+            "    if (k == 6000) { sb.x[0] = 1e30f; dh_before = db = sb.d_hat; }\n"
+            "    da = " + n + "_dob_step(&sa, ua, (float)ya); db = " + n + "_dob_step(&sb, ub, (float)yb);\n"
+            "    if (k == 6002) dh_after = db;\n"
+            "    if (fabs(ya - yb) > dev) dev = fabs(ya - yb);\n"
+            "    pid_step(&ca, -ya); plant_step(&pa, (double)(ua - da) + d); pid_step(&cb, -yb); plant_step(&pb, (double)(ub - db) + d); }\n"
+            "  printf(\"%.9g %.9g %.9g %u %u\\n\", dev, dh_before, dh_after, (unsigned)sb.faults, (unsigned)" + n +
+            "_dob_health(&sb));\n  return 0;\n}\n");
+    ASSERT_EQ(v.size(), 5u) << n;
+    EXPECT_EQ(v[3], 1) << n;
+    EXPECT_TRUE(static_cast<unsigned>(v[4]) & 0x02u) << n << ": HEALTH_RESTARTED";
+    EXPECT_NEAR(v[2], v[1], 0.05 * std::abs(v[1])) << n << ": the estimate survives the restart";
+    EXPECT_LT(v[0], 0.01) << n << ": the restart moved the output";
+  }
+}
+
+// The health word is separate from faults, sticky until cleared; _reset_steady
+// keeps both (it used to clear faults); _check_rate and the design's identity.
+TEST(HeaderGuard, HealthIdentityAndRate) {
+  const Generated& g = *GuardSpecs()[0];
+  const std::string n = g.spec.name, N = Upper(n) + "_DOB_";
+  const auto v = RunC(g, "health",
+                      "#include <math.h>\nint main(void) {\n  " + n + "_dob_state s; uint32_t h1, h2, h3; unsigned f1;\n  " + n +
+                          "_dob_reset(&s);\n  (void)" + n + "_dob_step(&s, NAN, 0.0f);\n  h1 = " + n +
+                          "_dob_health(&s);\n  (void)" + n + "_dob_reset_steady(&s, 0.1f, 0.0f);\n  f1 = s.faults;\n  h2 = " + n +
+                          "_dob_health(&s);\n  " + n + "_dob_health_clear(&s);\n  h3 = " + n +
+                          "_dob_health(&s);\n  printf(\"%u %u %u %u %d %d %d %u\\n\", (unsigned)h1, (unsigned)h2, "
+                          "(unsigned)h3, f1, " + n + "_dob_check_rate(" + N + "TS), " + n + "_dob_check_rate(" + N +
+                          "TS * 1.02f), " + n + "_dob_check_rate(NAN), (unsigned)(" + n + "_dob_tables_crc32() == " + N +
+                          "TABLE_CRC32));\n  return 0;\n}\n");
+  ASSERT_EQ(v.size(), 8u);
+  EXPECT_EQ(v[0], 1) << "HEALTH_REJECTED alone";
+  EXPECT_EQ(v[1], 1) << "sticky through _reset_steady";
+  EXPECT_EQ(v[2], 0) << "cleared";
+  EXPECT_EQ(v[3], 1) << "_reset_steady keeps the fault count";
+  EXPECT_EQ(v[4], 1);
+  EXPECT_EQ(v[5], 0);
+  EXPECT_EQ(v[6], 0);
+  EXPECT_EQ(v[7], 1) << "the CRC of the tables in memory is the macro";
+  std::ifstream in(g.header_path);
+  const std::string h((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(h.find("#define " + N + "SPEC_SHA256 \"" + g.spec.sha256 + "\""), std::string::npos);
+  EXPECT_NE(h.find("#define " + N + "GENERATOR_VERSION \"" HINFDOB_VERSION "\""), std::string::npos);
+  EXPECT_EQ(g.plan.crc32_f32, synth::TablesCrc32(g.plan.arrays_f32, false));
+  // a flipped bit in one coefficient changes the CRC
+  auto arrays = g.plan.arrays_f32;
+  arrays[0].values[0] = std::nextafter(static_cast<float>(arrays[0].values[0]), 10.0f);
+  EXPECT_NE(synth::TablesCrc32(arrays, false), g.plan.crc32_f32);
+}
+
+// The SHA macro is result.json's provenance, written by the same run.
+TEST(HeaderGuard, ShaMacroEqualsResultJson) {
+  const std::string out = ::testing::TempDir() + "/sha_" + std::to_string(::getpid());
+  std::filesystem::remove_all(out);
+  ASSERT_EQ(Shell(std::string(HINFDOB_BINARY) + " synth " + HINFDOB_SOURCE_DIR "/examples/tailsitter_xc.json --out " + out), 0);
+  std::ifstream rj(out + "/result.json");
+  const nlohmann::json r = nlohmann::json::parse(rj);
+  std::ifstream hin(out + "/tailsitter_xc_dob.h");
+  const std::string h((std::istreambuf_iterator<char>(hin)), std::istreambuf_iterator<char>());
+  EXPECT_NE(h.find("#define TAILSITTER_XC_DOB_SPEC_SHA256 \"" + r["provenance"]["spec_sha256"].get<std::string>() + "\""),
+            std::string::npos);
+  EXPECT_EQ(r["header"]["table_crc32"].get<std::string>().size(), 10u);
+}
+
+// The cost macro counts every multiply of _step: 3 for the output, the blocks, C x once.
+TEST(HeaderGuard, MacsCountEveryMultiplyOnce) {
+  for (const Generated* gp : GuardSpecs()) {
+    const auto& md = gp->plan.modal;
+    const int n = md.n_real + 2 * md.n_pairs;
+    EXPECT_EQ(gp->plan.macs_per_step, 3 + n + 3 * md.n_real + 8 * md.n_pairs);
+  }
+}
+
+// In GNU C mode (gcc's default, where it contracts a*b + c into vfma on a
+// Cortex-M4F) the header's functions keep the uncontracted order they were
+// checked in.
+TEST(HeaderGuard, NoFusedMultiplyAddOnTheTargetInGnuMode) {
+  if (!HaveArmGcc()) GTEST_SKIP() << "arm-none-eabi-gcc not installed (make deps installs it)";
+  for (const Generated* gp : {&Example(), GuardSpecs()[1]}) {
+    const Generated& g = *gp;
+    const std::string src = g.dir + "/gnu.c", obj = g.dir + "/gnu.o";
+    std::ofstream(src) << "#define " << Upper(g.spec.name) << "_DOB_IMPLEMENTATION\n#include \"" << g.header_path << "\"\n";
+    ASSERT_EQ(Shell("arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -O2 -c -o " + obj + " " + src), 0);
+    const std::string dis = hinfdob::testing::Capture("arm-none-eabi-objdump -d " + obj);
+    EXPECT_EQ(dis.find("vfma"), std::string::npos) << g.spec.name;
+    EXPECT_EQ(dis.find("vfms"), std::string::npos) << g.spec.name;
+  }
+}
+
+// The DF1 tables are run by CMSIS's own source, compiled as the user compiles it:
+// the check covers the contracted order too, and it differs from the plain one.
+TEST(HeaderGuard, TableRunsAreCheckedWithAndWithoutFma) {
+  const auto& g = Example();
+  for (const auto& e : g.plan.parts) {
+    if (!e.written()) continue;
+    std::vector<float> u(5000);
+    uint32_t r = 9u;
+    for (float& x : u) x = static_cast<float>(Lcg(r));
+    const auto a = lft::RunSosDf1Float32(e.check.sos_f32, u, false), b = lft::RunSosDf1Float32(e.check.sos_f32, u, true);
+    double diff = 0, peak = 0;
+    for (size_t k = 0; k < u.size(); ++k) {
+      diff = std::max(diff, std::abs(static_cast<double>(a[k]) - b[k]));
+      peak = std::max(peak, std::abs(static_cast<double>(a[k])));
+    }
+    EXPECT_GT(diff, 0.0) << e.tag << ": the two orders round differently";
+    EXPECT_LE(diff, lft::kTableTolFloat32 * peak) << e.tag;
+  }
 }
 
 }  // namespace
