@@ -48,6 +48,7 @@ add_library(hinfdob_lft STATIC
   lft/hinf_norm.cpp
   lft/margins.cpp
   lft/sos.cpp
+  lft/discretize.cpp
   lft/modal_form.cpp
   lft/robustness.cpp
   lft/pid.cpp)

@@ -49,6 +49,10 @@ demo: build
 	$(BUILD)/hinfdob check out/tailsitter_xc/result.json --baseline out/tailsitter_xc_baseline.json
 	$(BUILD)/hinfdob simulate examples/tailsitter_xc.json --result out/tailsitter_xc/result.json --out out/tailsitter_xc_simulation
 	$(BUILD)/hinfdob robust out/tailsitter_xc/result.json --out out/tailsitter_xc_robust
+	@# a second aircraft, written in s with a fractional delay and makeweight weights (docs/your-aircraft.md)
+	$(BUILD)/hinfdob plant examples/quadrotor_vx.json
+	$(BUILD)/hinfdob synth examples/quadrotor_vx.json --out out/quadrotor_vx
+	$(BUILD)/hinfdob simulate examples/quadrotor_vx.json --result out/quadrotor_vx/result.json --out out/quadrotor_vx_simulation
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

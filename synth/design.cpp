@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <future>
+#include <limits>
 
 #include "lft/analysis.h"
 #include "lft/hinf_norm.h"
@@ -71,6 +72,73 @@ DesignWarnings AnalysisWarnings(const DobAnalysis& a) {
     w.push_back({"disk_margin_drop", b, m.disk.alpha});
   }
   return w;
+}
+
+NoiseScaleSearch FindNoiseScale(const DobModels& models, const SynthesisOptions& options, double target_hz) {
+  NoiseScaleSearch r;
+  SynthesisOptions o = options;
+  o.lower_bound_max_horizon = 0;
+  o.target_bandwidth_hz = 0.0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // bandwidth of the verified DOB at factor k (NaN: no verified DOB or no -3 dB point)
+  auto bw = [&](double k) {
+    DobModels m = models;
+    m.noise_weight.C *= k;
+    m.noise_weight.D *= k;
+    ++r.syntheses;
+    const DobDesign d = DesignDob(m, o);
+    return d.ok() && std::isfinite(d.analysis.bandwidth.bw_3db_hz) ? d.analysis.bandwidth.bw_3db_hz : nan;
+  };
+  double k_lo = 1.0, f_lo = bw(1.0);  // bandwidth above the target at k_lo, below it at k_hi
+  double k_hi = k_lo, f_hi = f_lo;
+  if (std::abs(f_lo / target_hz - 1.0) <= kBandwidthTargetTol) {
+    r.ok = true, r.factor = 1.0, r.achieved_hz = f_lo;
+    return r;
+  }
+  double lowest = f_lo, highest = f_lo;
+  auto note = [&](double f) {
+    if (std::isfinite(f)) lowest = std::isfinite(lowest) ? std::min(lowest, f) : f, highest = std::isfinite(highest) ? std::max(highest, f) : f;
+  };
+  if (std::isfinite(f_lo) && f_lo > target_hz) {  // too fast: raise k
+    while (std::isfinite(f_hi) && f_hi > target_hz && k_hi < kMaxNoiseScale && r.syntheses < kMaxBandwidthSyntheses) {
+      k_lo = k_hi, f_lo = f_hi;
+      k_hi = std::min(kMaxNoiseScale, k_hi * kBandwidthBracketStep);
+      f_hi = bw(k_hi);
+      note(f_hi);
+    }
+  } else {  // too slow (or no -3 dB point): lower k
+    while (!(std::isfinite(f_lo) && f_lo > target_hz) && k_lo > kMinNoiseScale && r.syntheses < kMaxBandwidthSyntheses) {
+      k_hi = k_lo, f_hi = f_lo;
+      k_lo = std::max(kMinNoiseScale, k_lo / kBandwidthBracketStep);
+      f_lo = bw(k_lo);
+      note(f_lo);
+    }
+  }
+  r.reachable_low_hz = lowest;
+  r.reachable_high_hz = highest;
+  if (!(std::isfinite(f_lo) && f_lo > target_hz && (!std::isfinite(f_hi) || f_hi <= target_hz) && k_lo < k_hi)) {
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  "synthesis.target_bandwidth_hz %g Hz is not reachable by scaling the noise weight within [%g, %g]: "
+                  "the verified DOBs' -3 dB bandwidths reached %.4g to %.4g Hz",
+                  target_hz, kMinNoiseScale, kMaxNoiseScale, lowest, highest);
+    r.message = b;
+    return r;
+  }
+  // bisection in log k; a trial without a -3 dB point counts as too slow
+  while (r.syntheses < kMaxBandwidthSyntheses) {
+    const double k = std::sqrt(k_lo * k_hi), f = bw(k);
+    if (std::isfinite(f) && std::abs(f / target_hz - 1.0) <= kBandwidthTargetTol) {
+      r.ok = true, r.factor = k, r.achieved_hz = f;
+      return r;
+    }
+    if (std::isfinite(f) && f > target_hz)
+      k_lo = k;
+    else
+      k_hi = k;
+  }
+  r.message = "synthesis.target_bandwidth_hz: no factor within 2 % after " + std::to_string(r.syntheses) + " syntheses";
+  return r;
 }
 
 DobDesign DesignDob(const DobModels& models, const SynthesisOptions& options, const DesignOptions& design) {

@@ -84,6 +84,26 @@ inline constexpr double kWarnDcBiasDb = kBandDb;
 /// "low_phase_margin", "disk_margin_drop".
 DesignWarnings AnalysisWarnings(const DobAnalysis& a);
 
+/// The noise-weight factor k that gives the verified DOB of (plant, baseline,
+/// k Wn, Wd) the -3 dB bandwidth target_hz within kBandwidthTargetTol: the
+/// bandwidth falls as k grows (a louder noise weight, a slower DOB), so k is
+/// bracketed by factors of kBandwidthBracketStep from 1 within
+/// [kMinNoiseScale, kMaxNoiseScale] and then bisected in log k. Each trial is a
+/// verified synthesis without the lower bound (which does not change the DOB).
+inline constexpr double kBandwidthTargetTol = 0.02;
+inline constexpr double kBandwidthBracketStep = 4.0;
+inline constexpr double kMinNoiseScale = 1e-4, kMaxNoiseScale = 1e4;
+inline constexpr int kMaxBandwidthSyntheses = 40;
+struct NoiseScaleSearch {
+  bool ok = false;
+  double factor = 1.0, achieved_hz = 0.0;
+  int syntheses = 0;
+  /// The bandwidths at the ends of the factors tried (what is reachable), Hz (NaN: none there).
+  double reachable_low_hz = 0.0, reachable_high_hz = 0.0;
+  std::string message;  ///< why not, when !ok
+};
+NoiseScaleSearch FindNoiseScale(const DobModels& models, const SynthesisOptions& options, double target_hz);
+
 /// The whole design for the spec's models. Solver trouble and rejected results
 /// are returned in status/message, not thrown; exceptions are for broken
 /// contracts (as the steps below throw them).

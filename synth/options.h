@@ -42,6 +42,9 @@ struct SynthesisOptions {
   /// 2-core build machine or a laptop; the example needs ~1 MiB, generalized
   /// order 44 about 100.
   double memory_limit_mib = 2048.0;
+  /// > 0: synth scales the noise weight so that the verified DOB's d -> d_hat
+  /// -3 dB bandwidth is this (Hz) within kBandwidthTargetTol (FindNoiseScale).
+  double target_bandwidth_hz = 0.0;
   /// One line per barrier stage of every SDP solve on stderr. Not a spec key:
   /// the command line sets it (`synth --trace-sdp`, or HINFDOB_SDP_TRACE=1).
   bool trace = false;

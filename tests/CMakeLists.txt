@@ -25,8 +25,9 @@ hinfdob_test(lft_tests hinfdob::lft
   lft/analysis_test.cpp
   lft/hinf_norm_test.cpp
   lft/margins_test.cpp
-  lft/robustness_test.cpp)
-hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/airframes_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp io/hostile_input_test.cpp
+  lft/robustness_test.cpp
+  lft/discretize_test.cpp)
+hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/airframes_test.cpp io/continuous_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp io/hostile_input_test.cpp
   io/robust_cli_test.cpp)
 add_dependencies(io_tests hinfdob)
 hinfdob_test(lmi_tests "hinfdob::lmi;hinfdob::lft" lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp lmi/barrier_oracle_test.cpp)

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "io/codegen/c_header.h"
@@ -25,6 +26,19 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   spec.synthesis.trace = trace;
   io::StagedDir out(out_dir, {spec_path});  // the folder is checked and locked before any work
   timing.parse_s = Since(t0);
+  // A bandwidth target: the noise weight scaled first (the scaled weight is the one
+  // result.json's discrete_models and the design use).
+  std::optional<synth::NoiseScaleSearch> search;
+  if (spec.synthesis.target_bandwidth_hz > 0) {
+    search = synth::FindNoiseScale(spec.Models(), spec.synthesis, spec.synthesis.target_bandwidth_hz);
+    if (!search->ok) {
+      std::cerr << "hinfdob: " << spec_path << ": " << search->message << "\n";
+      return kExitUnsolved;
+    }
+    spec.noise_weight.ss.C *= search->factor;
+    spec.noise_weight.ss.D *= search->factor;
+    spec.noise_weight.zpk.gain *= search->factor;
+  }
   synth::DesignOptions design;
   design.robustness = spec.uncertainty;  // robust.hinf, for `check`
   design.header = spec.export_options;
@@ -56,7 +70,12 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
     return kExitUnsolved;
   }
   timing.total_s = Since(t0);
-  const nlohmann::json j = io::ResultJson(spec, d, &plan, timing);
+  nlohmann::json j = io::ResultJson(spec, d, &plan, timing);
+  if (search)
+    j["bandwidth_target"] = {{"target_hz", spec.synthesis.target_bandwidth_hz},
+                             {"noise_weight_factor", search->factor},
+                             {"achieved_hz", d.analysis.bandwidth.bw_3db_hz},
+                             {"syntheses", search->syntheses + 1}};
   io::WriteBode(out, "plots", loops, r.dob, spec.name);
   out.WriteText("result.json", j.dump(2) + "\n");
   if (r.lower_bound.ok) out.WriteText("lower_bound.csv", io::LowerBoundCsv(r.lower_bound));
@@ -104,6 +123,9 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
   std::printf("  float32              %s, gamma %.6f (%.2g relative change)\n", f32.stable ? "stable" : "UNSTABLE",
               f32.gamma, f32.gamma_rel_change);
   PrintAnalysis(an);
+  if (search)
+    std::printf("  bandwidth target     %.4g Hz: noise weight x %.4g gives %.4g Hz (%d syntheses)\n",
+                spec.synthesis.target_bandwidth_hz, search->factor, an.bandwidth.bw_3db_hz, search->syntheses + 1);
   for (const auto& w : warnings) std::printf("  warning              [%s] %s\n", w.code.c_str(), w.message.c_str());
   std::printf("  wrote                %s/result.json, %s/%s_dob.h, %s/plots/ (Bode CSV + SVG)\n", out_dir.c_str(),
               out_dir.c_str(), spec.name.c_str(), out_dir.c_str());

@@ -138,6 +138,7 @@ json ResultJson(const Spec& spec, const synth::DobDesign& d, const synth::Header
     j["robust"]["hinf"]["loop"] = "velocity";
   }
   j["warnings"] = WarningsJson(AllWarnings(d, plan));
+  j["discrete_models"] = DiscreteModelsJson(spec);
   j["spec"] = spec.json;  // result.json is self-contained: bode, check and simulate need the models
   return j;
 }

@@ -12,6 +12,9 @@
 #include "lft/analysis.h"
 #include "lft/hinf_norm.h"
 #include "lft/interconnect.h"
+#include "lft/robustness.h"
+#include "io/report/report.h"
+#include "lft/discretize.h"
 #include "lft/pid.h"
 
 namespace hinfdob::io {
@@ -19,6 +22,7 @@ namespace hinfdob::io {
 using nlohmann::json;
 
 namespace {
+constexpr double kPi = 3.14159265358979323846;
 
 // Roots given by the user are conjugates when they agree to this relative
 // precision (JSON numbers typed by hand are exact; computed ones carry ~1e-15).
@@ -79,13 +83,14 @@ lft::Roots ParseRoots(const json& v, const std::string& path) {
   return r;
 }
 
-lft::Zpk ParseTf(const json& v, const std::string& path, double ts) {
+lft::Zpk ParseTf(const json& v, const std::string& path, double ts, bool z_domain = true) {
   CheckKeys(v, path, {"num", "den"}, {"num", "den"});
   lft::Tf tf{ParsePoly(v["num"], JoinPath(path, "num")), ParsePoly(v["den"], JoinPath(path, "den")), ts};
   // A polynomial whose value at z = 1 is the difference of coefficients more
   // than kMaxDcCancellation times larger has lost that many digits there: its
   // root near z = 1 (and the model's DC gain) is rounding, not the model.
   for (const char* side : {"num", "den"}) {
+    if (!z_domain) break;  // in s the value at s = 0 is the last coefficient: nothing cancels
     const Eigen::VectorXd& c = std::string(side) == "num" ? tf.num : tf.den;
     const double at1 = std::abs(c.sum()), size = c.cwiseAbs().sum();
     if (at1 > kRootAtOneRelTol * size && size > kMaxDcCancellation * at1)
@@ -201,13 +206,16 @@ long long GetSeed(const json& v, const std::string& path) {
 
 enum class Role { kPlant, kBaseline, kWeight };
 void BuildModel(const json& body, const std::string& fp, double ts, SpecModel& m);
+void BuildContinuousModel(const json& v, const json& body, const std::string& path, const std::string& fp, double ts,
+                          SpecModel& m);
+void ApplyWholeDelay(const json& v, const std::string& path, double ts, SpecModel& m);
 void RoleChecks(const SpecModel& m, const std::string& fp, Role role);
 
 SpecModel ParseModel(const json& v, const std::string& path, double ts, Role role) {
-  std::vector<std::string> forms{"tf", "zpk", "factors", "ss"};
+  std::vector<std::string> forms{"tf", "zpk", "factors", "ss", "makeweight"};
   if (role == Role::kBaseline) forms.push_back("pid");
   std::vector<std::string> keys = forms;
-  keys.push_back("scale");
+  for (const char* k : {"scale", "domain", "discretization", "prewarp_hz", "delay"}) keys.push_back(k);
   CheckKeys(v, path, keys, {});
   std::vector<std::string> given;
   for (const auto& f : forms)
@@ -222,12 +230,33 @@ SpecModel ParseModel(const json& v, const std::string& path, double ts, Role rol
   m.form = given[0];
   const std::string fp = JoinPath(path, m.form);
   const json& body = v[m.form];
+  const std::string domain = v.contains("domain") ? GetString(v["domain"], JoinPath(path, "domain"))
+                             : m.form == "makeweight"  ? "s"
+                                                       : "z";
+  if (domain != "s" && domain != "z") Fail(JoinPath(path, "domain"), "must be \"s\" or \"z\"");
+  if (m.form == "makeweight" && domain != "s")
+    Fail(JoinPath(path, "domain"), "makeweight is a continuous weight (domain \"s\")");
+  if (m.form == "pid" && domain == "s") Fail(JoinPath(path, "domain"), "a pid is discrete (its own C(z)); give it in z");
+  if (domain == "z")
+    for (const char* k : {"discretization", "prewarp_hz"})
+      if (v.contains(k)) Fail(JoinPath(path, k), "applies to a continuous model only (add \"domain\": \"s\")");
   try {
-    BuildModel(body, fp, ts, m);
+    if (domain == "s")
+      BuildContinuousModel(v, body, path, fp, ts, m);
+    else
+      BuildModel(body, fp, ts, m);
+    if (domain == "z") ApplyWholeDelay(v, path, ts, m);
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {  // lft's checks of what it was given
     Fail(fp, std::string("cannot be realized: ") + e.what());
+  }
+  if (!m.continuous) {
+    // a z-domain model with poles far outside the unit circle is likely a continuous one typed in z
+    double worst = 0.0;
+    for (const auto& p : lft::Poles(m.ss)) worst = std::max(worst, std::abs(p));
+    if (worst > kLooksContinuousPole)
+      Fail(path, "poles at |z| = " + Num(worst) + "; is this a continuous-time model? add \"domain\": \"s\"");
   }
   if (v.contains("scale")) {
     // "scale": k multiplies the model (its output), whatever its form.
@@ -268,6 +297,132 @@ void BuildModel(const json& body, const std::string& fp, double ts, SpecModel& m
     m.ss = lft::ZpkToSs(m.zpk);
   }
 }
+
+json SsJson(const lft::StateSpace& ss) {
+  return {{"ss", {{"A", MatrixJson(ss.A)}, {"B", MatrixJson(ss.B)}, {"C", MatrixJson(ss.C)}, {"D", MatrixJson(ss.D)}}}};
+}
+
+// "delay": {"seconds": t} or {"samples": n}: the delay in seconds, checked.
+double ParseDelay(const json& v, const std::string& path, double ts, bool continuous) {
+  if (!v.contains("delay")) return 0.0;
+  const std::string dp = JoinPath(path, "delay");
+  const json& d = v["delay"];
+  CheckKeys(d, dp, {"seconds", "samples"}, {});
+  if (d.size() != 1) Fail(dp, "expected exactly one of seconds, samples");
+  if (d.contains("seconds")) {
+    const std::string sp = JoinPath(dp, "seconds");
+    if (!continuous) Fail(sp, "a z-domain model's delay is in whole samples (\"samples\": n)");
+    const double t = GetNumber(d["seconds"], sp);
+    if (!(t >= 0)) Fail(sp, "must be >= 0");
+    if (t > kMaxModelOrder * ts) Fail(sp, Num(t) + " s is more than " + std::to_string(kMaxModelOrder) + " samples (the model order limit)");
+    return t;
+  }
+  const std::string np = JoinPath(dp, "samples");
+  const double n = GetNumber(d["samples"], np);
+  if (!(n >= 0) || n != std::floor(n)) Fail(np, "must be a whole number >= 0 (a fractional delay: \"seconds\", zoh)");
+  if (n > kMaxModelOrder) Fail(np, "more than " + std::to_string(kMaxModelOrder) + " samples (the model order limit)");
+  return n * ts;
+}
+
+void ApplyWholeDelay(const json& v, const std::string& path, double ts, SpecModel& m) {
+  m.delay_s = ParseDelay(v, path, ts, false);
+  const int n = static_cast<int>(std::lround(m.delay_s / ts));
+  if (n == 0) return;
+  if (m.has_zpk) {
+    for (int i = 0; i < n; ++i) m.zpk.poles.push_back(0.0);
+    m.ss = lft::ZpkToSs(m.zpk);
+  } else {
+    m.ss = lft::WithDelay(m.ss, n);
+  }
+}
+
+void BuildContinuousModel(const json& v, const json& body, const std::string& path, const std::string& fp, double ts,
+                          SpecModel& m) {
+  m.continuous = true;
+  lft::ContinuousModel c;
+  lft::Zpk zs;  // for matched (and the realization of tf/zpk/factors)
+  if (m.form == "makeweight") {
+    CheckKeys(body, fp, {"dc", "hf", "freq_hz", "mag"}, {"dc", "hf", "freq_hz", "mag"});
+    const double a = GetNumber(body["dc"], JoinPath(fp, "dc")), b = GetNumber(body["hf"], JoinPath(fp, "hf"));
+    const double f = GetNumber(body["freq_hz"], JoinPath(fp, "freq_hz")), mg = GetNumber(body["mag"], JoinPath(fp, "mag"));
+    if (!(a >= 0)) Fail(JoinPath(fp, "dc"), "must be >= 0");
+    if (!(b >= 0)) Fail(JoinPath(fp, "hf"), "must be >= 0 (0: a low-pass)");
+    if (!(f > 0 && f < 0.5 / ts)) Fail(JoinPath(fp, "freq_hz"), "must be in (0, Nyquist = " + Num(0.5 / ts) + " Hz)");
+    if (!(mg > std::min(a, b) && mg < std::max(a, b)))
+      Fail(JoinPath(fp, "mag"), "must lie strictly between dc (" + Num(a) + ") and hf (" + Num(b) + ")");
+    zs = lft::MakeWeight(a, b, f, mg);
+    zs.Ts = ts;
+  } else if (m.form == "ss") {
+    const lft::StateSpace s = ParseSs(body, fp, ts);
+    c = {s.A, s.B, s.C, s.D};
+    zs = lft::SsToZpk(s);
+  } else {
+    zs = m.form == "tf" ? ParseTf(body, fp, ts, /*z_domain=*/false) : m.form == "zpk" ? ParseZpk(body, fp, ts)
+                                                                                        : ParseFactors(body, fp, ts);
+    if (zs.gain == 0.0) Fail(fp, "the model is identically zero");
+  }
+  if (m.form != "ss") c = lft::ContinuousFromZpk(zs);
+  m.discretization = v.contains("discretization") ? GetString(v["discretization"], JoinPath(path, "discretization")) : "zoh";
+  if (m.discretization != "zoh" && m.discretization != "tustin" && m.discretization != "matched")
+    Fail(JoinPath(path, "discretization"), "must be \"zoh\", \"tustin\" or \"matched\"");
+  double prewarp = 0.0;
+  if (v.contains("prewarp_hz")) {
+    const std::string pp = JoinPath(path, "prewarp_hz");
+    if (m.discretization != "tustin") Fail(pp, "applies to \"discretization\": \"tustin\" only");
+    prewarp = GetNumber(v["prewarp_hz"], pp);
+    if (!(prewarp > 0 && prewarp < 0.5 / ts)) Fail(pp, "must be in (0, Nyquist = " + Num(0.5 / ts) + " Hz)");
+  }
+  for (const auto& p : lft::Poles(lft::StateSpace(c.A, c.B, c.C, c.D, ts)))
+    if (std::abs(p.imag()) * ts >= kPi)
+      Fail(fp, "a pole at " + Num(std::abs(p.imag()) / (2 * kPi)) + " Hz is at or above Nyquist (" + Num(0.5 / ts) +
+                   " Hz): the sampled model cannot represent it");
+  m.delay_s = ParseDelay(v, path, ts, true);
+  // the delay: whole samples as poles at z = 0 (exactly), the fraction by the modified z-transform (zoh only)
+  const double whole = std::floor(m.delay_s / ts + 1e-9);
+  double frac = m.delay_s - whole * ts;
+  if (std::abs(frac) <= 1e-9 * ts) frac = 0.0;
+  if (frac > 0.0 && m.discretization != "zoh")
+    Fail(JoinPath(JoinPath(path, "delay"), "seconds"), Num(m.delay_s) + " s is not a whole number of samples (Ts = " +
+                                                            Num(ts) + " s): a fractional delay needs \"discretization\": \"zoh\"");
+  if (m.discretization == "matched") {
+    m.zpk = lft::DiscretizeMatched(zs, ts);
+  } else {
+    const lft::StateSpace core = m.discretization == "zoh" ? lft::DiscretizeZoh(c, ts, frac) : lft::DiscretizeTustin(c, ts, prewarp);
+    m.zpk = lft::SsToZpk(core);
+  }
+  // z = 1 (an integrator's e^{0 ts}) and z = 0 (a delay) exactly, not their rounding
+  for (lft::Roots* roots : {&m.zpk.poles, &m.zpk.zeros})
+    for (lft::Complex& r : *roots) {
+      if (std::abs(r - 1.0) < kSnapRootTol) r = 1.0;
+      if (std::abs(r) < kSnapRootTol) r = 0.0;
+    }
+  for (int i = 0; i < static_cast<int>(whole); ++i) m.zpk.poles.push_back(0.0);
+  m.zpk.Ts = ts;
+  m.has_zpk = true;
+  m.ss = lft::ZpkToSs(m.zpk);
+  m.discretization_mismatch = lft::DiscretizationMismatch(c, m.ss, m.delay_s);
+  if (!(m.discretization_mismatch <= 1.0)) {
+    double fastest = 0.0;
+    for (const auto& p : lft::Poles(lft::StateSpace(c.A, c.B, c.C, c.D, ts))) fastest = std::max(fastest, std::abs(p));
+    const std::string why = fastest * ts > kPi ? "its pole at " + Num(fastest / (2 * kPi)) + " Hz is beyond Nyquist (" +
+                                                     Num(0.5 / ts) + " Hz): move the corner below it"
+                                               : m.discretization == "zoh" && std::abs(c.D(0, 0)) > 0
+                                                     ? "a hold distorts a weight with feedthrough: use \"discretization\": \"tustin\""
+                                                     : "a unit error?";
+    Fail(path, "the " + m.discretization + " model differs from the continuous response it came from by " +
+                   Num(m.discretization_mismatch) + " x the allowance below " + Num(0.3 / (2 * kPi * ts)) + " Hz; " + why);
+  }
+}
+
+}  // namespace
+
+json DiscreteModelJson(const SpecModel& m) {
+  if (!m.has_zpk) return SsJson(m.ss);
+  return {{"zpk", {{"zeros", RootsJson(m.zpk.zeros)}, {"poles", RootsJson(m.zpk.poles)}, {"gain", m.zpk.gain}}}};
+}
+
+namespace {
+
 
 void RoleChecks(const SpecModel& m, const std::string& fp, Role role) {
   if (role == Role::kPlant) {
@@ -322,7 +477,7 @@ void ApplyValidate(const Options& o, const std::string& path) {
 synth::SynthesisOptions ParseSynthesis(const json& v, const std::string& path) {
   CheckKeys(v, path,
             {"tolerance", "backoff", "verify_tolerance", "formulation", "lower_bound_max_horizon", "max_iterations",
-             "time_limit_s", "memory_limit_mib"},
+             "time_limit_s", "memory_limit_mib", "target_bandwidth_hz"},
             {});
   synth::SynthesisOptions o;
   if (v.contains("tolerance")) o.tolerance = GetNumber(v["tolerance"], JoinPath(path, "tolerance"));
@@ -340,6 +495,11 @@ synth::SynthesisOptions ParseSynthesis(const json& v, const std::string& path) {
   if (v.contains("time_limit_s")) o.time_limit_s = GetNumber(v["time_limit_s"], JoinPath(path, "time_limit_s"));
   if (v.contains("memory_limit_mib"))
     o.memory_limit_mib = GetNumber(v["memory_limit_mib"], JoinPath(path, "memory_limit_mib"));
+  if (v.contains("target_bandwidth_hz")) {
+    const std::string tp = JoinPath(path, "target_bandwidth_hz");
+    o.target_bandwidth_hz = GetNumber(v["target_bandwidth_hz"], tp);
+    if (!(o.target_bandwidth_hz > 0)) Fail(tp, "must be > 0 Hz");
+  }
   ApplyValidate(o, path);
   return o;
 }
@@ -576,6 +736,8 @@ Spec ParseSpec(const json& doc) {
     if (doc["simulation"].contains("true_plant"))
       s.true_plant = ParsePlantModel(doc["simulation"]["true_plant"], "simulation.true_plant", ts);
   }
+  if (s.synthesis.target_bandwidth_hz >= 0.5 / ts)
+    Fail("synthesis.target_bandwidth_hz", "must be below Nyquist (" + Num(0.5 / ts) + " Hz)");
   if (s.simulation.conventional_tau_s > 0 && s.simulation.conventional_tau_s < kMinTauSamples * ts)
     Fail("simulation.conventional_tau_s", "must be 0 (tuned) or at least " + Num(kMinTauSamples * ts) +
                                               " s (a hundredth of a sample: Q's discretization is lost below)");
@@ -606,6 +768,16 @@ Spec ParseSpec(const json& doc) {
                                               : synth::Uncertainty::Default(ts, s.mode_low_hz);
   s.sha256 = Sha256Hex(doc.dump());
   return s;
+}
+
+json DiscreteModelsJson(const Spec& spec) {
+  json j = {{"plant", DiscreteModelJson(spec.plant)},
+            {"baseline", DiscreteModelJson(spec.baseline)},
+            {"noise_weight", DiscreteModelJson(spec.noise_weight)},
+            {"disturbance_weight", DiscreteModelJson(spec.disturbance_weight)}};
+  if (spec.true_plant) j["true_plant"] = SsJson(*spec.true_plant);
+  if (spec.uncertainty.multiplicative) j["multiplicative"] = SsJson(*spec.uncertainty.multiplicative);
+  return j;
 }
 
 Spec ParseSpecFile(const std::string& path) {

@@ -44,11 +44,36 @@ constexpr double kMinSampleTime = 1e-6, kMaxSampleTime = 60.0;
 
 /// One model of the spec as the user wrote it and as a state space.
 struct SpecModel {
-  std::string form;      ///< "tf", "zpk", "factors", "ss" or "pid"
+  std::string form;      ///< "tf", "zpk", "factors", "ss", "pid" or "makeweight"
   lft::StateSpace ss;    ///< realization used downstream (balanced sections for tf/zpk/factors)
-  bool has_zpk = false;  ///< true except for "ss"
-  lft::Zpk zpk;          ///< exact zeros/poles/gain as written (tf/zpk/factors/pid)
+  bool has_zpk = false;  ///< true except for a z-domain "ss"
+  lft::Zpk zpk;          ///< exact zeros/poles/gain as written (tf/zpk/factors/pid), or of the discretized model
+  /// "domain": "s": the model was continuous and is discretized (its method,
+  /// its delay in seconds and the check of the discrete response against it).
+  bool continuous = false;
+  std::string discretization;  ///< "zoh", "tustin", "matched" (continuous models)
+  double delay_s = 0.0;        ///< the model's delay in seconds (both domains)
+  double discretization_mismatch = 0.0;  ///< lft::DiscretizationMismatch (<= 1)
 };
+
+/// A spec MODEL as the z-domain model the tool uses, in the spec's own syntax
+/// (a zpk, or the ss a z-domain ss was written as): spec.json's discrete_models.
+nlohmann::json DiscreteModelJson(const SpecModel& m);
+
+struct Spec;
+/// "discrete_models": plant, baseline, noise_weight, disturbance_weight (and
+/// true_plant, multiplicative where given), each as DiscreteModelJson: pasted
+/// into a spec, they give the same design.
+nlohmann::json DiscreteModelsJson(const Spec& spec);
+
+/// A z-domain pole beyond this modulus is not a sampled flight model: it is
+/// refused with the hint that the model may be continuous (a den [0.08, 1, 0]
+/// typed in z has a pole at -12.5).
+constexpr double kLooksContinuousPole = 2.0;
+/// A discretized root within this of z = 1 or z = 0 is that point: an
+/// integrator maps to e^0 = 1 and a delay state to 0, and the matrix
+/// exponential and the eigenvalue solve leave them ~1e-16 off.
+constexpr double kSnapRootTol = 1e-12;
 
 struct Spec {
   std::string name;

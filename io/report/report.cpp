@@ -12,6 +12,9 @@ namespace hinfdob::io {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+// A pole this close to z = 0 is a delay (a double pole at 0 comes out of the
+// eigenvalues at +-sqrt(eps) ~ 1e-8); this close to z = 1, an integrator.
+constexpr double kPoleAtZeroTol = 1e-6, kPoleAtOneTol = 1e-9;
 }  // namespace
 
 using nlohmann::json;
@@ -65,6 +68,7 @@ json PlantReportJson(const Spec& spec, const synth::GeneralizedPlant& gp) {
                  {"norm_D22", c.norm_D22},
                  {"fixed_modes", fixed},
                  {"notes", c.notes}};
+  j["discrete_models"] = DiscreteModelsJson(spec);
   j["models"] = {{"plant", spec.plant.form},
                  {"baseline", spec.baseline.form},
                  {"noise_weight", spec.noise_weight.form},
@@ -76,13 +80,18 @@ json PlantReportJson(const Spec& spec, const synth::GeneralizedPlant& gp) {
 std::string PoleInHz(const lft::Complex& p, double ts) {
   char b[160];
   const double r = std::abs(p);
-  if (r == 0.0) {
+  // within rounding of z = 0 (a delay's poles, eigenvalues of a defective block) or of z = 1
+  if (r < kPoleAtZeroTol) {
     std::snprintf(b, sizeof b, "%-24s a one-sample delay", synth::FormatRoot(p).c_str());
     return b;
   }
   const lft::Complex sp = lft::Complex(std::log(r), std::arg(p)) / ts;  // s = ln z / Ts
   const double wn = std::abs(sp), f = wn / (2.0 * kPi), zeta = wn > 0 ? -sp.real() / wn : 0.0;
-  const char* kind = r >= 1.0 ? (r == 1.0 && p.imag() == 0.0 ? "  (an integrator)" : "  (UNSTABLE)") : "";
+  if (std::abs(p - 1.0) < kPoleAtOneTol) {
+    std::snprintf(b, sizeof b, "%-24s an integrator", synth::FormatRoot(p).c_str());
+    return b;
+  }
+  const char* kind = r >= 1.0 ? "  (UNSTABLE)" : "";
   if (p.imag() == 0.0 && p.real() > 0.0)
     std::snprintf(b, sizeof b, "%-24s %.4g Hz (time constant %.4g s)%s", synth::FormatRoot(p).c_str(), f,
                   wn > 0 ? 1.0 / wn : std::numeric_limits<double>::infinity(), kind);
@@ -114,7 +123,7 @@ std::string PlantReportText(const Spec& spec, const synth::GeneralizedPlant& gp)
                                      {"C ", &spec.baseline},
                                      {"Wn", &spec.noise_weight},
                                      {"Wd", &spec.disturbance_weight}}) {
-    const lft::Roots ps = lft::Poles(model->ss);
+    const lft::Roots ps = model->has_zpk ? model->zpk.poles : lft::Poles(model->ss);
     os << "  " << label << "      " << (ps.empty() ? "no poles (a static gain)" : "") << "\n";
     for (const auto& p : ps) {
       if (p.imag() < 0) continue;  // one line per conjugate pair
