@@ -98,6 +98,8 @@ add_library(hinfdob_io STATIC
   io/format/spec.cpp
   io/format/result.cpp
   io/format/staged_dir.cpp
+  io/log/ulog.cpp
+  io/log/csv_log.cpp
   io/codegen/c_header.cpp
   io/report/report.cpp
   io/report/plot.cpp
@@ -111,7 +113,7 @@ target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}
 target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})
 
 add_executable(hinfdob io/cli/main.cpp io/cli/common.cpp io/cli/plant.cpp io/cli/sdp.cpp io/cli/synth.cpp
-  io/cli/bode.cpp io/cli/check.cpp io/cli/simulate.cpp io/cli/sweep.cpp io/cli/robust.cpp)
+  io/cli/bode.cpp io/cli/check.cpp io/cli/simulate.cpp io/cli/sweep.cpp io/cli/robust.cpp io/cli/identify.cpp)
 target_link_libraries(hinfdob PRIVATE hinfdob_io CLI11::CLI11)
 target_compile_options(hinfdob PRIVATE ${HINFDOB_WARNINGS})
 

@@ -18,7 +18,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 # for FUZZ_SECONDS, from its regression corpus; a finding stops with its input
 # in build-fuzz/findings/ (add it to tests/fuzz/corpus/<harness>/ once fixed).
 FUZZ_SECONDS ?= 60
-FUZZ_HARNESSES := spec sdpa baseline result grid
+FUZZ_HARNESSES := spec sdpa baseline result grid ulog
 FUZZ_BUILD := build-fuzz
 # make sanitize: the whole test suite with ASan + UBSan, in Debug (Eigen's and the
 # library's assertions on) at -O1 (ASan's advice; -O0 Eigen makes the SDPLIB and

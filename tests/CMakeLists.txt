@@ -27,7 +27,7 @@ hinfdob_test(lft_tests hinfdob::lft
   lft/margins_test.cpp
   lft/robustness_test.cpp
   lft/discretize_test.cpp)
-hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/airframes_test.cpp io/continuous_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp io/hostile_input_test.cpp
+hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/airframes_test.cpp io/continuous_test.cpp io/ulog_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp io/hostile_input_test.cpp
   io/robust_cli_test.cpp)
 add_dependencies(io_tests hinfdob)
 hinfdob_test(lmi_tests "hinfdob::lmi;hinfdob::lft" lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp lmi/barrier_oracle_test.cpp)
@@ -38,7 +38,7 @@ hinfdob_test(synth_tests hinfdob::io synth/generalized_plant_test.cpp synth/hinf
 # Fuzz harnesses (tests/fuzz/fuzz_<name>.cpp). With HINFDOB_FUZZ (clang) each is
 # a libFuzzer binary for `make fuzz`; otherwise each is linked with a plain
 # driver and runs its regression corpus (tests/fuzz/corpus/<name>/) in ctest.
-foreach(h spec sdpa baseline result grid)
+foreach(h spec sdpa baseline result grid ulog)
   if(HINFDOB_FUZZ)
     add_executable(fuzz_${h} fuzz/fuzz_${h}.cpp)
     target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)

@@ -2,6 +2,7 @@
 // (compilers, nm, objdump) on generated code.
 #pragma once
 
+#include <cctype>
 #include <cstdio>
 #include <string>
 
@@ -16,6 +17,12 @@ inline std::string Capture(const std::string& cmd) {
     pclose(p);
   }
   return out;
+}
+
+/// A generated header's macro prefix from its name (NAME_DOB_...).
+inline std::string Upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
 }
 
 }  // namespace hinfdob::testing

@@ -30,6 +30,7 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
              const std::string& shard);
 int RunRobust(const std::string& result_path, const std::string& uncertainty_path, const std::string& out_dir,
               bool as_json);
+int RunIdentifyList(const std::string& log_path, bool as_json);
 int RunCheck(const std::string& result_path, const std::string& baseline, const std::string& write_baseline);
 
 /// Seconds since t.

@@ -89,8 +89,20 @@ int main(int argc, char** argv) {
   sweep->add_option("--threads", sw_threads, "worker processes (default: all cores)")->check(CLI::Range(0, 1024));
   sweep->add_option("--shard", sw_shard, "K/N: run only the points with index % N == K - 1");
 
+  std::string id_log;
+  bool id_list = false, id_json = false;
+  CLI::App* identify = app.add_subcommand(
+      "identify", "A flight log (PX4 ULog .ulg or CSV): --list its topics, fields and data points");
+  identify->add_option("LOG", id_log, "flight log: .ulg (PX4 ULog) or .csv")->required();
+  identify->add_flag("--list", id_list, "list the topics (name, multi id), fields and data-point counts");
+  identify->add_flag("--json", id_json, "the list as JSON");
+
   try {
     app.parse(argc, argv);
+    if (*identify && !id_list) {
+      std::cerr << "hinfdob identify: only --list is implemented so far (the fit from --input/--output is not)\n";
+      return kExitBadInput;
+    }
     if (*check && check_base.empty() && check_write.empty()) {
       std::cerr << "hinfdob check: needs --baseline BASE.json or --write-baseline BASE.json\n";
       return kExitBadInput;
@@ -113,6 +125,7 @@ int main(int argc, char** argv) {
     if (*simulate) return RunSimulate(sim_spec, sim_result, sim_plant, sim_out, sim_json);
     if (*robust) return RunRobust(rb_result, rb_unc, rb_out, rb_json);
     if (*sweep) return RunSweep(sw_spec, sw_grid, sw_out, sw_threads, sw_shard);
+    if (*identify) return RunIdentifyList(id_log, id_json);
   } catch (const hinfdob::io::InputError& e) {
     std::cerr << "hinfdob: " << e.what() << "\n";
     return kExitBadInput;

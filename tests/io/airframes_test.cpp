@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_util.h"
+#include "shell_util.h"
 
 namespace hinfdob {
 namespace {
@@ -45,10 +46,7 @@ std::string Dir(const std::string& tag) {
   return d;
 }
 
-std::string Upper(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return s;
-}
+using testing::Upper;
 
 // A spec file derived from an airframe: `edit` changes the JSON.
 template <class F>

@@ -1,0 +1,303 @@
+// The ULog reader (issue 29, first part): a real PX4 log against pyulog's own
+// listing of it, a hand-built log of every message type, truncation, appended
+// data, hostile bytes; the CSV reader; `identify --list`.
+#include "io/log/ulog.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.h"
+#include "io/format/json_path.h"
+#include "io/log/csv_log.h"
+
+namespace hinfdob::io {
+namespace {
+
+using testing::Exec;
+using testing::Slurp;
+
+const std::string kData = std::string(HINFDOB_SOURCE_DIR) + "/tests/data/ulog/";
+
+// The topics with data in pyulog's `ulog_info` listing: name, multi id, message size, data points.
+struct Listed {
+  std::string name;
+  int multi = 0, size = 0;
+  size_t points = 0;
+};
+std::vector<Listed> PyulogListing() {
+  std::istringstream in(Slurp(kData + "sample_info.txt"));
+  const std::regex row(R"(^\s+(\S+) \((\d+), (\d+)\)\s+(\d+)\s+(\d+)\s*$)");
+  std::vector<Listed> v;
+  std::smatch m;
+  for (std::string line; std::getline(in, line);)
+    if (std::regex_match(line, m, row)) v.push_back({m[1], std::stoi(m[2]), std::stoi(m[3]), std::stoul(m[4])});
+  return v;
+}
+
+TEST(Ulog, TheSampleLogMatchesPyulogsListing) {
+  const UlogLog log = ReadUlogFile(kData + "sample.ulg");
+  const std::vector<Listed> want = PyulogListing();
+  ASSERT_EQ(want.size(), 15u);
+  size_t with_data = 0;
+  for (const UlogTopic& t : log.topics) with_data += !t.records.empty();
+  EXPECT_EQ(with_data, want.size());
+  for (const Listed& w : want) {
+    bool found = false;
+    for (const UlogTopic& t : log.topics)
+      if (t.name == w.name && t.multi_id == w.multi) {
+        found = true;
+        EXPECT_EQ(t.format->size, w.size) << w.name;
+        EXPECT_EQ(t.records.size(), w.points) << w.name;
+      }
+    EXPECT_TRUE(found) << w.name;
+  }
+  // "Dropouts: count: 4, total duration: 0.1 s"; the info messages
+  EXPECT_EQ(log.dropouts, 4);
+  EXPECT_NEAR(log.dropout_s, 0.1, 0.05);
+  EXPECT_EQ(log.info.at("sys_name"), "PX4");
+  EXPECT_EQ(log.info.at("ver_hw"), "AUAV_X21");
+  EXPECT_EQ(log.info.at("ver_sw"), "fd483321a5cf50ead91164356d15aa474643aa73");
+  EXPECT_TRUE(log.warnings.empty());
+  // timestamps of a topic never run backwards, and a value reads
+  for (const UlogTopic& t : log.topics) {
+    double last = -1, v = 0;
+    for (const auto& r : t.records) {
+      ASSERT_TRUE(UlogValue(*t.format, r, "timestamp", 0, &v)) << t.name;
+      EXPECT_GE(v, last) << t.name;
+      last = v;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- a hand-built log
+
+class UlogWriter {
+ public:
+  explicit UlogWriter(uint8_t version = 1) {
+    const uint8_t h[8] = {'U', 'L', 'o', 'g', 0x01, 0x12, 0x35, version};
+    b_.insert(b_.end(), h, h + 8);
+    Put<uint64_t>(123456);
+  }
+  template <class T>
+  void Put(T v) {
+    uint8_t x[sizeof v];
+    std::memcpy(x, &v, sizeof v);
+    b_.insert(b_.end(), x, x + sizeof v);
+  }
+  void Message(char type, const std::vector<uint8_t>& payload) {
+    Put<uint16_t>(static_cast<uint16_t>(payload.size()));
+    b_.push_back(static_cast<uint8_t>(type));
+    b_.insert(b_.end(), payload.begin(), payload.end());
+  }
+  static std::vector<uint8_t> Bytes(const std::string& s) { return {s.begin(), s.end()}; }
+  template <class T>
+  static void Append(std::vector<uint8_t>& p, T v) {
+    uint8_t x[sizeof v];
+    std::memcpy(x, &v, sizeof v);
+    p.insert(p.end(), x, x + sizeof v);
+  }
+  std::vector<uint8_t>& bytes() { return b_; }
+
+ private:
+  std::vector<uint8_t> b_;
+};
+
+std::vector<uint8_t> Flags(uint64_t appended = 0) {
+  std::vector<uint8_t> p(40, 0);
+  if (appended) {
+    p[8] = 1;  // incompat: DATA_APPENDED
+    std::memcpy(&p[16], &appended, 8);
+  }
+  return p;
+}
+
+std::vector<uint8_t> Data(uint16_t id, uint64_t t, float a, float b, float c, int8_t k) {
+  std::vector<uint8_t> p;
+  UlogWriter::Append(p, id);
+  UlogWriter::Append(p, t);
+  for (float v : {a, b, c}) UlogWriter::Append(p, v);
+  UlogWriter::Append(p, k);  // nested inner.k and the nested type's own padding
+  p.insert(p.end(), 3, 0);   // (the top-level record's trailing padding is not logged)
+  return p;
+}
+
+// Every message type: flags, nested and array formats with padding, info and
+// multi-info, parameters and defaults, subscriptions (one removed, one
+// re-added), data, logged strings plain and tagged, sync and dropout.
+std::vector<uint8_t> EveryMessageType(UlogWriter& w) {
+  w.Message('B', Flags());
+  w.Message('F', UlogWriter::Bytes("inner:int8_t k;uint8_t[3] _padding0;"));
+  w.Message('F', UlogWriter::Bytes("thrust:uint64_t timestamp;float[3] xyz;inner in;uint8_t[3] _padding0;"));
+  auto key_value = [](const std::string& key, const std::vector<uint8_t>& value, int prefix = -1) {
+    std::vector<uint8_t> p;
+    if (prefix >= 0) p.push_back(static_cast<uint8_t>(prefix));
+    p.push_back(static_cast<uint8_t>(key.size()));
+    p.insert(p.end(), key.begin(), key.end());
+    p.insert(p.end(), value.begin(), value.end());
+    return p;
+  };
+  w.Message('I', key_value("char[3] sys_name", UlogWriter::Bytes("PX4")));
+  std::vector<uint8_t> one;
+  UlogWriter::Append<int32_t>(one, 7);
+  w.Message('I', key_value("int32_t ver_sw_release", one));
+  w.Message('M', key_value("char[5] perf", UlogWriter::Bytes("ab cd"), 0));
+  w.Message('M', key_value("char[2] perf", UlogWriter::Bytes("ef"), 1));
+  std::vector<uint8_t> f;
+  UlogWriter::Append<float>(f, 1.8f);
+  w.Message('P', key_value("float MPC_XY_VEL_P_ACC", f));
+  w.Message('Q', key_value("float MPC_XY_VEL_P_ACC", f, 1));
+  std::vector<uint8_t> a{0};
+  UlogWriter::Append<uint16_t>(a, 3);
+  auto name = UlogWriter::Bytes("thrust");
+  a.insert(a.end(), name.begin(), name.end());
+  w.Message('A', a);
+  std::vector<uint8_t> a1{1};
+  UlogWriter::Append<uint16_t>(a1, 4);
+  a1.insert(a1.end(), name.begin(), name.end());
+  w.Message('A', a1);
+  for (int k = 0; k < 5; ++k) w.Message('D', Data(3, 1000 + k, 0.5f * k, -1.0f, 2.0f, static_cast<int8_t>(k)));
+  w.Message('D', Data(4, 2000, 9.0f, 9.0f, 9.0f, 9));
+  std::vector<uint8_t> r;
+  UlogWriter::Append<uint16_t>(r, 4);
+  w.Message('R', r);
+  w.Message('D', Data(4, 2001, 1, 1, 1, 1));  // after its removal: skipped
+  std::vector<uint8_t> l{'6'};
+  UlogWriter::Append<uint64_t>(l, 1500);
+  auto msg = UlogWriter::Bytes("takeoff");
+  l.insert(l.end(), msg.begin(), msg.end());
+  w.Message('L', l);
+  std::vector<uint8_t> c{'4'};
+  UlogWriter::Append<uint16_t>(c, 2);
+  UlogWriter::Append<uint64_t>(c, 1600);
+  c.insert(c.end(), msg.begin(), msg.end());
+  w.Message('C', c);
+  w.Message('S', {0x2F, 0x73, 0x13, 0x20, 0x25, 0x0C, 0xBB, 0x12});
+  std::vector<uint8_t> o;
+  UlogWriter::Append<uint16_t>(o, 40);
+  w.Message('O', o);
+  return w.bytes();
+}
+
+TEST(Ulog, AHandBuiltLogOfEveryMessageType) {
+  UlogWriter w;
+  const UlogLog log = ParseUlog(EveryMessageType(w), "hand.ulg");
+  ASSERT_EQ(log.topics.size(), 2u);
+  const UlogTopic& t = log.topics[0];
+  EXPECT_EQ(t.name, "thrust");
+  EXPECT_EQ(t.format->size, 8 + 12 + 4) << "the nested type's padding stays, the record's trailing padding is not logged";
+  ASSERT_EQ(t.records.size(), 5u);
+  double v = 0;
+  ASSERT_TRUE(UlogValue(*t.format, t.records[2], "xyz", 0, &v));
+  EXPECT_EQ(v, 1.0);
+  ASSERT_TRUE(UlogValue(*t.format, t.records[2], "xyz", 2, &v));
+  EXPECT_EQ(v, 2.0);
+  ASSERT_TRUE(UlogValue(*t.format, t.records[4], "in.k", 0, &v));
+  EXPECT_EQ(v, 4.0);
+  EXPECT_FALSE(UlogValue(*t.format, t.records[0], "xyz", 3, &v)) << "out of the array";
+  EXPECT_FALSE(UlogValue(*t.format, t.records[0], "_padding0", 0, &v)) << "padding is not a field";
+  EXPECT_EQ(log.topics[1].multi_id, 1);
+  EXPECT_EQ(log.topics[1].records.size(), 1u) << "the data after the removal is skipped";
+  EXPECT_EQ(log.info.at("sys_name"), "PX4");
+  EXPECT_EQ(log.info.at("perf"), "ab cdef") << "multi-info continued";
+  EXPECT_NEAR(log.parameters.at("MPC_XY_VEL_P_ACC"), 1.8, 1e-6);
+  ASSERT_EQ(log.messages.size(), 2u);
+  EXPECT_EQ(log.messages[0], "6: takeoff");
+  EXPECT_EQ(log.dropouts, 1);
+  EXPECT_DOUBLE_EQ(log.dropout_s, 0.04);
+  EXPECT_EQ(log.warnings.size(), 1u) << "one data message of no subscription";
+}
+
+// A truncated log is read up to its last whole message, with a warning.
+TEST(Ulog, ATruncatedLogIsReadUpToItsLastWholeMessage) {
+  UlogWriter w;
+  const std::vector<uint8_t> full = EveryMessageType(w);
+  for (size_t cut : {full.size() - 1, full.size() - 3, full.size() - 7}) {  // inside the last (O, 5 bytes) and the sync (11) message
+    std::vector<uint8_t> t(full.begin(), full.begin() + static_cast<long>(cut));
+    const UlogLog log = ParseUlog(t, "cut.ulg");
+    bool truncated = false;
+    for (const std::string& wn : log.warnings) truncated = truncated || wn.find("truncated") != std::string::npos;
+    EXPECT_TRUE(truncated) << cut;
+    EXPECT_EQ(log.topics[0].records.size(), 5u) << cut;
+  }
+}
+
+// Appended data (the DATA_APPENDED flag): the messages at the offset are read,
+// a partial message before it is dropped; an unknown incompatible flag refuses.
+TEST(Ulog, AppendedDataIsReadAndUnknownFlagsAreRefused) {
+  UlogWriter w;
+  std::vector<uint8_t> b = EveryMessageType(w);
+  // the flags message is the first after the 16-byte header; point its offset at the end
+  const uint64_t at = b.size() + 7;
+  b[16 + 3 + 8] = 1;
+  std::memcpy(&b[16 + 3 + 16], &at, 8);
+  for (int i = 0; i < 7; ++i) b.push_back(0xEE);  // garbage: a partial message before the appended data
+  UlogWriter::Append<uint16_t>(b, static_cast<uint16_t>(Data(3, 0, 0, 0, 0, 0).size()));
+  b.push_back('D');
+  const auto d = Data(3, 5000, 7, 7, 7, 7);
+  b.insert(b.end(), d.begin(), d.end());
+  const UlogLog log = ParseUlog(b, "appended.ulg");
+  EXPECT_EQ(log.topics[0].records.size(), 6u);
+  b[16 + 3 + 8] = 2;  // an incompatible flag this reader does not know
+  EXPECT_THROW(ParseUlog(b, "flags.ulg"), InputError);
+}
+
+// Hostile bytes: a reader of vehicle input never crashes or reads outside the
+// file; every error is an InputError of one line naming an offset.
+TEST(Ulog, HostileBytesAreReadOrRefusedCleanly) {
+  const std::string s = Slurp(kData + "sample.ulg");
+  const std::vector<uint8_t> head(s.begin(), s.begin() + 200000);
+  std::mt19937 rng(29);
+  int refused = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<uint8_t> b = head;
+    for (int k = 0; k < 1 + trial % 8; ++k) b[rng() % b.size()] = static_cast<uint8_t>(rng());
+    b.resize(16 + rng() % (b.size() - 16));
+    try {
+      const UlogLog log = ParseUlog(b, "mut.ulg");
+      for (const UlogTopic& t : log.topics)
+        for (const auto& r : t.records) ASSERT_GE(r.size(), static_cast<size_t>(t.format->size));
+    } catch (const InputError& e) {
+      ++refused;
+      const std::string what = e.what();
+      EXPECT_EQ(what.find('\n'), std::string::npos);
+      EXPECT_NE(what.find("mut.ulg: offset "), std::string::npos) << what;
+    }
+  }
+  EXPECT_GT(refused, 0);
+  EXPECT_THROW(ParseUlog(std::vector<uint8_t>{'U', 'L', 'o', 'g'}, "short.ulg"), InputError);
+}
+
+// ---------------------------------------------------------------- CSV and the command
+
+TEST(Ulog, CsvLogsAndIdentifyList) {
+  const std::string csv = ::testing::TempDir() + "/log_" + std::to_string(::getpid()) + ".csv";
+  std::ofstream(csv) << "time_s,thrust,vx\n0,0.5,0\n0.004,0.51,0.001\n0.008,,0.002\n";
+  const CsvLog c = ReadCsvLog(csv);
+  EXPECT_EQ(c.columns, (std::vector<std::string>{"time_s", "thrust", "vx"}));
+  ASSERT_EQ(c.rows.size(), 3u);
+  EXPECT_TRUE(std::isnan(c.rows[2][1])) << "an empty field is a gap";
+  const auto l = nlohmann::json::parse(Exec("identify " + csv + " --list --json").out);
+  EXPECT_EQ(l["rows"], 3);
+  EXPECT_EQ(l["time_column"], "time_s");
+  // time running backwards: exit 2 naming the line
+  std::ofstream(csv) << "timestamp,vx\n1000,0\n5000,1\n4000,2\n";
+  const auto bad = Exec("identify " + csv + " --list");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("line 4: the time runs backwards"), std::string::npos) << bad.err;
+  // the ULog listing, as JSON, has pyulog's counts
+  const auto u = nlohmann::json::parse(Exec("identify " + kData + "sample.ulg --list --json").out);
+  for (const auto& t : u["topics"])
+    if (t["name"] == "sensor_combined") EXPECT_EQ(t["data_points"], 17070);
+  EXPECT_EQ(Exec("identify " + kData + "sample.ulg").status, 2) << "the fit is not implemented yet: said, exit 2";
+}
+
+}  // namespace
+}  // namespace hinfdob::io
