@@ -49,6 +49,7 @@ add_library(hinfdob_lft STATIC
   lft/margins.cpp
   lft/sos.cpp
   lft/discretize.cpp
+  lft/identification.cpp
   lft/modal_form.cpp
   lft/robustness.cpp
   lft/pid.cpp)
@@ -100,6 +101,7 @@ add_library(hinfdob_io STATIC
   io/format/staged_dir.cpp
   io/log/ulog.cpp
   io/log/csv_log.cpp
+  io/log/signals.cpp
   io/codegen/c_header.cpp
   io/report/report.cpp
   io/report/plot.cpp

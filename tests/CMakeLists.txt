@@ -26,7 +26,8 @@ hinfdob_test(lft_tests hinfdob::lft
   lft/hinf_norm_test.cpp
   lft/margins_test.cpp
   lft/robustness_test.cpp
-  lft/discretize_test.cpp)
+  lft/discretize_test.cpp
+  lft/identification_test.cpp)
 hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/airframes_test.cpp io/continuous_test.cpp io/ulog_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp io/hostile_input_test.cpp
   io/robust_cli_test.cpp)
 add_dependencies(io_tests hinfdob)

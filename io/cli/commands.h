@@ -31,6 +31,12 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
 int RunRobust(const std::string& result_path, const std::string& uncertainty_path, const std::string& out_dir,
               bool as_json);
 int RunIdentifyList(const std::string& log_path, bool as_json);
+struct IdentifyArgs {
+  std::string log_path, input, output, excitation, spec_path, out_dir;
+  double sample_time = 0.0;
+  bool as_json = false;
+};
+int RunIdentify(const IdentifyArgs& a);
 int RunCheck(const std::string& result_path, const std::string& baseline, const std::string& write_baseline);
 
 /// Seconds since t.

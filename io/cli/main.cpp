@@ -91,16 +91,23 @@ int main(int argc, char** argv) {
 
   std::string id_log;
   bool id_list = false, id_json = false;
+  IdentifyArgs id;
   CLI::App* identify = app.add_subcommand(
-      "identify", "A flight log (PX4 ULog .ulg or CSV): --list its topics, fields and data points");
+      "identify", "The plant from a flight log (PX4 ULog .ulg or CSV): frequency response, fit, W_m; or --list");
   identify->add_option("LOG", id_log, "flight log: .ulg (PX4 ULog) or .csv")->required();
   identify->add_flag("--list", id_list, "list the topics (name, multi id), fields and data-point counts");
-  identify->add_flag("--json", id_json, "the list as JSON");
+  identify->add_option("--input", id.input, "the plant's input: topic.field[i] (ULog) or a column (CSV)");
+  identify->add_option("--output", id.output, "the plant's output (the measured velocity)");
+  identify->add_option("--excitation", id.excitation, "the injected excitation (a chirp): the estimate's instrument");
+  identify->add_option("--sample-time", id.sample_time, "Ts of the design, seconds");
+  identify->add_option("--spec", id.spec_path, "a spec: DIR/identified_spec.json gets the identified plant and W_m");
+  identify->add_option("--out", id.out_dir, "output folder");
+  identify->add_flag("--json", id_json, "print the list, or identified.json, as JSON");
 
   try {
     app.parse(argc, argv);
-    if (*identify && !id_list) {
-      std::cerr << "hinfdob identify: only --list is implemented so far (the fit from --input/--output is not)\n";
+    if (*identify && !id_list && (id.input.empty() || id.output.empty() || id.out_dir.empty() || !(id.sample_time > 0))) {
+      std::cerr << "hinfdob identify: needs --list, or --input, --output, --sample-time and --out\n";
       return kExitBadInput;
     }
     if (*check && check_base.empty() && check_write.empty()) {
@@ -125,7 +132,12 @@ int main(int argc, char** argv) {
     if (*simulate) return RunSimulate(sim_spec, sim_result, sim_plant, sim_out, sim_json);
     if (*robust) return RunRobust(rb_result, rb_unc, rb_out, rb_json);
     if (*sweep) return RunSweep(sw_spec, sw_grid, sw_out, sw_threads, sw_shard);
-    if (*identify) return RunIdentifyList(id_log, id_json);
+    if (*identify && id_list) return RunIdentifyList(id_log, id_json);
+    if (*identify) {
+      id.log_path = id_log;
+      id.as_json = id_json;
+      return RunIdentify(id);
+    }
   } catch (const hinfdob::io::InputError& e) {
     std::cerr << "hinfdob: " << e.what() << "\n";
     return kExitBadInput;

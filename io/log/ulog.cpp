@@ -168,6 +168,7 @@ class Reader {
                           std::to_string(t.format->size));
           if (t.records.empty()) t.first_offset = pos;
           t.records.emplace_back(p + 2, p + size);
+          t.offsets.push_back(pos);
           break;
         }
         case 'L': {

@@ -33,6 +33,7 @@ struct UlogTopic {
   int multi_id = 0;
   const UlogFormat* format = nullptr;
   std::vector<std::vector<uint8_t>> records;  ///< each record's bytes (the timestamp first)
+  std::vector<uint64_t> offsets;              ///< each record's message offset in the file (for errors)
   uint64_t first_offset = 0;                  ///< file offset of the first data message (for errors)
 };
 

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <regex>
@@ -17,6 +19,8 @@
 #include "cli_util.h"
 #include "io/format/json_path.h"
 #include "io/log/csv_log.h"
+#include "lft/discretize.h"
+#include "lft/identification.h"
 
 namespace hinfdob::io {
 namespace {
@@ -296,7 +300,138 @@ TEST(Ulog, CsvLogsAndIdentifyList) {
   const auto u = nlohmann::json::parse(Exec("identify " + kData + "sample.ulg --list --json").out);
   for (const auto& t : u["topics"])
     if (t["name"] == "sensor_combined") EXPECT_EQ(t["data_points"], 17070);
-  EXPECT_EQ(Exec("identify " + kData + "sample.ulg").status, 2) << "the fit is not implemented yet: said, exit 2";
+  EXPECT_EQ(Exec("identify " + kData + "sample.ulg").status, 2) << "neither --list nor the signals: usage, exit 2";
+}
+
+
+// ---------------------------------------------------------------- identify: log to plant
+
+// A closed-loop chirp experiment on a known plant (the ZOH of K e^{-s tau} /
+// (s (T s + 1)), PID in the loop, a log chirp injected at the plant input,
+// measurement noise), logged as PX4 logs it: the command at 250 Hz, the
+// velocity at 100 Hz.
+struct ChirpLog {
+  std::vector<double> t_cmd, cmd, chirp, t_vel, vel;
+};
+ChirpLog SimulateChirp(double K, double T, double tau, double seconds) {
+  const double ts = 0.004;  // the loop, and the command's rate
+  lft::Zpk z;
+  z.Ts = 1.0;
+  z.gain = K / T;
+  z.poles = {lft::Complex(0.0, 0.0), lft::Complex(-1.0 / T, 0.0)};
+  const lft::StateSpace G = lft::DiscretizeZoh(lft::ContinuousFromZpk(z), ts, tau);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  const double kp = 0.12, ki = 0.027, kd = 0.013, f0 = 0.1, f1 = 10.0;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(G.order());
+  double I = 0, e1 = 0;
+  ChirpLog l;
+  for (size_t k = 0; k < static_cast<size_t>(seconds / ts); ++k) {
+    const double t = k * ts;
+    const double r = 0.05 * std::sin(2 * M_PI * f0 * seconds / std::log(f1 / f0) * (std::pow(f1 / f0, t / seconds) - 1));
+    const double y = (G.C * x)(0) + noise(rng), e = -y;
+    I += ki * ts * e;
+    const double u = kp * e + I + kd * (e - e1) / ts + r;
+    e1 = e;
+    x = (G.A * x + G.B * u).eval();
+    l.t_cmd.push_back(t), l.cmd.push_back(u), l.chirp.push_back(r);
+    if (k % 5 == 0 || k % 5 == 2) l.t_vel.push_back(t), l.vel.push_back(y);  // 100 Hz, jittered by a sample
+  }
+  return l;
+}
+
+std::vector<uint8_t> ChirpUlog(const ChirpLog& c) {
+  UlogWriter w;
+  w.Message('B', Flags());
+  w.Message('F', UlogWriter::Bytes("vehicle_thrust_setpoint:uint64_t timestamp;float[3] xyz;float chirp;"));
+  w.Message('F', UlogWriter::Bytes("vehicle_local_position:uint64_t timestamp;float vx;float vy;"));
+  for (const auto& [id, name] : {std::pair<uint16_t, std::string>{0, "vehicle_thrust_setpoint"}, {1, "vehicle_local_position"}}) {
+    std::vector<uint8_t> a{0};
+    UlogWriter::Append<uint16_t>(a, id);
+    a.insert(a.end(), name.begin(), name.end());
+    w.Message('A', a);
+  }
+  size_t j = 0;
+  for (size_t k = 0; k < c.t_cmd.size(); ++k) {
+    std::vector<uint8_t> d;
+    UlogWriter::Append<uint16_t>(d, 0);
+    UlogWriter::Append<uint64_t>(d, static_cast<uint64_t>(std::llround(c.t_cmd[k] * 1e6)));
+    for (float v : {static_cast<float>(c.cmd[k]), 0.0f, 0.0f, static_cast<float>(c.chirp[k])}) UlogWriter::Append<float>(d, v);
+    w.Message('D', d);
+    while (j < c.t_vel.size() && c.t_vel[j] <= c.t_cmd[k]) {
+      std::vector<uint8_t> v;
+      UlogWriter::Append<uint16_t>(v, 1);
+      UlogWriter::Append<uint64_t>(v, static_cast<uint64_t>(std::llround(c.t_vel[j] * 1e6)));
+      UlogWriter::Append<float>(v, static_cast<float>(c.vel[j]));
+      UlogWriter::Append<float>(v, 0.0f);
+      w.Message('D', v);
+      ++j;
+    }
+  }
+  return w.bytes();
+}
+
+void ExpectIdentified(const nlohmann::json& id, double K, double T, double tau, const std::string& what) {
+  const double k = id["fit"]["K"], t = id["fit"]["T_s"], d = id["fit"]["tau_s"];
+  lft::IntegratorLagDelay fit, truth;
+  fit.K = k, fit.T = t, fit.tau = d;
+  truth.K = K, truth.T = T, truth.tau = tau;
+  const auto& band = id["fit"]["coherent_band_hz"];
+  const auto& mw = id["uncertainty"]["multiplicative"]["makeweight"];
+  const lft::Zpk wm = lft::MakeWeight(mw["dc"], mw["hf"], mw["freq_hz"], mw["mag"]);
+  int checked = 0;
+  for (double f = band[0].get<double>(); f <= band[1].get<double>(); f *= 1.05, ++checked) {
+    const lft::Complex ratio = fit.At(2 * M_PI * f) / truth.At(2 * M_PI * f);
+    EXPECT_LT(std::abs(20 * std::log10(std::abs(ratio))), 1.0) << what << " " << f << " Hz";
+    EXPECT_LT(std::abs(std::arg(ratio)) * 180 / M_PI, 5.0) << what << " " << f << " Hz";
+    // W_m covers the true error
+    EXPECT_GE(std::abs(lft::Evaluate(wm, lft::Complex(0.0, 2 * M_PI * f))), std::abs(1.0 / ratio - 1.0)) << what << f;
+  }
+  EXPECT_GT(checked, 10) << what;
+  EXPECT_LT(std::abs(k - K), std::max(3 * id["fit"]["sd_K"].get<double>(), 0.03 * K)) << what;
+  EXPECT_LT(std::abs(t - T), std::max(3 * id["fit"]["sd_T_s"].get<double>(), 0.03 * T)) << what;
+  EXPECT_LT(std::abs(d - tau), std::max(3 * id["fit"]["sd_tau_s"].get<double>(), 0.002)) << what;
+}
+
+TEST(Identify, ChirpLogsInCsvAndUlogGiveThePlantAndASpecThatSynthesizes) {
+  const double K = 15.0, T = 0.05, tau = 0.005;
+  const ChirpLog c = SimulateChirp(K, T, tau, 120.0);
+  const std::string dir = ::testing::TempDir() + "/identify_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  // CSV: one row per command sample, the velocity where it was logged (else empty: a gap-free 100 Hz column)
+  {
+    std::ofstream csv(dir + "/chirp.csv");
+    csv << "time_s,thrust,chirp,vx\n";
+    size_t j = 0;
+    for (size_t k = 0; k < c.t_cmd.size(); ++k) {
+      csv << c.t_cmd[k] << "," << c.cmd[k] << "," << c.chirp[k] << ",";
+      if (j < c.t_vel.size() && std::abs(c.t_vel[j] - c.t_cmd[k]) < 1e-9) csv << c.vel[j++];
+      csv << "\n";
+    }
+  }
+  {
+    const std::vector<uint8_t> b = ChirpUlog(c);
+    std::ofstream(dir + "/chirp.ulg", std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<long>(b.size()));
+  }
+  const std::string spec = std::string(HINFDOB_SOURCE_DIR) + "/examples/quadrotor_vx.json";
+  const auto csv = Exec("identify " + dir + "/chirp.csv --input thrust --output vx --excitation chirp --sample-time 0.004 --spec " +
+                        spec + " --out " + dir + "/csv --json");
+  ASSERT_EQ(csv.status, 0) << csv.err;
+  ExpectIdentified(nlohmann::json::parse(csv.out), K, T, tau, "csv");
+  const auto ulg = Exec("identify " + dir + "/chirp.ulg --input vehicle_thrust_setpoint.xyz[0] --output vehicle_local_position.vx "
+                        "--excitation vehicle_thrust_setpoint.chirp --sample-time 0.004 --spec " + spec + " --out " + dir + "/ulg --json");
+  ASSERT_EQ(ulg.status, 0) << ulg.err;
+  const nlohmann::json u = nlohmann::json::parse(ulg.out);
+  ExpectIdentified(u, K, T, tau, "ulog");
+  EXPECT_NEAR(u["signals"][1]["rate_hz"].get<double>(), 100.0, 40.0);
+  EXPECT_TRUE(u["signals"][0]["rate_hz"].get<double>() > 200.0);
+  // the identified spec synthesizes
+  const auto s = Exec("synth " + dir + "/ulg/identified_spec.json --out " + dir + "/syn");
+  EXPECT_EQ(s.status, 0) << s.err;
+  // bad signals and backwards time are exit 2
+  EXPECT_EQ(Exec("identify " + dir + "/chirp.ulg --input nosuch.x --output vehicle_local_position.vx --sample-time 0.004 --out " +
+                 dir + "/bad").status, 2);
+  EXPECT_EQ(Exec("identify " + dir + "/chirp.csv --input thrust --output nosuch --sample-time 0.004 --out " + dir + "/bad").status, 2);
 }
 
 }  // namespace

@@ -1,0 +1,191 @@
+#include "lft/identification.h"
+
+#include <unsupported/Eigen/FFT>
+#include <unsupported/Eigen/NonLinearOptimization>
+#include <unsupported/Eigen/NumericalDiff>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace hinfdob::lft {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+double Wrap(double a) { return std::remainder(a, 2 * kPi); }
+
+// The fitted points: w (rad/s), the estimate's log magnitude and phase, the weight.
+struct Points {
+  std::vector<double> w, logmag, phase, weight;
+  double ts = 0.0;
+};
+
+// The model's log magnitude and phase at w, with the zero-order hold's half
+// sample (the estimate is of the sampled system).
+void Model(double lnK, double lnT, double tau, double w, double ts, double* logmag, double* phase) {
+  const double T = std::exp(lnT);
+  *logmag = lnK - std::log(w) - 0.5 * std::log1p(w * w * T * T);
+  *phase = -w * (tau + 0.5 * ts) - 0.5 * kPi - std::atan(w * T);
+}
+
+struct Residual {
+  typedef double Scalar;
+  enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
+  typedef Eigen::VectorXd InputType;
+  typedef Eigen::VectorXd ValueType;
+  typedef Eigen::MatrixXd JacobianType;
+  const Points* p;
+  int inputs() const { return 3; }
+  int values() const { return static_cast<int>(2 * p->w.size()); }
+  int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& r) const {
+    for (size_t i = 0; i < p->w.size(); ++i) {
+      double lm, ph;
+      Model(x(0), x(1), x(2), p->w[i], p->ts, &lm, &ph);
+      const double s = std::sqrt(p->weight[i]);
+      r(2 * i) = s * (lm - p->logmag[i]);
+      r(2 * i + 1) = s * Wrap(ph - p->phase[i]);
+    }
+    return 0;
+  }
+};
+}  // namespace
+
+FrequencyEstimate WelchEstimate(const std::vector<double>& u, const std::vector<double>& y, double ts, int segment,
+                                const std::vector<double>* excitation) {
+  if (u.size() != y.size() || (excitation && excitation->size() != u.size()))
+    throw std::invalid_argument("WelchEstimate: the signals differ in length");
+  if (segment < 8 || (segment & (segment - 1)) != 0) throw std::invalid_argument("WelchEstimate: segment must be a power of two >= 8");
+  FrequencyEstimate e;
+  e.segment = segment;
+  const int half = segment / 2;
+  std::vector<double> win(segment);
+  for (int k = 0; k < segment; ++k) win[k] = 0.5 - 0.5 * std::cos(2 * kPi * k / segment);
+  // the reference signal x: u itself (H1) or the excitation (an instrument)
+  const std::vector<double>& xs = excitation ? *excitation : u;
+  std::vector<double> pxx(half, 0.0), pyy(half, 0.0);
+  std::vector<Complex> pxy(half, 0.0), pxu(half, 0.0);
+  Eigen::FFT<double> fft;
+  std::vector<double> a(segment), b(segment), c(segment);
+  std::vector<Complex> A, B, C;
+  auto window = [&](const std::vector<double>& s, size_t start, std::vector<double>& out) {
+    double m = 0;
+    for (int k = 0; k < segment; ++k) m += s[start + k];
+    m /= segment;
+    for (int k = 0; k < segment; ++k) out[k] = win[k] * (s[start + k] - m);
+  };
+  for (size_t start = 0; start + segment <= u.size(); start += half) {
+    window(xs, start, a);
+    window(y, start, b);
+    window(u, start, c);
+    fft.fwd(A, a);
+    fft.fwd(B, b);
+    fft.fwd(C, c);
+    for (int k = 1; k < half; ++k) {
+      pxx[k] += std::norm(A[k]);
+      pyy[k] += std::norm(B[k]);
+      pxy[k] += std::conj(A[k]) * B[k];
+      pxu[k] += std::conj(A[k]) * C[k];
+    }
+    ++e.segments;
+  }
+  if (e.segments == 0) throw std::invalid_argument("WelchEstimate: fewer samples than one segment");
+  for (int k = 1; k < half; ++k) {
+    e.freq_hz.push_back(k / (segment * ts));
+    const Complex den = excitation ? pxu[k] : Complex(pxx[k], 0.0);
+    e.response.push_back(std::abs(den) > 0 ? pxy[k] / den : Complex(0.0, 0.0));
+    e.coherence.push_back(pxx[k] > 0 && pyy[k] > 0 ? std::norm(pxy[k]) / (pxx[k] * pyy[k]) : 0.0);
+  }
+  return e;
+}
+
+Complex IntegratorLagDelay::At(double w) const {
+  const Complex s(0.0, w);
+  return K * std::exp(-s * tau) / (s * (T * s + 1.0));
+}
+
+IntegratorLagDelay FitIntegratorLagDelay(const FrequencyEstimate& e) {
+  IntegratorLagDelay r;
+  Points p;
+  p.ts = e.freq_hz.empty() ? 0.0 : 1.0 / (e.segment * e.freq_hz[0]);
+  for (size_t i = 0; i < e.freq_hz.size(); ++i) {
+    const double c = e.coherence[i];
+    if (!(c >= kFitMinCoherence) || std::abs(e.response[i]) <= 0) continue;
+    p.w.push_back(2 * kPi * e.freq_hz[i]);
+    p.logmag.push_back(std::log(std::abs(e.response[i])));
+    p.phase.push_back(std::arg(e.response[i]));
+    p.weight.push_back(std::min(c / (1.0 - c), 1e6));
+  }
+  r.points = static_cast<int>(p.w.size());
+  if (r.points < 4) return r;
+  // coarse grid: T log-spaced, tau in half samples; K in closed form (weighted mean of log magnitudes)
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd x(3);
+  for (int it = 0; it < 48; ++it) {
+    const double lnT = std::log(1e-3) + (std::log(10.0) - std::log(1e-3)) * it / 47.0;
+    for (int jt = 0; jt <= 40; ++jt) {
+      const double tau = 0.5 * p.ts * jt;
+      double sw = 0, sk = 0;
+      for (size_t i = 0; i < p.w.size(); ++i) {
+        double lm, ph;
+        Model(0.0, lnT, tau, p.w[i], p.ts, &lm, &ph);
+        sw += p.weight[i];
+        sk += p.weight[i] * (p.logmag[i] - lm);
+      }
+      const double lnK = sk / sw;
+      double cost = 0;
+      for (size_t i = 0; i < p.w.size(); ++i) {
+        double lm, ph;
+        Model(lnK, lnT, tau, p.w[i], p.ts, &lm, &ph);
+        cost += p.weight[i] * (std::pow(lm - p.logmag[i], 2) + std::pow(Wrap(ph - p.phase[i]), 2));
+      }
+      if (cost < best) best = cost, x << lnK, lnT, tau;
+    }
+  }
+  Residual f{&p};
+  Eigen::NumericalDiff<Residual> nd(f);
+  Eigen::LevenbergMarquardt<Eigen::NumericalDiff<Residual>> lm(nd);
+  lm.minimize(x);
+  Eigen::VectorXd res(f.values());
+  f(x, res);
+  Eigen::MatrixXd J(f.values(), 3);
+  nd.df(x, J);
+  const double dof = std::max(1, f.values() - 3);
+  const double s2 = res.squaredNorm() / dof;
+  const Eigen::MatrixXd cov = (J.transpose() * J).ldlt().solve(Eigen::MatrixXd::Identity(3, 3)) * s2;
+  r.K = std::exp(x(0));
+  r.T = std::exp(x(1));
+  r.tau = x(2);
+  r.sd_K = r.K * std::sqrt(std::max(0.0, cov(0, 0)));
+  r.sd_T = r.T * std::sqrt(std::max(0.0, cov(1, 1)));
+  r.sd_tau = std::sqrt(std::max(0.0, cov(2, 2)));
+  double sw = 0;
+  for (double w : p.weight) sw += w;
+  r.rms_log_error = std::sqrt(res.squaredNorm() / (2 * sw));
+  r.ok = std::isfinite(r.K) && std::isfinite(r.T) && std::isfinite(r.tau) && r.T > 0 && r.K > 0;
+  return r;
+}
+
+MultiplicativeCover CoverModelError(const FrequencyEstimate& e, const IntegratorLagDelay& m) {
+  MultiplicativeCover c;
+  c.band_low_hz = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < e.freq_hz.size(); ++i) {
+    const double coh = e.coherence[i];
+    if (!(coh >= kFitMinCoherence)) continue;
+    const double w = 2 * kPi * e.freq_hz[i];
+    const double err = std::abs(e.response[i] / m.At(w) - 1.0);
+    const double spread = std::sqrt((1.0 - coh) / (2.0 * std::max(1, e.segments) * coh));
+    c.max_error = std::max(c.max_error, err + 2 * spread);
+    c.band_low_hz = std::min(c.band_low_hz, e.freq_hz[i]);
+    c.band_high_hz = std::max(c.band_high_hz, e.freq_hz[i]);
+  }
+  if (!std::isfinite(c.band_low_hz)) c.band_low_hz = 0.0;
+  c.dc = std::max(kMinModelError, kCoverMargin * c.max_error);
+  c.hf = std::max(kUncoveredError, 2 * c.dc);
+  c.mag = c.dc < 1.0 ? 1.0 : 0.5 * (c.dc + c.hf);
+  c.freq_hz = c.band_high_hz > 0 ? c.band_high_hz : 1.0;
+  return c;
+}
+
+}  // namespace hinfdob::lft
