@@ -60,6 +60,7 @@ test: build
 bench: build
 	$(BUILD)/tests/hinfdob_bench --benchmark_min_time=0.2
 	$(BUILD)/tests/hinfdob_highorder_bench
+	$(BUILD)/tests/hinfdob_identify_bench
 
 fuzz: deps
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \

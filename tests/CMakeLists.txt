@@ -59,6 +59,13 @@ target_include_directories(hinfdob_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(hinfdob_bench PRIVATE HINFDOB_SDPLIB_DIR="${HINFDOB_SDPLIB_DIR}" HINFDOB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(hinfdob_bench PRIVATE ${HINFDOB_WARNINGS})
 
+add_executable(hinfdob_identify_bench bench/identify_bench.cpp)
+target_link_libraries(hinfdob_identify_bench PRIVATE hinfdob_lft)
+target_include_directories(hinfdob_identify_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(hinfdob_identify_bench PRIVATE HINFDOB_BINARY="$<TARGET_FILE:hinfdob>")
+target_compile_options(hinfdob_identify_bench PRIVATE ${HINFDOB_WARNINGS})
+add_dependencies(hinfdob_identify_bench hinfdob)
+
 add_executable(hinfdob_highorder_bench bench/high_order_bench.cpp)
 target_link_libraries(hinfdob_highorder_bench PRIVATE hinfdob_io benchmark::benchmark)
 target_include_directories(hinfdob_highorder_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
