@@ -167,14 +167,181 @@ IntegratorLagDelay FitIntegratorLagDelay(const FrequencyEstimate& e) {
   return r;
 }
 
-MultiplicativeCover CoverModelError(const FrequencyEstimate& e, const IntegratorLagDelay& m) {
+std::string ModelStructure::ToString() const {
+  return "integrators=" + std::to_string(integrators) + ",lags=" + std::to_string(lags) + ",zeros=" +
+         std::to_string(zeros) + ",pairs=" + std::to_string(pairs) + (delay ? ",delay" : ",nodelay");
+}
+
+ModelStructure ParseStructure(const std::string& text) {
+  ModelStructure m;
+  size_t at = 0;
+  while (at <= text.size()) {
+    size_t comma = text.find(',', at);
+    if (comma == std::string::npos) comma = text.size();
+    const std::string term = text.substr(at, comma - at);
+    at = comma + 1;
+    if (term.empty()) {
+      if (comma == text.size()) break;
+      throw std::invalid_argument("empty term");
+    }
+    if (term == "integrator") { m.integrators = 1; continue; }
+    if (term == "delay") { m.delay = true; continue; }
+    if (term == "nodelay") { m.delay = false; continue; }
+    const size_t eq = term.find('=');
+    if (eq == std::string::npos) throw std::invalid_argument("unknown term '" + term + "'");
+    const std::string key = term.substr(0, eq), val = term.substr(eq + 1);
+    if (val.size() != 1 || val[0] < '0' || val[0] > '4') throw std::invalid_argument("'" + term + "': a count 0 to 4");
+    const int n = val[0] - '0';
+    if (key == "integrators") m.integrators = n;
+    else if (key == "lags") m.lags = n;
+    else if (key == "zeros") m.zeros = n;
+    else if (key == "pairs") m.pairs = n;
+    else throw std::invalid_argument("unknown term '" + term + "'");
+  }
+  if (m.zeros > m.lags + 2 * m.pairs + m.integrators)
+    throw std::invalid_argument("more zeros than poles: the model would be improper");
+  return m;
+}
+
+namespace {
+// x = [lnK, lnT_j..., lnTz_i..., (ln w, logit zeta)_k..., tau]
+FittedModel FromParameters(const ModelStructure& st, const Eigen::VectorXd& x) {
+  FittedModel m;
+  m.structure = st;
+  int i = 0;
+  m.K = std::exp(x(i++));
+  for (int j = 0; j < st.lags; ++j) m.lag_T.push_back(std::exp(x(i++)));
+  for (int j = 0; j < st.zeros; ++j) m.zero_T.push_back(std::exp(x(i++)));
+  for (int j = 0; j < st.pairs; ++j) {
+    m.pair_w.push_back(std::exp(x(i++)));
+    m.pair_zeta.push_back(1.0 / (1.0 + std::exp(-x(i++))));
+  }
+  m.tau = st.delay ? x(i++) : 0.0;
+  return m;
+}
+
+struct StructureResidual {
+  typedef double Scalar;
+  enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
+  typedef Eigen::VectorXd InputType;
+  typedef Eigen::VectorXd ValueType;
+  typedef Eigen::MatrixXd JacobianType;
+  const Points* p;
+  ModelStructure st;
+  int n = 0;
+  int inputs() const { return n; }
+  int values() const { return static_cast<int>(2 * p->w.size()); }
+  int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& r) const {
+    const FittedModel m = FromParameters(st, x);
+    for (size_t i = 0; i < p->w.size(); ++i) {
+      const Complex hm = m.At(p->w[i]) * std::polar(1.0, -0.5 * p->w[i] * p->ts);  // the hold's half sample
+      const double s = std::sqrt(p->weight[i]);
+      r(2 * i) = s * (std::log(std::abs(hm)) - p->logmag[i]);
+      r(2 * i + 1) = s * Wrap(std::arg(hm) - p->phase[i]);
+    }
+    return 0;
+  }
+};
+}  // namespace
+
+Complex FittedModel::At(double w) const {
+  const Complex s(0.0, w);
+  Complex h = K * std::exp(-s * tau);
+  for (int k = 0; k < structure.integrators; ++k) h /= s;
+  for (double T : lag_T) h /= (T * s + 1.0);
+  for (double T : zero_T) h *= (T * s + 1.0);
+  for (size_t k = 0; k < pair_w.size(); ++k) h /= (s * s / (pair_w[k] * pair_w[k]) + 2.0 * pair_zeta[k] * s / pair_w[k] + 1.0);
+  return h;
+}
+
+FittedModel FitStructure(const FrequencyEstimate& e, const ModelStructure& st) {
+  FittedModel out;
+  out.structure = st;
+  const IntegratorLagDelay base = FitIntegratorLagDelay(e);
+  Points p;
+  p.ts = e.freq_hz.empty() ? 0.0 : 1.0 / (e.segment * e.freq_hz[0]);
+  double wlo = 1e300, whi = 0;
+  for (size_t i = 0; i < e.freq_hz.size(); ++i) {
+    const double c = e.coherence[i];
+    if (!(c >= kFitMinCoherence) || std::abs(e.response[i]) <= 0) continue;
+    p.w.push_back(2 * kPi * e.freq_hz[i]);
+    p.logmag.push_back(std::log(std::abs(e.response[i])));
+    p.phase.push_back(std::arg(e.response[i]));
+    p.weight.push_back(std::min(c / (1.0 - c), 1e6));
+    wlo = std::min(wlo, p.w.back()), whi = std::max(whi, p.w.back());
+  }
+  out.points = static_cast<int>(p.w.size());
+  const int n = 1 + st.lags + st.zeros + 2 * st.pairs + (st.delay ? 1 : 0);
+  if (!base.ok || out.points < n + 2) return out;
+  Eigen::VectorXd x(n);
+  int i = 0;
+  x(i++) = std::log(base.K);
+  for (int j = 0; j < st.lags; ++j) x(i++) = std::log(base.T / std::pow(4.0, j));
+  for (int j = 0; j < st.zeros; ++j) x(i++) = std::log(base.T * 0.5 / std::pow(4.0, j));
+  const int pair0 = i;
+  i += 2 * st.pairs;
+  if (st.delay) x(i++) = base.tau;
+  StructureResidual f{&p, st, n};
+  Eigen::VectorXd r(f.values());
+  // each pair at the best of a log grid over the coherent band (damping 0.1)
+  for (int k = 0; k < st.pairs; ++k) {
+    double best = 1e300, bw = wlo;
+    for (int g = 0; g < 40; ++g) {
+      const double w = wlo * std::pow(whi / wlo, g / 39.0);
+      Eigen::VectorXd y = x;
+      y(pair0 + 2 * k) = std::log(w);
+      y(pair0 + 2 * k + 1) = std::log(0.1 / 0.9);
+      for (int q = k + 1; q < st.pairs; ++q) y(pair0 + 2 * q) = std::log(whi * 10), y(pair0 + 2 * q + 1) = 0.0;
+      f(y, r);
+      if (r.squaredNorm() < best) best = r.squaredNorm(), bw = w;
+    }
+    x(pair0 + 2 * k) = std::log(bw);
+    x(pair0 + 2 * k + 1) = std::log(0.1 / 0.9);
+  }
+  Eigen::NumericalDiff<StructureResidual> nd(f);
+  Eigen::LevenbergMarquardt<Eigen::NumericalDiff<StructureResidual>> lm(nd);
+  lm.minimize(x);
+  f(x, r);
+  Eigen::MatrixXd J(f.values(), n);
+  nd.df(x, J);
+  const double s2 = r.squaredNorm() / std::max(1, f.values() - n);
+  const Eigen::MatrixXd cov = (J.transpose() * J).ldlt().solve(Eigen::MatrixXd::Identity(n, n)) * s2;
+  out = FromParameters(st, x);
+  out.points = static_cast<int>(p.w.size());
+  // values and standard deviations by name (log-parameterized ones by the delta method)
+  auto sd = [&](int k) { return std::sqrt(std::max(0.0, cov(k, k))); };
+  i = 0;
+  out.values.push_back({"K", out.K}), out.sd.push_back({"K", out.K * sd(i++)});
+  for (int j = 0; j < st.lags; ++j) {
+    const std::string nm = "T" + std::to_string(j + 1);
+    out.values.push_back({nm, out.lag_T[j]}), out.sd.push_back({nm, out.lag_T[j] * sd(i++)});
+  }
+  for (int j = 0; j < st.zeros; ++j) {
+    const std::string nm = "Tz" + std::to_string(j + 1);
+    out.values.push_back({nm, out.zero_T[j]}), out.sd.push_back({nm, out.zero_T[j] * sd(i++)});
+  }
+  for (int j = 0; j < st.pairs; ++j) {
+    const std::string w = "w" + std::to_string(j + 1), z = "zeta" + std::to_string(j + 1);
+    out.values.push_back({w, out.pair_w[j]}), out.sd.push_back({w, out.pair_w[j] * sd(i++)});
+    const double zt = out.pair_zeta[j];
+    out.values.push_back({z, zt}), out.sd.push_back({z, zt * (1 - zt) * sd(i++)});
+  }
+  if (st.delay) out.values.push_back({"tau", out.tau}), out.sd.push_back({"tau", sd(i++)});
+  double sw = 0;
+  for (double w : p.weight) sw += w;
+  out.rms_log_error = std::sqrt(r.squaredNorm() / (2 * sw));
+  out.ok = std::isfinite(r.squaredNorm()) && out.K > 0;
+  return out;
+}
+
+MultiplicativeCover CoverModelError(const FrequencyEstimate& e, const std::function<Complex(double)>& model) {
   MultiplicativeCover c;
   c.band_low_hz = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < e.freq_hz.size(); ++i) {
     const double coh = e.coherence[i];
     if (!(coh >= kFitMinCoherence)) continue;
     const double w = 2 * kPi * e.freq_hz[i];
-    const double err = std::abs(e.response[i] / m.At(w) - 1.0);
+    const double err = std::abs(e.response[i] / model(w) - 1.0);
     const double spread = std::sqrt((1.0 - coh) / (2.0 * std::max(1, e.segments) * coh));
     c.max_error = std::max(c.max_error, err + 2 * spread);
     c.band_low_hz = std::min(c.band_low_hz, e.freq_hz[i]);

@@ -5,6 +5,9 @@
 // Levenberg-Marquardt), with the parameters' standard deviations.
 #pragma once
 
+#include <functional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "lft/state_space.h"
@@ -45,6 +48,36 @@ inline constexpr double kFitMinCoherence = 0.8;
 /// Levenberg-Marquardt refinement.
 IntegratorLagDelay FitIntegratorLagDelay(const FrequencyEstimate& e);
 
+/// A general structure, `--structure`'s grammar: comma-separated terms
+/// "integrators=I" (or "integrator": 1; default 1), "lags=L" (real poles
+/// 1/(T s + 1); default 1), "zeros=M" (real minimum-phase zeros (T_z s + 1)),
+/// "pairs=P" (complex pole pairs 1/(s^2/w^2 + 2 zeta s/w + 1)), "delay" (a
+/// delay; "nodelay" none; default: a delay). Orders up to 4 each.
+struct ModelStructure {
+  int integrators = 1, lags = 1, zeros = 0, pairs = 0;
+  bool delay = true;
+  std::string ToString() const;
+};
+/// Throws std::invalid_argument("<what is wrong>").
+ModelStructure ParseStructure(const std::string& text);
+
+/// K e^{-s tau} prod (Tz s + 1) / (s^I prod (T s + 1) prod (s^2/w^2 + 2 zeta s/w + 1)).
+struct FittedModel {
+  ModelStructure structure;
+  double K = 0.0, tau = 0.0;
+  std::vector<double> lag_T, zero_T, pair_w, pair_zeta;
+  /// Each parameter by name ("K", "T1", "Tz1", "w1", "zeta1", "tau") with its standard deviation.
+  std::vector<std::pair<std::string, double>> values, sd;
+  double rms_log_error = 0.0;
+  int points = 0;
+  bool ok = false;
+  Complex At(double w) const;
+};
+/// Fits the structure as FitIntegratorLagDelay does (the same weights and
+/// points), started from the integrator-lag-delay fit, extra lags spread below
+/// its T, zeros above it, each pair at the best of a grid over the coherent band.
+FittedModel FitStructure(const FrequencyEstimate& e, const ModelStructure& s);
+
 /// A multiplicative weight W_m(s) = (hf s + dc w)/(s + w) (makeweight's form)
 /// that covers, at every coherent point, the relative error |H/H_model - 1|
 /// plus twice H's statistical spread sqrt((1 - c) / (2 n c)) (n Welch
@@ -59,6 +92,6 @@ struct MultiplicativeCover {
   double max_error = 0.0;      ///< the largest covered error (before the margin)
   double band_low_hz = 0.0, band_high_hz = 0.0;  ///< the coherent band
 };
-MultiplicativeCover CoverModelError(const FrequencyEstimate& e, const IntegratorLagDelay& m);
+MultiplicativeCover CoverModelError(const FrequencyEstimate& e, const std::function<Complex(double)>& model);
 
 }  // namespace hinfdob::lft

@@ -32,7 +32,7 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
               bool as_json);
 int RunIdentifyList(const std::string& log_path, bool as_json);
 struct IdentifyArgs {
-  std::string log_path, input, output, excitation, spec_path, out_dir;
+  std::string log_path, input, output, excitation, spec_path, out_dir, structure;
   double sample_time = 0.0;
   bool as_json = false;
 };

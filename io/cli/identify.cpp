@@ -7,6 +7,7 @@
 #include <iostream>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -157,15 +158,51 @@ int RunIdentify(const IdentifyArgs& a) {
       }
     if (sw > 0) validation = {{"held_out_fraction", 0.25}, {"rms_log_error", std::sqrt(se / sw)}, {"points", sw}};
   }
-  const lft::MultiplicativeCover cover = lft::CoverModelError(est, fit);
-  const json model = {{"domain", "s"}, {"tf", {{"num", {fit.K}}, {"den", {fit.T, 1.0, 0.0}}}},
-                      {"delay", {{"seconds", std::max(0.0, fit.tau)}}}};
+  // --structure: a general model, as factors in s (the default structure keeps its tf)
+  std::optional<lft::FittedModel> general;
+  if (!a.structure.empty()) {
+    lft::ModelStructure st;
+    try {
+      st = lft::ParseStructure(a.structure);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError(std::string("--structure: ") + e.what());
+    }
+    general = lft::FitStructure(est, st);
+    if (!general->ok) {
+      std::cerr << "hinfdob: identify: the fit of " << st.ToString() << " failed (" << general->points
+                << " coherent points)\n";
+      return kExitUnsolved;
+    }
+  }
+  const std::function<std::complex<double>(double)> model_at = [&](double w) {
+    return general ? general->At(w) : fit.At(w);
+  };
+  const lft::MultiplicativeCover cover = lft::CoverModelError(est, model_at);
+  json model = {{"domain", "s"}, {"tf", {{"num", {fit.K}}, {"den", {fit.T, 1.0, 0.0}}}},
+                {"delay", {{"seconds", std::max(0.0, fit.tau)}}}};
+  json parameters = json::array();
+  if (general) {
+    json num = json::array(), den = json::array();
+    for (double T : general->zero_T) num.push_back({T, 1.0});
+    for (int k = 0; k < general->structure.integrators; ++k) den.push_back({1.0, 0.0});
+    for (double T : general->lag_T) den.push_back({T, 1.0});
+    for (size_t k = 0; k < general->pair_w.size(); ++k) {
+      const double w = general->pair_w[k], z = general->pair_zeta[k];
+      den.push_back({1.0 / (w * w), 2.0 * z / w, 1.0});
+    }
+    if (num.empty()) num.push_back({1.0});
+    model = {{"domain", "s"}, {"factors", {{"gain", general->K}, {"num", num}, {"den", den}}}};
+    if (general->structure.delay) model["delay"] = {{"seconds", std::max(0.0, general->tau)}};
+    for (size_t k = 0; k < general->values.size(); ++k)
+      parameters.push_back({{"name", general->values[k].first}, {"value", general->values[k].second},
+                            {"sd", general->sd[k].second}});
+  }
   const json wm = {{"makeweight", {{"dc", cover.dc}, {"hf", cover.hf}, {"freq_hz", cover.freq_hz}, {"mag", cover.mag}}},
                    {"discretization", "tustin"}};
   json points = json::array();
   std::string csv = "freq_hz,mag_db,phase_deg,coherence,model_mag_db,model_phase_deg\n";
   for (size_t i = 0; i < est.freq_hz.size(); ++i) {
-    const std::complex<double> h = est.response[i], m = fit.At(2 * M_PI * est.freq_hz[i]);
+    const std::complex<double> h = est.response[i], m = model_at(2 * M_PI * est.freq_hz[i]);
     points.push_back({est.freq_hz[i], 20 * std::log10(std::abs(h)), std::arg(h) * 180 / M_PI, est.coherence[i]});
     char line[200];
     std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", est.freq_hz[i], 20 * std::log10(std::abs(h)),
@@ -183,7 +220,8 @@ int RunIdentify(const IdentifyArgs& a) {
       {"model", model},
       {"uncertainty", {{"multiplicative", wm}}},
       {"fit",
-       {{"structure", "K e^{-s tau} / (s (T s + 1))"},
+       {{"structure", general ? general->structure.ToString() : std::string("integrators=1,lags=1,zeros=0,pairs=0,delay")},
+        {"parameters", parameters},
         {"K", fit.K}, {"sd_K", fit.sd_K}, {"T_s", fit.T}, {"sd_T_s", fit.sd_T}, {"tau_s", fit.tau}, {"sd_tau_s", fit.sd_tau},
         {"rms_log_error", fit.rms_log_error},
         {"points", fit.points},
@@ -203,7 +241,7 @@ int RunIdentify(const IdentifyArgs& a) {
     const lft::Zpk wz = lft::MakeWeight(cover.dc, cover.hf, cover.freq_hz, cover.mag);
     for (size_t i = 0; i < est.freq_hz.size(); ++i) {
       const double f = est.freq_hz[i], w = 2 * M_PI * f;
-      const std::complex<double> h = est.response[i], m = fit.At(w);
+      const std::complex<double> h = est.response[i], m = model_at(w);
       const bool coherent = est.coherence[i] >= lft::kFitMinCoherence;
       if (coherent) {
         em.x.push_back(f), em.y.push_back(20 * std::log10(std::abs(h)));
@@ -244,7 +282,14 @@ int RunIdentify(const IdentifyArgs& a) {
   }
   std::printf("identified %s -> %s from %s (%zu samples at %g s, %d Welch segments of %d)\n", a.input.c_str(),
               a.output.c_str(), a.log_path.c_str(), nf, ts, est.segments, segment);
-  std::printf("  model                %.5g e^{-s %.4g} / (s (%.4g s + 1))\n", fit.K, fit.tau, fit.T);
+  if (general) {
+    std::printf("  model                %s:", general->structure.ToString().c_str());
+    for (size_t k = 0; k < general->values.size(); ++k)
+      std::printf(" %s %.4g (sd %.2g)", general->values[k].first.c_str(), general->values[k].second, general->sd[k].second);
+    std::printf("\n");
+  }
+  std::printf("  %s %.5g e^{-s %.4g} / (s (%.4g s + 1))\n", general ? "integrator-lag fit  " : "model               ", fit.K,
+              fit.tau, fit.T);
   std::printf("  std. deviations      K %.2g, T %.2g s, tau %.2g s; rms log error %.3g over %d coherent points\n",
               fit.sd_K, fit.sd_T, fit.sd_tau, fit.rms_log_error, fit.points);
   std::printf("  coherent band        %.3g to %.3g Hz (coherence >= %.2g)\n", cover.band_low_hz, cover.band_high_hz,

@@ -100,6 +100,8 @@ int main(int argc, char** argv) {
   identify->add_option("--output", id.output, "the plant's output (the measured velocity)");
   identify->add_option("--excitation", id.excitation, "the injected excitation (a chirp): the estimate's instrument");
   identify->add_option("--sample-time", id.sample_time, "Ts of the design, seconds");
+  identify->add_option("--structure", id.structure,
+                       "the model: integrators=I,lags=L,zeros=M,pairs=P,delay|nodelay (default integrator,lags=1,delay)");
   identify->add_option("--spec", id.spec_path, "a spec: DIR/identified_spec.json gets the identified plant and W_m");
   identify->add_option("--out", id.out_dir, "output folder");
   identify->add_flag("--json", id_json, "print the list, or identified.json, as JSON");

@@ -329,6 +329,17 @@ TEST(Identify, ChirpLogsInCsvAndUlogGiveThePlantAndASpecThatSynthesizes) {
   // the identified spec synthesizes
   const auto s = Exec("synth " + dir + "/ulg/identified_spec.json --out " + dir + "/syn");
   EXPECT_EQ(s.status, 0) << s.err;
+  // --structure: a general model in factors form, its parameters named, the spec synthesizes
+  const auto gs = Exec("identify " + dir + "/chirp.csv --input thrust --output vx --excitation chirp --sample-time 0.004 "
+                       "--structure integrator,lags=1,zeros=1,delay --spec " + spec + " --out " + dir + "/gen --json");
+  ASSERT_EQ(gs.status, 0) << gs.err;
+  const nlohmann::json g = nlohmann::json::parse(gs.out);
+  EXPECT_EQ(g["fit"]["structure"], "integrators=1,lags=1,zeros=1,pairs=0,delay");
+  EXPECT_EQ(g["fit"]["parameters"].size(), 4u);
+  EXPECT_TRUE(g["model"].contains("factors"));
+  EXPECT_EQ(Exec("synth " + dir + "/gen/identified_spec.json --out " + dir + "/gen_syn").status, 0);
+  EXPECT_EQ(Exec("identify " + dir + "/chirp.csv --input thrust --output vx --sample-time 0.004 --structure poles=2 --out " +
+                 dir + "/bad").status, 2);
   // bad signals and backwards time are exit 2
   EXPECT_EQ(Exec("identify " + dir + "/chirp.ulg --input nosuch.x --output vehicle_local_position.vx --sample-time 0.004 --out " +
                  dir + "/bad").status, 2);

@@ -93,6 +93,42 @@ TEST(Identification, ClosedLoopChirpRecoversTheHoverChannel) {
   }
 }
 
+// A general structure: an airframe with a lightly damped 4 Hz mode, fitted as
+// integrator, lag, pair and delay.
+TEST(Identification, AStructureWithAModeIsFitted) {
+  const double ts = 0.004, K = 15.0, T = 0.05, tau = 0.005, w = 2 * kPi * 4.0, zeta = 0.1;
+  Zpk z;
+  z.Ts = 1.0;
+  const Complex pp(-zeta * w, w * std::sqrt(1 - zeta * zeta));
+  z.poles = {Complex(0.0, 0.0), Complex(-1.0 / T, 0.0), pp, std::conj(pp)};
+  z.gain = K / T * w * w;
+  const StateSpace G = DiscretizeZoh(ContinuousFromZpk(z), ts, tau);
+  // open-loop white excitation on a leaky version is enough for the frequency response: H1 of G itself
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<double> u(1 << 17), y(u.size());
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(G.order());
+  for (size_t k = 0; k < u.size(); ++k) {
+    u[k] = n(rng) - 0.02 * (G.C * x)(0);  // a weak loop keeps the integrator bounded
+    y[k] = (G.C * x)(0) + 1e-4 * n(rng);
+    x = (G.A * x + G.B * u[k]).eval();
+  }
+  const FrequencyEstimate e = WelchEstimate(u, y, ts, 2048);
+  const ModelStructure st = ParseStructure("integrator,lags=1,pairs=1,delay");
+  const FittedModel m = FitStructure(e, st);
+  ASSERT_TRUE(m.ok);
+  EXPECT_NEAR(m.K, K, 0.03 * K);
+  EXPECT_NEAR(m.lag_T[0], T, 0.05 * T);
+  EXPECT_NEAR(m.pair_w[0], w, 0.02 * w);
+  EXPECT_NEAR(m.pair_zeta[0], zeta, 0.02);
+  EXPECT_NEAR(m.tau, tau, 0.5 * ts);
+  EXPECT_EQ(m.values.size(), 5u);  // K, T1, w1, zeta1, tau
+  EXPECT_THROW(ParseStructure("lags=9"), std::invalid_argument);
+  EXPECT_THROW(ParseStructure("integrators=0,lags=0,zeros=1"), std::invalid_argument);
+  EXPECT_THROW(ParseStructure("poles=2"), std::invalid_argument);
+  EXPECT_EQ(ParseStructure("").ToString(), "integrators=1,lags=1,zeros=0,pairs=0,delay");
+}
+
 // Without the excitation, H1 in closed loop estimates the controller's inverse
 // where the noise dominates, with coherence 1: the reason the excitation is used.
 TEST(Identification, H1InClosedLoopIsBiasedWhereTheNoiseDominates) {
