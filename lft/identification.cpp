@@ -254,6 +254,48 @@ Complex FittedModel::At(double w) const {
   return h;
 }
 
+Zpk FittedModel::ZpkS() const {
+  Zpk z;
+  z.Ts = 1.0;
+  double g = K;
+  for (int k = 0; k < structure.integrators; ++k) z.poles.push_back(Complex(0.0, 0.0));
+  for (double T : lag_T) z.poles.push_back(Complex(-1.0 / T, 0.0)), g /= T;
+  for (double T : zero_T) z.zeros.push_back(Complex(-1.0 / T, 0.0)), g *= T;
+  for (size_t k = 0; k < pair_w.size(); ++k) {
+    const double w = pair_w[k], zt = pair_zeta[k];
+    const Complex p(-zt * w, w * std::sqrt(std::max(0.0, 1 - zt * zt)));
+    z.poles.push_back(p), z.poles.push_back(std::conj(p));
+    g *= w * w;
+  }
+  z.gain = g;
+  return z;
+}
+
+double WindowedNrmse(const StateSpace& m, const std::vector<double>& u, const std::vector<double>& y, int window) {
+  const Eigen::Index n = m.order();
+  double se = 0, sv = 0, mean = 0;
+  for (double v : y) mean += v;
+  mean /= std::max<size_t>(1, y.size());
+  for (size_t k0 = 0; k0 + static_cast<size_t>(window) <= y.size(); k0 += static_cast<size_t>(window)) {
+    // y[k0 + k] = C A^k x0 + (the zero-state response to u): x0 by least squares
+    Eigen::MatrixXd O(window, n);
+    Eigen::VectorXd r(window);
+    Eigen::MatrixXd Ak = Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    for (int k = 0; k < window; ++k) {
+      O.row(k) = m.C * Ak;
+      r(k) = y[k0 + k] - ((m.C * x)(0) + m.D(0, 0) * u[k0 + k]);
+      x = (m.A * x + m.B * u[k0 + k]).eval();
+      Ak = (m.A * Ak).eval();
+    }
+    const Eigen::VectorXd x0 = O.colPivHouseholderQr().solve(r);
+    const Eigen::VectorXd e = r - O * x0;
+    se += e.squaredNorm();
+    for (int k = 0; k < window; ++k) sv += (y[k0 + k] - mean) * (y[k0 + k] - mean);
+  }
+  return sv > 0 ? 1.0 - std::sqrt(se / sv) : 0.0;
+}
+
 FittedModel FitStructure(const FrequencyEstimate& e, const ModelStructure& st) {
   FittedModel out;
   out.structure = st;

@@ -72,6 +72,8 @@ struct FittedModel {
   int points = 0;
   bool ok = false;
   Complex At(double w) const;
+  /// The model without its delay as a zpk in s (Ts unused).
+  Zpk ZpkS() const;
 };
 /// Fits the structure as FitIntegratorLagDelay does (the same weights and
 /// points), started from the integrator-lag-delay fit, extra lags spread below
@@ -92,6 +94,14 @@ struct MultiplicativeCover {
   double max_error = 0.0;      ///< the largest covered error (before the margin)
   double band_low_hz = 0.0, band_high_hz = 0.0;  ///< the coherent band
 };
+/// The held-out check in time: the model's simulation against the measured
+/// output, 1 - ||y - y_model|| / ||y - mean y|| (MATLAB's "fit", as a
+/// fraction), in windows of `window` samples, each started from the initial
+/// state that fits its own data best (least squares on the model's free
+/// response: an integrating plant's output cannot be simulated from the input
+/// alone across a whole log).
+double WindowedNrmse(const StateSpace& model, const std::vector<double>& u, const std::vector<double>& y, int window);
+
 MultiplicativeCover CoverModelError(const FrequencyEstimate& e, const std::function<Complex(double)>& model);
 
 }  // namespace hinfdob::lft

@@ -142,22 +142,6 @@ int RunIdentify(const IdentifyArgs& a) {
               << "excite the plant over a wider band, or give --excitation\n";
     return kExitUnsolved;
   }
-  json validation = nullptr;
-  const int vseg = std::max(64, segment / 4);
-  if (N - nf >= static_cast<size_t>(4 * vseg)) {
-    const std::vector<double> uv = part(rs[0].v, nf, N), yv = part(rs[1].v, nf, N);
-    std::vector<double> rv;
-    if (rs.size() > 2) rv = part(rs[2].v, nf, N);
-    const lft::FrequencyEstimate ve = lft::WelchEstimate(uv, yv, ts, vseg, rs.size() > 2 ? &rv : nullptr);
-    double se = 0, sw = 0;
-    for (size_t i = 0; i < ve.freq_hz.size(); ++i)
-      if (ve.coherence[i] >= lft::kFitMinCoherence) {
-        const std::complex<double> e = std::log(ve.response[i] / fit.At(2 * M_PI * ve.freq_hz[i]));
-        se += std::norm(e);
-        sw += 1;
-      }
-    if (sw > 0) validation = {{"held_out_fraction", 0.25}, {"rms_log_error", std::sqrt(se / sw)}, {"points", sw}};
-  }
   // --structure: a general model, as factors in s (the default structure keeps its tf)
   std::optional<lft::FittedModel> general;
   if (!a.structure.empty()) {
@@ -177,6 +161,35 @@ int RunIdentify(const IdentifyArgs& a) {
   const std::function<std::complex<double>(double)> model_at = [&](double w) {
     return general ? general->At(w) : fit.At(w);
   };
+  json validation = nullptr;
+  const int vseg = std::max(64, segment / 4);
+  if (N - nf >= static_cast<size_t>(4 * vseg)) {
+    const std::vector<double> uv = part(rs[0].v, nf, N), yv = part(rs[1].v, nf, N);
+    std::vector<double> rv;
+    if (rs.size() > 2) rv = part(rs[2].v, nf, N);
+    const lft::FrequencyEstimate ve = lft::WelchEstimate(uv, yv, ts, vseg, rs.size() > 2 ? &rv : nullptr);
+    double se = 0, sw = 0;
+    for (size_t i = 0; i < ve.freq_hz.size(); ++i)
+      if (ve.coherence[i] >= lft::kFitMinCoherence) {
+        const std::complex<double> e = std::log(ve.response[i] / model_at(2 * M_PI * ve.freq_hz[i]));
+        se += std::norm(e);
+        sw += 1;
+      }
+    // in time: the model (its ZOH, with the delay) on the held-out input, windows of 1 s
+    lft::FittedModel fm;
+    if (general) {
+      fm = *general;
+    } else {
+      fm.K = fit.K, fm.tau = fit.tau, fm.lag_T = {fit.T};
+    }
+    const lft::StateSpace gd = lft::DiscretizeZoh(lft::ContinuousFromZpk(fm.ZpkS()), ts, std::max(0.0, fm.tau));
+    const int window = std::max(8, static_cast<int>(std::lround(1.0 / ts)));
+    validation = {{"held_out_fraction", 0.25},
+                  {"rms_log_error", sw > 0 ? json(std::sqrt(se / sw)) : json(nullptr)},
+                  {"points", sw},
+                  {"nrmse_fit", lft::WindowedNrmse(gd, uv, yv, window)},
+                  {"nrmse_window_s", window * ts}};
+  }
   const lft::MultiplicativeCover cover = lft::CoverModelError(est, model_at);
   json model = {{"domain", "s"}, {"tf", {{"num", {fit.K}}, {"den", {fit.T, 1.0, 0.0}}}},
                 {"delay", {{"seconds", std::max(0.0, fit.tau)}}}};
@@ -292,6 +305,10 @@ int RunIdentify(const IdentifyArgs& a) {
               fit.tau, fit.T);
   std::printf("  std. deviations      K %.2g, T %.2g s, tau %.2g s; rms log error %.3g over %d coherent points\n",
               fit.sd_K, fit.sd_T, fit.sd_tau, fit.rms_log_error, fit.points);
+  if (!validation.is_null())
+    std::printf("  held-out 25 %%        fit %.1f %% (NRMSE, 1 s windows), rms log error %s\n",
+                100 * validation["nrmse_fit"].get<double>(),
+                validation["rms_log_error"].is_null() ? "-" : std::to_string(validation["rms_log_error"].get<double>()).c_str());
   std::printf("  coherent band        %.3g to %.3g Hz (coherence >= %.2g)\n", cover.band_low_hz, cover.band_high_hz,
               lft::kFitMinCoherence);
   std::printf("  W_m                  %.3g at DC, 1 at %.3g Hz, %.3g beyond (covers a relative error of %.3g)\n",

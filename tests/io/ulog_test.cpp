@@ -289,6 +289,7 @@ void ExpectIdentified(const nlohmann::json& id, double K, double T, double tau, 
     EXPECT_GE(std::abs(lft::Evaluate(wm, lft::Complex(0.0, 2 * M_PI * f))), std::abs(1.0 / ratio - 1.0)) << what << f;
   }
   EXPECT_GT(checked, 10) << what;
+  EXPECT_GT(id["fit"]["validation"]["nrmse_fit"].get<double>(), 0.7) << what << ": the held-out part in time";
   EXPECT_LT(std::abs(k - K), std::max(3 * id["fit"]["sd_K"].get<double>(), 0.03 * K)) << what;
   EXPECT_LT(std::abs(t - T), std::max(3 * id["fit"]["sd_T_s"].get<double>(), 0.03 * T)) << what;
   EXPECT_LT(std::abs(d - tau), std::max(3 * id["fit"]["sd_tau_s"].get<double>(), 0.002)) << what;

@@ -145,6 +145,22 @@ TEST(Identification, H1InClosedLoopIsBiasedWhereTheNoiseDominates) {
   EXPECT_GT(biased, 100);
 }
 
+// The held-out check in time: the true model on noise-free data fits 100 %; a
+// model with half again the gain fits less.
+TEST(Identification, WindowedNrmseIsOneForTheTrueModel) {
+  const Truth t{15.0, 0.05, 0.005, 0.004};
+  Zpk z;
+  z.Ts = 1.0;
+  z.gain = t.K / t.T;
+  z.poles = {Complex(0.0, 0.0), Complex(-1.0 / t.T, 0.0)};
+  const StateSpace G = DiscretizeZoh(ContinuousFromZpk(z), t.ts, t.tau);
+  const Experiment ex = RunChirp(t, 30.0, 0.0, 1);
+  EXPECT_NEAR(WindowedNrmse(G, ex.u, ex.y, 250), 1.0, 1e-6);
+  StateSpace wrong = G;
+  wrong.C *= 1.5;
+  EXPECT_LT(WindowedNrmse(wrong, ex.u, ex.y, 250), 0.9);
+}
+
 TEST(Identification, WelchOfAKnownFilterIsItsResponse) {
   // white noise through a known first-order filter: H1 equals its response, coherence ~1
   const double ts = 0.01, a = 0.9;
