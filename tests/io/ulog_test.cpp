@@ -272,7 +272,20 @@ TEST(Ulog, CsvLogsAndIdentifyList) {
 
 // ---------------------------------------------------------------- identify: log to plant
 
-void ExpectIdentified(const nlohmann::json& id, double K, double T, double tau, const std::string& what) {
+// The held-out fit can be no better than the noise allows: 1 - sigma_noise / sigma_y over
+// the last quarter (the measurement noise of SimulateChirp is 2 mm/s).
+double BestHeldOutFit(const ChirpLog& c) {
+  const double t0 = 0.75 * c.t_vel.back();
+  double m = 0, q = 0;
+  int n = 0;
+  for (size_t k = 0; k < c.t_vel.size(); ++k)
+    if (c.t_vel[k] >= t0) m += c.vel[k], q += c.vel[k] * c.vel[k], ++n;
+  m /= n;
+  return 1.0 - 0.002 / std::sqrt(q / n - m * m);
+}
+
+void ExpectIdentified(const nlohmann::json& id, double K, double T, double tau, const std::string& what,
+                      double best_fit) {
   const double k = id["fit"]["K"], t = id["fit"]["T_s"], d = id["fit"]["tau_s"];
   lft::IntegratorLagDelay fit, truth;
   fit.K = k, fit.T = t, fit.tau = d;
@@ -289,7 +302,8 @@ void ExpectIdentified(const nlohmann::json& id, double K, double T, double tau, 
     EXPECT_GE(std::abs(lft::Evaluate(wm, lft::Complex(0.0, 2 * M_PI * f))), std::abs(1.0 / ratio - 1.0)) << what << f;
   }
   EXPECT_GT(checked, 10) << what;
-  EXPECT_GT(id["fit"]["validation"]["nrmse_fit"].get<double>(), 0.7) << what << ": the held-out part in time";
+  EXPECT_GT(id["fit"]["validation"]["nrmse_fit"].get<double>(), best_fit - 0.1)
+      << what << ": the held-out part in time, against what the noise allows (" << best_fit << ")";
   EXPECT_LT(std::abs(k - K), std::max(3 * id["fit"]["sd_K"].get<double>(), 0.03 * K)) << what;
   EXPECT_LT(std::abs(t - T), std::max(3 * id["fit"]["sd_T_s"].get<double>(), 0.03 * T)) << what;
   EXPECT_LT(std::abs(d - tau), std::max(3 * id["fit"]["sd_tau_s"].get<double>(), 0.002)) << what;
@@ -319,12 +333,12 @@ TEST(Identify, ChirpLogsInCsvAndUlogGiveThePlantAndASpecThatSynthesizes) {
   const auto csv = Exec("identify " + dir + "/chirp.csv --input thrust --output vx --excitation chirp --sample-time 0.004 --spec " +
                         spec + " --out " + dir + "/csv --json");
   ASSERT_EQ(csv.status, 0) << csv.err;
-  ExpectIdentified(nlohmann::json::parse(csv.out), K, T, tau, "csv");
+  ExpectIdentified(nlohmann::json::parse(csv.out), K, T, tau, "csv", BestHeldOutFit(c));
   const auto ulg = Exec("identify " + dir + "/chirp.ulg --input vehicle_thrust_setpoint.xyz[0] --output vehicle_local_position.vx "
                         "--excitation vehicle_thrust_setpoint.chirp --sample-time 0.004 --spec " + spec + " --out " + dir + "/ulg --json");
   ASSERT_EQ(ulg.status, 0) << ulg.err;
   const nlohmann::json u = nlohmann::json::parse(ulg.out);
-  ExpectIdentified(u, K, T, tau, "ulog");
+  ExpectIdentified(u, K, T, tau, "ulog", BestHeldOutFit(c));
   EXPECT_NEAR(u["signals"][1]["rate_hz"].get<double>(), 100.0, 40.0);
   EXPECT_TRUE(u["signals"][0]["rate_hz"].get<double>() > 200.0);
   // the identified spec synthesizes
@@ -341,6 +355,16 @@ TEST(Identify, ChirpLogsInCsvAndUlogGiveThePlantAndASpecThatSynthesizes) {
   EXPECT_EQ(Exec("synth " + dir + "/gen/identified_spec.json --out " + dir + "/gen_syn").status, 0);
   EXPECT_EQ(Exec("identify " + dir + "/chirp.csv --input thrust --output vx --sample-time 0.004 --structure poles=2 --out " +
                  dir + "/bad").status, 2);
+  // a second plant: slower, more delay (a heavier airframe), through the ULog
+  {
+    const ChirpLog h = SimulateChirp(6.0, 0.15, 0.03, 120.0);
+    const std::vector<uint8_t> hb = ChirpUlog(h);
+    std::ofstream(dir + "/heavy.ulg", std::ios::binary).write(reinterpret_cast<const char*>(hb.data()), static_cast<long>(hb.size()));
+    const auto hv = Exec("identify " + dir + "/heavy.ulg --input vehicle_thrust_setpoint.xyz[0] --output vehicle_local_position.vx "
+                         "--excitation vehicle_thrust_setpoint.chirp --sample-time 0.004 --out " + dir + "/heavy --json");
+    ASSERT_EQ(hv.status, 0) << hv.err;
+    ExpectIdentified(nlohmann::json::parse(hv.out), 6.0, 0.15, 0.03, "heavy", BestHeldOutFit(h));
+  }
   // bad signals and backwards time are exit 2
   EXPECT_EQ(Exec("identify " + dir + "/chirp.ulg --input nosuch.x --output vehicle_local_position.vx --sample-time 0.004 --out " +
                  dir + "/bad").status, 2);
