@@ -22,6 +22,21 @@ struct Points {
   double ts = 0.0;
 };
 
+// The points fitted: coherence >= kFitMinCoherence, weighted by c / (1 - c).
+Points CoherentPoints(const FrequencyEstimate& e) {
+  Points p;
+  p.ts = e.freq_hz.empty() ? 0.0 : 1.0 / (e.segment * e.freq_hz[0]);
+  for (size_t i = 0; i < e.freq_hz.size(); ++i) {
+    const double c = e.coherence[i];
+    if (!(c >= kFitMinCoherence) || std::abs(e.response[i]) <= 0) continue;
+    p.w.push_back(2 * kPi * e.freq_hz[i]);
+    p.logmag.push_back(std::log(std::abs(e.response[i])));
+    p.phase.push_back(std::arg(e.response[i]));
+    p.weight.push_back(std::min(c / (1.0 - c), 1e6));
+  }
+  return p;
+}
+
 // The model's log magnitude and phase at w, with the zero-order hold's half
 // sample (the estimate is of the sampled system).
 void Model(double lnK, double lnT, double tau, double w, double ts, double* logmag, double* phase) {
@@ -30,12 +45,16 @@ void Model(double lnK, double lnT, double tau, double w, double ts, double* logm
   *phase = -w * (tau + 0.5 * ts) - 0.5 * kPi - std::atan(w * T);
 }
 
-struct Residual {
+// What Eigen's NumericalDiff and LevenbergMarquardt ask of a residual functor.
+struct LmFunctor {
   typedef double Scalar;
   enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
   typedef Eigen::VectorXd InputType;
   typedef Eigen::VectorXd ValueType;
   typedef Eigen::MatrixXd JacobianType;
+};
+
+struct Residual : LmFunctor {
   const Points* p;
   int inputs() const { return 3; }
   int values() const { return static_cast<int>(2 * p->w.size()); }
@@ -107,16 +126,7 @@ Complex IntegratorLagDelay::At(double w) const {
 
 IntegratorLagDelay FitIntegratorLagDelay(const FrequencyEstimate& e) {
   IntegratorLagDelay r;
-  Points p;
-  p.ts = e.freq_hz.empty() ? 0.0 : 1.0 / (e.segment * e.freq_hz[0]);
-  for (size_t i = 0; i < e.freq_hz.size(); ++i) {
-    const double c = e.coherence[i];
-    if (!(c >= kFitMinCoherence) || std::abs(e.response[i]) <= 0) continue;
-    p.w.push_back(2 * kPi * e.freq_hz[i]);
-    p.logmag.push_back(std::log(std::abs(e.response[i])));
-    p.phase.push_back(std::arg(e.response[i]));
-    p.weight.push_back(std::min(c / (1.0 - c), 1e6));
-  }
+  const Points p = CoherentPoints(e);
   r.points = static_cast<int>(p.w.size());
   if (r.points < 4) return r;
   // coarse grid: T log-spaced, tau in half samples; K in closed form (weighted mean of log magnitudes)
@@ -143,7 +153,7 @@ IntegratorLagDelay FitIntegratorLagDelay(const FrequencyEstimate& e) {
       if (cost < best) best = cost, x << lnK, lnT, tau;
     }
   }
-  Residual f{&p};
+  Residual f{{}, &p};
   Eigen::NumericalDiff<Residual> nd(f);
   Eigen::LevenbergMarquardt<Eigen::NumericalDiff<Residual>> lm(nd);
   lm.minimize(x);
@@ -220,12 +230,7 @@ FittedModel FromParameters(const ModelStructure& st, const Eigen::VectorXd& x) {
   return m;
 }
 
-struct StructureResidual {
-  typedef double Scalar;
-  enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
-  typedef Eigen::VectorXd InputType;
-  typedef Eigen::VectorXd ValueType;
-  typedef Eigen::MatrixXd JacobianType;
+struct StructureResidual : LmFunctor {
   const Points* p;
   ModelStructure st;
   int n = 0;
@@ -300,18 +305,9 @@ FittedModel FitStructure(const FrequencyEstimate& e, const ModelStructure& st) {
   FittedModel out;
   out.structure = st;
   const IntegratorLagDelay base = FitIntegratorLagDelay(e);
-  Points p;
-  p.ts = e.freq_hz.empty() ? 0.0 : 1.0 / (e.segment * e.freq_hz[0]);
+  const Points p = CoherentPoints(e);
   double wlo = 1e300, whi = 0;
-  for (size_t i = 0; i < e.freq_hz.size(); ++i) {
-    const double c = e.coherence[i];
-    if (!(c >= kFitMinCoherence) || std::abs(e.response[i]) <= 0) continue;
-    p.w.push_back(2 * kPi * e.freq_hz[i]);
-    p.logmag.push_back(std::log(std::abs(e.response[i])));
-    p.phase.push_back(std::arg(e.response[i]));
-    p.weight.push_back(std::min(c / (1.0 - c), 1e6));
-    wlo = std::min(wlo, p.w.back()), whi = std::max(whi, p.w.back());
-  }
+  for (double w : p.w) wlo = std::min(wlo, w), whi = std::max(whi, w);
   out.points = static_cast<int>(p.w.size());
   const int n = 1 + st.lags + st.zeros + 2 * st.pairs + (st.delay ? 1 : 0);
   if (!base.ok || out.points < n + 2) return out;
@@ -323,7 +319,7 @@ FittedModel FitStructure(const FrequencyEstimate& e, const ModelStructure& st) {
   const int pair0 = i;
   i += 2 * st.pairs;
   if (st.delay) x(i++) = base.tau;
-  StructureResidual f{&p, st, n};
+  StructureResidual f{{}, &p, st, n};
   Eigen::VectorXd r(f.values());
   // each pair at the best of a log grid over the coherent band (damping 0.1)
   for (int k = 0; k < st.pairs; ++k) {
