@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -64,14 +63,6 @@ TEST(Identification, ClosedLoopChirpRecoversTheHoverChannel) {
     const Experiment ex = RunChirp(t, 120.0, 0.002, 29);
     const FrequencyEstimate est = WelchEstimate(ex.u, ex.y, t.ts, t.ts < 0.01 ? 2048 : 512, &ex.r);
     const IntegratorLagDelay fit = FitIntegratorLagDelay(est);
-    if (std::getenv("HINFDOB_DEBUG_ID")) {
-      IntegratorLagDelay tr;
-      tr.K = t.K, tr.T = t.T, tr.tau = t.tau;
-      for (size_t i = 0; i < est.freq_hz.size(); i += est.freq_hz.size() / 12)
-        std::printf("%8.3f Hz coh %.3f  est %9.4g /%7.1f  truth %9.4g /%7.1f\n", est.freq_hz[i], est.coherence[i],
-                    std::abs(est.response[i]), std::arg(est.response[i]) * 180 / kPi, std::abs(tr.At(2 * kPi * est.freq_hz[i])),
-                    std::arg(tr.At(2 * kPi * est.freq_hz[i])) * 180 / kPi);
-    }
     ASSERT_TRUE(fit.ok);
     EXPECT_GT(fit.points, 20);
     std::printf("K %.4g +- %.2g (%.4g), T %.4g +- %.2g (%.4g), tau %.4g +- %.2g (%.4g), %d points\n", fit.K, fit.sd_K,
