@@ -377,7 +377,20 @@ TEST(AirframeSweep, WorkersDieWithTheirParent) {
   const pid_t parent = std::atoi(Slurp(pidfile).c_str());
   ASSERT_GT(parent, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the workers are forked and busy
-  const std::string children = ExecCommand("pgrep -P " + std::to_string(parent)).out;
+  // the parent's children, from /proc (field 4 of /proc/<pid>/stat is the parent's pid)
+  std::string children;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string id = e.path().filename().string();
+    if (id.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string stat = Slurp(e.path().string() + "/stat");
+    const size_t close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    std::string state;
+    long ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent) children += id + " ";
+  }
   ASSERT_FALSE(children.empty()) << "no workers to watch";
   ::kill(parent, SIGKILL);
   bool gone = false;
