@@ -26,6 +26,10 @@ inline constexpr double kStateBoundMargin = 2.0;
 /// The l1 sums stop where the geometric tail of the remaining terms, added to
 /// the bound, is below this fraction of the first term.
 inline constexpr double kL1TailTol = 1e-9;
+/// The baseline's output u may exceed the actuator's range (the PID does not
+/// know the mixer saturates): up to this factor times input_limit.u it is
+/// clamped, beyond it rejected as corrupt (a unit or memory error, not control).
+inline constexpr double kCorruptCommandFactor = 10.0;
 /// `_check_rate(dt)` accepts a call period within this fraction of the design's
 /// Ts: a 1 % rate error moves every pole's frequency by 1 %, a few tenths of
 /// the margins the warnings ask for.

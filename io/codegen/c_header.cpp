@@ -140,9 +140,9 @@ void EmitBanner(std::ostringstream& o, const Ctx& c, double gamma, const synth::
     << " *   - a non-finite u, u_e or y_m, an applied u_e beyond " << G6(plan.input_limit_u) << " or |y_m| > "
     << G6(plan.input_limit_y) << " rejects the\n"
     << " *     sample: the state is held, the last d_hat returned, faults + 1, HEALTH_REJECTED;\n"
-    << " *   - a finite u (or _step's u - d_hat) beyond " << G6(plan.input_limit_u)
-    << " is clamped to it (ordinary saturation:\n"
-    << " *     HEALTH_CLAMPED, not a fault);\n"
+    << " *   - a u (or _step's u - d_hat) beyond " << G6(plan.input_limit_u)
+    << " but within CORRUPT_FACTOR times it is clamped\n"
+    << " *     (ordinary saturation: HEALTH_CLAMPED, not a fault); beyond that, u is rejected;\n"
     << " *   - " << plan.max_rejected << " rejected samples in a row: the DOB stops correcting (d_hat 0, HEALTH_INACTIVE)\n"
     << " *     and re-engages on the first valid inputs from their steady state, its estimate fading\n"
     << " *     in over " << plan.reengage << " samples (HEALTH_REENGAGED);\n"
@@ -185,6 +185,9 @@ void EmitMacros(std::ostringstream& o, const Ctx& c) {
   o << "#define " << c.M("INPUT_LIMIT_GIVEN") << " " << (plan.input_limit_given ? 1 : 0)
     << (plan.input_limit_given ? "" : "  /* the default: the guard screens non-finite values only */") << "\n";
   o << "#define " << c.M("D_HAT_BOUND") << " " << c.Lit(plan.d_hat_bound) << "\n";
+  o << "/* a u beyond CORRUPT_FACTOR x INPUT_LIMIT_U is rejected as corrupt; below it a u beyond the limit is\n"
+    << " * clamped (ordinary saturation of the baseline's output) */\n";
+  o << "#define " << c.M("CORRUPT_FACTOR") << " " << c.Lit(synth::kCorruptCommandFactor) << "\n";
   o << "#define " << c.M("MACS_PER_STEP") << " " << plan.macs_per_step << "\n";
   o << "#define " << c.M("MAX_REJECTED") << " " << plan.max_rejected << "u  /* rejected samples in a row before inactive */\n";
   o << "#define " << c.M("REENGAGE_SAMPLES") << " " << plan.reengage << "u  /* fade-in after re-engaging */\n";
@@ -351,8 +354,7 @@ void EmitFunctions(std::ostringstream& o, const Ctx& c) {
   }
   o << cx;
   o << "  {\n    const " << T << " d = s->cx + " << c.Fn("D") << "[0] * u_e + " << c.Fn("D") << "[1] * y_m;\n"
-    << "    s->d_hat = " << in_range << "(d, " << m("D_HAT_BOUND") << ") ? d : " << c.Lit(0.0) << ";\n  }\n"
-    << "  (void)u_e;\n  (void)y_m;\n}\n\n";
+    << "    s->d_hat = " << in_range << "(d, " << m("D_HAT_BOUND") << ") ? d : " << c.Lit(0.0) << ";\n  }\n}\n\n";
   o << "/* a corrupt or runaway state restarts from the steady state of the current inputs */\n"
     << "static void " << restart << "(" << S << ", " << T << " u_e, " << T << " y_m) {\n"
     << "  s->faults++;\n  s->health |= " << m("HEALTH_RESTARTED") << ";\n  " << steady << "(s, u_e, y_m);\n}\n\n";
@@ -377,7 +379,9 @@ void EmitFunctions(std::ostringstream& o, const Ctx& c) {
   }
   o << T << " " << c.Fn("output") << "(" << S << ", " << T << " u, " << T << " y_m) {\n"
     << "  " << T << " d;\n"
-    << "  if (!" << c.Fn("finite") << "(u) || !" << in_range << "(y_m, " << m("INPUT_LIMIT_Y_M") << ")) {\n"
+    << "  /* u far beyond the actuator's range is corrupt, not saturation */\n"
+    << "  if (!" << in_range << "(u, " << m("CORRUPT_FACTOR") << " * " << m("INPUT_LIMIT_U") << ") || !" << in_range << "(y_m, "
+    << m("INPUT_LIMIT_Y_M") << ")) {\n"
     << "    " << reject << "(s);\n    s->held = 1u;\n    return " << held << "(s);\n  }\n"
     << "  s->held = 0u;\n"
     << "  u = " << clamp << "(s, u);\n"

@@ -539,6 +539,9 @@ TEST(HeaderGuard, CorruptedEstimatesNeverLeave) {
                         "    r = " + n + "_dob_output(&s, 0.1f, 0.2f);\n" + check +
                         "    " + n + "_dob_reset(&s); s.cx = junk[i];\n"
                         "    r = " + n + "_dob_step(&s, 0.1f, 0.2f);\n" + check +
+                        "    " + n + "_dob_reset(&s);\n"
+                        "    r = " + n + "_dob_step(&s, 100.0f * " + N + "INPUT_LIMIT_U, 0.2f);  /* corrupt, not saturation */\n" + check +
+                        "    if (s.faults != 1u) bad++;\n"
                         "    " + n + "_dob_reset(&s); s.x[0] = junk[i];\n"
                         "    r = " + n + "_dob_step(&s, 0.1f, 0.2f); r = " + n + "_dob_step(&s, 0.1f, 0.2f);\n" + check +
                         "  }\n  printf(\"%d\\n\", bad);\n  return 0;\n}\n");
