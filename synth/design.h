@@ -26,6 +26,12 @@ struct DesignOptions {
   std::optional<Uncertainty> robustness;
   /// With export options: the header's plan (DobDesign::header), checked with the design.
   std::optional<ExportOptions> header;
+  /// The design alone: no analysis, robustness or header plan.
+  static DesignOptions DesignOnly() {
+    DesignOptions o;
+    o.analyze = false;
+    return o;
+  }
 };
 
 /// How fast and how large the DOB itself is (result.json's conditioning.dob_*).

@@ -46,7 +46,7 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
     dob = l.dob;
     source = result_path;
   } else {
-    const synth::DobDesign d = synth::DesignDob(models, spec.synthesis, {/*analyze=*/false});
+    const synth::DobDesign d = synth::DesignDob(models, spec.synthesis, synth::DesignOptions::DesignOnly());
     if (d.status == synth::DesignStatus::kTooLarge) throw io::InputError(spec_path + ": " + d.message);
     if (!d.ok()) {
       std::cerr << "hinfdob: " << d.message << "\n";

@@ -465,7 +465,7 @@ void EmitFunctions(std::ostringstream& o, const Ctx& c) {
 std::string GenerateHeader(const Spec& spec, const HeaderPlan& plan, double gamma, const synth::Float32Check& f32,
                            bool f64) {
   // stem: every identifier starts with it; the double variant can be included beside the float one.
-  Ctx c{spec, plan, f64, spec.name + (f64 ? "_dob_f64" : "_dob"), "", f64 ? "double" : "float"};
+  Ctx c{spec, plan, f64, spec.name + (f64 ? "_dob_f64" : "_dob"), "", f64 ? "double" : "float", "", 0, 1};
   c.NM = Upper(c.nm);
   c.S = c.nm + "_state *s";
   c.n = static_cast<int>(plan.modal.ss.order());

@@ -97,7 +97,7 @@ std::vector<int> Orders() {
 void HeaderOnTarget(const nlohmann::json& doc, const std::string& label) {
   using namespace hinfdob;
   const io::Spec spec = io::ParseSpec(doc);
-  const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis, {/*analyze=*/false});
+  const synth::DobDesign d = synth::DesignDob(spec.Models(), spec.synthesis, synth::DesignOptions::DesignOnly());
   if (!d.ok()) {
     std::printf("| %s | %s |\n", label.c_str(), d.message.c_str());
     return;

@@ -48,7 +48,7 @@ int Shell(const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1
 Generated Generate(const nlohmann::json& doc, const std::string& tag) {
   Generated x;
   x.spec = ParseSpec(doc);
-  const synth::DobDesign d = synth::DesignDob(x.spec.Models(), x.spec.synthesis, {/*analyze=*/false});
+  const synth::DobDesign d = synth::DesignDob(x.spec.Models(), x.spec.synthesis, synth::DesignOptions::DesignOnly());
   EXPECT_TRUE(d.ok()) << d.message;
   x.dob = d.synthesis.dob;
   x.gamma = d.synthesis.gamma;
@@ -275,6 +275,116 @@ void ExpectPlanChecked(const Generated& g, bool all_written = true) {
         warned = warned || (w.code == "table_omitted" && w.message.find("table " + e.tag + " ") != std::string::npos);
       EXPECT_TRUE(warned) << g.spec.name << " " << e.tag << " failed its check without a warning";
     }
+  }
+}
+
+TEST(Header, ExampleTablesAreCheckedAndRunInC) {
+  const auto& g = Example();
+  ExpectPlanChecked(g);
+  ExpectTablesRunInC(g);
+}
+
+class HighOrderHeader : public ::testing::TestWithParam<int> {};
+
+TEST_P(HighOrderHeader, TablesCheckedModalStepStructuredAndRunInC) {
+  const int order = GetParam();
+  const Generated g = Generate(testing::FlexibleSpec(order), "o" + std::to_string(order));
+  ExpectPlanChecked(g);
+  ExpectTablesRunInC(g);
+  // D1 is strictly proper (estimator form): its zpk has fewer finite zeros than poles, and its gain is right
+  const auto& d1 = g.parts.D1;
+  EXPECT_LT(d1.zpk.zeros.size(), d1.zpk.poles.size());
+  const lft::FrequencyEvaluator ev(d1.ss);
+  const lft::Complex z(std::polar(1.0, 0.3));
+  EXPECT_NEAR(std::abs(lft::Evaluate(d1.zpk, z) / ev(z)(0, 0) - 1.0), 0.0, 1e-8);
+  // the structured step: block-diagonal modal A, cost from the structure
+  ASSERT_TRUE(g.plan.modal.modal);
+  const int n = static_cast<int>(g.dob.order());
+  EXPECT_EQ(g.plan.modal.n_real + 2 * g.plan.modal.n_pairs, n);
+  // the output 3 (D1 u, D2 y_m, the loop factor), the blocks, C x of the new state once
+  EXPECT_EQ(g.plan.macs_per_step, 3 + n + 3 * g.plan.modal.n_real + 8 * g.plan.modal.n_pairs);
+  EXPECT_LT(g.plan.macs_per_step, (n * n + 3 * n + 3) / 2) << "the structured step costs less than half the dense one";
+  std::ifstream in(g.header_path);
+  const std::string h((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(h.find("_dob_A["), std::string::npos) << "dense A in a modal header";
+  EXPECT_NE(h.find(std::to_string(g.plan.macs_per_step) + " multiplies per step"), std::string::npos);
+  // and the step in C still matches the double-precision DOB
+  const std::string nm = g.spec.name;
+  const auto v = RunC(g, "step", "int main(void) { " + nm + "_dob_state s; uint32_t r = 5u; long k; " + nm +
+                                     "_dob_reset(&s);\n  for (k = 0; k < 20000; ++k) { float u = (float)lcg(&r), y = "
+                                     "(float)lcg(&r);\n    printf(\"%.9g\\n\", (double)" + nm +
+                                     "_dob_step(&s, u, y)); }\n  printf(\"%u\\n\", (unsigned)s.faults); return 0; }\n");
+  ASSERT_EQ(v.size(), 20001u);
+  EXPECT_EQ(v.back(), 0.0) << "faults on in-range inputs";
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  uint32_t r = 5u;
+  double peak = 0, err = 0;
+  const lft::StateSpace& K = g.dob;
+  for (int k = 0; k < 20000; ++k) {
+    const double u = static_cast<float>(Lcg(r)), y = static_cast<float>(Lcg(r));
+    const double dh = ((K.C * x)(0) + K.D(0, 0) * u + K.D(0, 1) * y) / (1.0 + K.D(0, 0));
+    x = K.A * x + K.B * Eigen::Vector2d(u - dh, y);
+    peak = std::max(peak, std::abs(dh));
+    err = std::max(err, std::abs(v[k] - dh));
+  }
+  EXPECT_LE(err, 1e-4 * peak) << "order " << order;
+}
+
+INSTANTIATE_TEST_SUITE_P(Orders, HighOrderHeader, ::testing::Values(14, 24, 34, 44));
+
+TEST(Header, RandomSpecsTablesCheckedAndRunInC) {
+  std::mt19937 rng(2026);
+  for (int order : {2, 3, 5, 7}) {
+    const nlohmann::json doc = testing::RandomSpec(rng, order);
+    ASSERT_FALSE(doc.is_null());
+    const Generated g = Generate(doc, "rnd" + std::to_string(order));
+    ExpectPlanChecked(g, /*all_written=*/false);
+    ExpectTablesRunInC(g);
+  }
+}
+
+// ---------------------------------------------------------------- SOS algorithm
+
+TEST(Header, SosTablesMatchTheirModels) {
+  const auto& g = Example();
+  for (const auto* part : {&g.parts.D1, &g.parts.D2, &g.parts.Q}) {
+    const auto sos = lft::ZpkToSos(part->zpk);
+    const lft::FrequencyEvaluator ev(part->ss);
+    for (double th : {0.001, 0.1, 1.0, 3.0}) {
+      const lft::Complex ref = ev(std::polar(1.0, th))(0, 0);
+      EXPECT_LE(std::abs(lft::SosResponse(sos, std::polar(1.0, th)) - ref), 1e-8 * (1 + std::abs(ref))) << th;
+    }
+    // poles nearest the unit circle in the last section (scipy's order)
+    if (sos.size() >= 2) {
+      auto rad = [](const lft::Section& s) { return std::sqrt(std::abs(s[4])); };
+      EXPECT_GE(rad(sos.back()) + 1e-12, rad(sos.front()));
+    }
+  }
+}
+
+// Closed forms: a strictly proper part gets its missing zeros at infinity (a
+// delay in the z^-1 form), not at the origin (which would be an advance).
+TEST(Header, SosOfStrictlyProperPartsClosedForm) {
+  lft::Zpk h;
+  h.poles = {0.5, 0.2};
+  h.gain = 2.0;
+  auto sos = lft::ZpkToSos(h);  // 2 / ((z - 0.5)(z - 0.2)) = 2 z^-2 / (1 - 0.7 z^-1 + 0.1 z^-2)
+  ASSERT_EQ(sos.size(), 1u);
+  const lft::Section want0 = {0.0, 0.0, 2.0, -0.7, 0.1};
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(sos[0][i], want0[i], 1e-15) << i;
+  h.zeros = {-0.3};
+  sos = lft::ZpkToSos(h);  // 2 (z + 0.3) / (...) = (2 z^-1 + 0.6 z^-2) / (...)
+  ASSERT_EQ(sos.size(), 1u);
+  const lft::Section want1 = {0.0, 2.0, 0.6, -0.7, 0.1};
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(sos[0][i], want1[i], 1e-15) << i;
+  // three poles, one zero: the section with the zero keeps it, the other has none
+  h.poles = {0.9, 0.5, 0.2};
+  sos = lft::ZpkToSos(h);
+  ASSERT_EQ(sos.size(), 2u);
+  for (double th : {0.01, 0.7, 2.5}) {
+    const lft::Complex z = std::polar(1.0, th);
+    const lft::Complex ref = 2.0 * (z + 0.3) / ((z - 0.9) * (z - 0.5) * (z - 0.2));
+    EXPECT_LE(std::abs(lft::SosResponse(sos, z) - ref), 1e-12 * std::abs(ref)) << th;
   }
 }
 

@@ -264,8 +264,11 @@ TEST(Ulog, CsvLogsAndIdentifyList) {
   EXPECT_NE(bad.err.find("line 4: the time runs backwards"), std::string::npos) << bad.err;
   // the ULog listing, as JSON, has pyulog's counts
   const auto u = nlohmann::json::parse(Exec("identify " + kData + "sample.ulg --list --json").out);
-  for (const auto& t : u["topics"])
-    if (t["name"] == "sensor_combined") EXPECT_EQ(t["data_points"], 17070);
+  for (const auto& t : u["topics"]) {
+    if (t["name"] == "sensor_combined") {
+      EXPECT_EQ(t["data_points"], 17070);
+    }
+  }
   EXPECT_EQ(Exec("identify " + kData + "sample.ulg").status, 2) << "neither --list nor the signals: usage, exit 2";
 }
 

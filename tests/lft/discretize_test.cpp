@@ -142,8 +142,11 @@ TEST(Discretize, MatchedMapsPolesAndZerosAndMatchesTheLowFrequencyGain) {
     mapped = mapped || std::abs(q - std::exp(-5.0 * ts)) < 1e-15;
   }
   EXPECT_TRUE(one && minus_one && mapped);
-  for (const Complex& p : d.poles)
-    if (p.imag() > 0) EXPECT_NEAR(std::abs(p - std::exp(Complex(-2.0, 3.0) * ts)), 0.0, 1e-15);
+  for (const Complex& p : d.poles) {
+    if (p.imag() > 0) {
+      EXPECT_NEAR(std::abs(p - std::exp(Complex(-2.0, 3.0) * ts)), 0.0, 1e-15);
+    }
+  }
   const double w0 = kMatchedGainTheta / ts;
   const Complex hc = Evaluate(z, Complex(0.0, w0)), hd = Evaluate(d, std::polar(1.0, w0 * ts));
   EXPECT_NEAR(std::abs(hd), std::abs(hc), 1e-12 * std::abs(hc));

@@ -33,7 +33,7 @@ const lft::StateSpace& ExampleDob() {
   static const lft::StateSpace dob = [] {
     io::Spec s = Example();
     s.synthesis.lower_bound_max_horizon = 0;
-    const DobDesign d = DesignDob(s.Models(), s.synthesis, {/*analyze=*/false});
+    const DobDesign d = DesignDob(s.Models(), s.synthesis, DesignOptions::DesignOnly());
     EXPECT_TRUE(d.ok()) << d.message;
     return d.synthesis.dob;
   }();
