@@ -105,6 +105,8 @@ add_library(hinfdob_io STATIC
   io/codegen/c_header.cpp
   io/report/report.cpp
   io/report/plot.cpp
+  io/report/html.cpp
+  io/report/report_sections.cpp
   io/report/bode.cpp
   io/report/check.cpp
   io/report/simulation_report.cpp
@@ -114,7 +116,8 @@ target_link_libraries(hinfdob_io PUBLIC hinfdob_synth nlohmann_json::nlohmann_js
 target_compile_definitions(hinfdob_io PUBLIC HINFDOB_VERSION="${PROJECT_VERSION}")
 target_compile_options(hinfdob_io PRIVATE ${HINFDOB_WARNINGS})
 
-add_executable(hinfdob io/cli/main.cpp io/cli/common.cpp io/cli/plant.cpp io/cli/sdp.cpp io/cli/synth.cpp
+add_executable(hinfdob io/cli/main.cpp io/cli/common.cpp io/cli/report.cpp
+  io/cli/plant.cpp io/cli/sdp.cpp io/cli/synth.cpp
   io/cli/bode.cpp io/cli/check.cpp io/cli/simulate.cpp io/cli/sweep.cpp io/cli/robust.cpp io/cli/identify.cpp)
 target_link_libraries(hinfdob PRIVATE hinfdob_io CLI11::CLI11)
 target_compile_options(hinfdob PRIVATE ${HINFDOB_WARNINGS})

@@ -3,10 +3,11 @@
 
 PACKAGES := cmake g++ make pkg-config libeigen3-dev coinor-libipopt-dev \
             nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev libplplot-dev \
-            libssl-dev libopenblas0-serial
+            libssl-dev libopenblas0-serial libjs-dygraphs
 # Independent cross-checks for tests and benchmarks (never linked): CSDP and SDPA; the
-# Cortex-M4F cross-compiler that compile-tests the generated headers for the target.
-CHECK_PACKAGES := coinor-csdp sdpa gcc-arm-none-eabi libnewlib-arm-none-eabi
+# Cortex-M4F cross-compiler that compile-tests the generated headers for the target;
+# headless Chromium, in which the tests open the report pages.
+CHECK_PACKAGES := coinor-csdp sdpa gcc-arm-none-eabi libnewlib-arm-none-eabi chromium-headless-shell
 
 BUILD := build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)

@@ -29,8 +29,9 @@ hinfdob_test(lft_tests hinfdob::lft
   lft/discretize_test.cpp
   lft/identification_test.cpp)
 hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/airframes_test.cpp io/continuous_test.cpp io/ulog_test.cpp io/header_test.cpp io/analysis_cli_test.cpp io/sweep_test.cpp io/hostile_input_test.cpp
-  io/robust_cli_test.cpp)
+  io/robust_cli_test.cpp io/report_test.cpp io/report_browser_test.cpp)
 add_dependencies(io_tests hinfdob)
+target_compile_definitions(io_tests PRIVATE HINFDOB_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/tests")
 hinfdob_test(lmi_tests "hinfdob::lmi;hinfdob::lft" lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp lmi/barrier_oracle_test.cpp)
 hinfdob_test(synth_tests hinfdob::io synth/generalized_plant_test.cpp synth/hinf_synthesis_test.cpp synth/dob_analysis_test.cpp synth/simulation_test.cpp
   synth/high_order_test.cpp synth/lower_bound_test.cpp synth/design_test.cpp

@@ -20,7 +20,7 @@ int RunBode(const std::string& result_path, const std::string& out_dir, bool as_
   const synth::DobLoops loops = synth::BuildDobLoops(models, l.dob);
   const synth::DobAnalysis an = synth::Analyze(loops);
   const nlohmann::json aj = io::AnalysisJson(an);
-  const auto files = io::WriteBode(out, ".", loops, l.dob, l.spec.name);
+  const auto files = io::WriteFigures(out, ".", io::DesignFigures(loops, l.dob, an, l.spec.name));
   out.WriteText("analysis.json", aj.dump(2) + "\n");
   out.Commit();
   if (as_json) {

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -37,6 +38,8 @@ struct IdentifyArgs {
   bool as_json = false;
 };
 int RunIdentify(const IdentifyArgs& a);
+/// Merges the report.html of each folder (or page) of `dirs` into `out_file`.
+int RunReport(const std::vector<std::string>& dirs, const std::string& out_file, const std::string& title);
 int RunCheck(const std::string& result_path, const std::string& baseline, const std::string& write_baseline);
 
 /// Seconds since t.

@@ -89,6 +89,14 @@ int main(int argc, char** argv) {
   sweep->add_option("--threads", sw_threads, "worker processes (default: all cores)")->check(CLI::Range(0, 1024));
   sweep->add_option("--shard", sw_shard, "K/N: run only the points with index % N == K - 1");
 
+  std::vector<std::string> rp_dirs;
+  std::string rp_out, rp_title;
+  CLI::App* report = app.add_subcommand(
+      "report", "Merge the report.html of synth, simulate, robust and sweep folders into one page");
+  report->add_option("DIR", rp_dirs, "output folders (or their report.html)")->required();
+  report->add_option("--out", rp_out, "the page to write (FILE.html)")->required();
+  report->add_option("--title", rp_title, "the page's title (default: the designs' names)");
+
   std::string id_log;
   bool id_list = false, id_json = false;
   IdentifyArgs id;
@@ -134,6 +142,7 @@ int main(int argc, char** argv) {
     if (*simulate) return RunSimulate(sim_spec, sim_result, sim_plant, sim_out, sim_json);
     if (*robust) return RunRobust(rb_result, rb_unc, rb_out, rb_json);
     if (*sweep) return RunSweep(sw_spec, sw_grid, sw_out, sw_threads, sw_shard);
+    if (*report) return RunReport(rp_dirs, rp_out, rp_title);
     if (*identify && id_list) return RunIdentifyList(id_log, id_json);
     if (*identify) {
       id.log_path = id_log;

@@ -11,6 +11,7 @@
 #include "io/format/json_path.h"
 #include "io/format/staged_dir.h"
 #include "io/report/plot.h"
+#include "io/report/report_sections.h"
 #include "io/report/report.h"
 #include "io/report/simulation_report.h"
 #include "synth/family_hover.h"
@@ -27,20 +28,21 @@ struct Row {
   synth::LoopRobustness r;
 };
 
-void WriteModeMap(const Row& row, const std::string& spec_name, const std::string& path) {
+io::Figure ModeMap(const Row& row, const std::string& spec_name) {
   io::Series st{"stable", {}, {}, 2, false, true}, un{"unstable", {}, {}, 1, false, true};
   for (const auto& p : row.r.modes) {
     io::Series& s = p.stable ? st : un;
     s.x.push_back(p.mode.freq_hz);
-    s.y.push_back(std::log10(p.mode.damping));
+    s.y.push_back(p.mode.damping);
   }
-  io::Panel panel{"log10 damping", {}, true, 0, 0, {}, false};
+  io::Panel panel{"mode damping ratio", {}};
+  panel.log_y = true;
   if (!st.x.empty()) panel.series.push_back(st);
   if (!un.x.empty()) panel.series.push_back(un);
   io::Figure f{"Flexible mode in series with G, " + spec_name + ": " + row.controller + ", " + row.loop + " loop",
-               "mode frequency (Hz)",
-               true, {panel}, 900, 0};
-  io::WriteSvg(f, path);
+               "mode frequency (Hz)", true, {panel}, 900, 0};
+  f.id = "modes_" + row.controller + "_" + row.loop;
+  return f;
 }
 
 std::string Cell(double v, const char* fmt) {
@@ -150,11 +152,15 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
   ctl.push_back({"hinf", &l.dob});
 
   std::vector<Row> rows;
+  std::vector<io::Figure> maps;
   for (const auto& [loop, C] : {std::pair<std::string, lft::StateSpace>{"velocity", m.baseline}, {"hover", Ch}})
     for (const Controller& c : ctl) rows.push_back({c.name, loop, synth::AnalyzeLoopRobustness(m.plant, C, c.dob, u)});
   for (const Row& r : rows) {
     j[r.controller][r.loop] = io::LoopRobustnessJson(r.r, /*with_modes=*/true);
-    if (!r.r.modes.empty()) WriteModeMap(r, l.spec.name, out.File("modes_" + r.controller + "_" + r.loop + ".svg").string());
+    if (!r.r.modes.empty()) {
+      maps.push_back(ModeMap(r, l.spec.name));
+      io::WriteSvg(maps.back(), out.File(maps.back().id + ".svg").string());
+    }
     if (!r.r.family_stable) failing.push_back(r.controller + " (" + r.loop + " loop): " + [&] {
       std::string s;
       for (const auto& v : r.r.violations) s += (s.empty() ? "" : "; ") + v;
@@ -229,6 +235,7 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
   j["failing"] = failing;
   j["hinf_new_instabilities"] = verdict;
   out.WriteText("robust.json", j.dump(2) + "\n");
+  out.WriteText("report.html", io::ReportHtml(io::SingleReport(l.spec.name, io::RobustSection(j, l.spec.name, maps))));
   out.Commit();
   if (as_json) {
     std::cout << j.dump(2) << "\n";
@@ -278,7 +285,8 @@ int RunRobust(const std::string& result_path, const std::string& uncertainty_pat
   if (verdict.empty())
     std::printf("verdict: the H-inf DOB is stable on every member of the family where the baseline is\n");
   for (const auto& v : verdict) std::printf("VERDICT: the H-inf DOB destabilizes what the baseline flies on: %s\n", v.c_str());
-  std::printf("wrote %s/robust.json and the flexible-mode maps (modes_<controller>_<loop>.svg)\n", out_dir.c_str());
+  std::printf("wrote %s/report.html, robust.json and the flexible-mode maps (modes_<controller>_<loop>.svg)\n",
+              out_dir.c_str());
   return verdict.empty() ? kExitOk : kExitUnsolved;
 }
 

@@ -10,6 +10,7 @@
 #include "io/format/json_path.h"
 #include "io/format/spec.h"
 #include "io/format/staged_dir.h"
+#include "io/report/report_sections.h"
 #include "io/report/simulation_report.h"
 #include "synth/design.h"
 #include "synth/simulation.h"
@@ -60,6 +61,10 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
   const synth::SimulationResult sim =
       synth::RunHoverExperiment(models, dob, spec.simulation, spec.uncertainty, true_plant ? &*true_plant : nullptr);
   io::WriteSimulation(out, sim, spec.simulation, {spec.name, spec.channel});
+  out.WriteText("report.html",
+                io::ReportHtml(io::SingleReport(spec.name, io::SimulationSection(io::SimulationJson(sim, spec.simulation),
+                                                                                  spec.name,
+                                                                                  io::SimulationFigures(sim, {spec.name, spec.channel})))));
   out.Commit();
   // The exit status is about the H-inf DOB: 1 when its hover loop is unstable on the simulated plant.
   const int status = sim.hinf_hover_stable ? kExitOk : kExitUnsolved;
@@ -80,7 +85,7 @@ int RunSimulate(const std::string& spec_path, const std::string& result_path, co
     if (!std::isnan(rho) && !(rho < 1.0))
       std::printf("  UNSTABLE: the %s's hover loop (spectral radius %.6g): not simulated\n", name, rho);
   std::cout << io::SimulationTables(sim, spec.simulation);
-  std::printf("wrote %s/simulation.json, constant.csv, periodic.csv, position_error.svg, d_hat.svg\n",
+  std::printf("wrote %s/report.html, simulation.json, constant.csv, periodic.csv, position_error.svg, d_hat.svg, u_e.svg\n",
               out_dir.c_str());
   if (status != kExitOk) std::printf("the H-inf DOB's hover loop is UNSTABLE on the simulated plant\n");
   return status;

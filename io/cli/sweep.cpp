@@ -13,6 +13,7 @@
 #include "io/format/json_path.h"
 #include "io/format/spec.h"
 #include "io/format/staged_dir.h"
+#include "io/report/report_sections.h"
 #include "io/sweep/sweep.h"
 
 namespace hinfdob::cli {
@@ -53,6 +54,7 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
   const std::vector<size_t> front = io::ParetoFront(lines);
   out.WriteText("sweep.jsonl", jsonl);
   const int plotted = io::WriteParetoSvg(lines, front, out.File("pareto.svg").string());
+  out.WriteText("report.html", io::ReportHtml(io::SingleReport(spec.name, io::SweepSection(lines, front, spec.name))));
   out.Commit();
   int ok = 0, failed = 0, no_bandwidth = 0;
   for (const auto& l : lines) {
@@ -78,7 +80,7 @@ int RunSweep(const std::string& spec_path, const std::string& grid_path, const s
                 no_bandwidth, no_bandwidth > 1 ? "s" : "");
   if (plotted == 0)
     std::printf("  pareto.svg not written: no ok point has both a -3 dB bandwidth and a noise peak\n");
-  std::printf("wrote %s/sweep.jsonl%s\n", out_dir.c_str(), plotted > 0 ? ", pareto.svg" : "");
+  std::printf("wrote %s/report.html, sweep.jsonl%s\n", out_dir.c_str(), plotted > 0 ? ", pareto.svg" : "");
   return kExitOk;
 }
 

@@ -13,6 +13,7 @@
 #include "io/format/staged_dir.h"
 #include "io/report/bode.h"
 #include "io/report/report.h"
+#include "io/report/report_sections.h"
 #include "synth/design.h"
 #include "synth/robustness.h"
 
@@ -76,8 +77,12 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
                              {"noise_weight_factor", search->factor},
                              {"achieved_hz", d.analysis.bandwidth.bw_3db_hz},
                              {"syntheses", search->syntheses + 1}};
-  io::WriteBode(out, "plots", loops, r.dob, spec.name);
+  const auto figures = io::DesignFigures(loops, r.dob, an, spec.name);
+  io::WriteFigures(out, "plots", figures);
   out.WriteText("result.json", j.dump(2) + "\n");
+  bool no_library = false;
+  out.WriteText("report.html",
+                io::ReportHtml(io::SingleReport(spec.name, io::SynthSection(j, figures, spec_path)), &no_library));
   if (r.lower_bound.ok) out.WriteText("lower_bound.csv", io::LowerBoundCsv(r.lower_bound));
   out.WriteText(spec.name + "_dob.h", io::GenerateHeader(spec, plan, r.gamma, f32));
   if (spec.export_options.source_file) out.WriteText(spec.name + "_dob.c", io::GenerateSource(spec));
@@ -127,8 +132,10 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_j
     std::printf("  bandwidth target     %.4g Hz: noise weight x %.4g gives %.4g Hz (%d syntheses)\n",
                 spec.synthesis.target_bandwidth_hz, search->factor, an.bandwidth.bw_3db_hz, search->syntheses + 1);
   for (const auto& w : warnings) std::printf("  warning              [%s] %s\n", w.code.c_str(), w.message.c_str());
-  std::printf("  wrote                %s/result.json, %s/%s_dob.h, %s/plots/ (Bode CSV + SVG)\n", out_dir.c_str(),
-              out_dir.c_str(), spec.name.c_str(), out_dir.c_str());
+  std::printf("  wrote                %s/report.html, %s/result.json, %s/%s_dob.h, %s/plots/ (CSV + SVG)\n",
+              out_dir.c_str(), out_dir.c_str(), out_dir.c_str(), spec.name.c_str(), out_dir.c_str());
+  if (no_library)
+    std::printf("  note                 report.html has no figures: dygraphs not found (apt install libjs-dygraphs)\n");
   return kExitOk;
 }
 

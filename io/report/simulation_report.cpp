@@ -180,13 +180,50 @@ std::string SimulationTables(const synth::SimulationResult& r, const synth::Simu
   return s;
 }
 
+std::vector<Figure> SimulationFigures(const synth::SimulationResult& r, const SimulationLabels& labels) {
+  const std::string pos = labels.channel == "velocity" ? "position error (m)" : labels.channel + " position error (m)";
+  Figure pe{"Hover in wind, " + labels.spec_name + ": " + pos, "time (s)", false, {}, 1000, 0};
+  pe.id = "position_error";
+  Figure dh{"Hover in wind, " + labels.spec_name + ": disturbance estimate and the true force", "time (s)", false, {},
+            1000, 0};
+  dh.id = "d_hat";
+  Figure ue{"Hover in wind, " + labels.spec_name + ": the command u_e of each loop", "time (s)", false, {}, 1000, 0};
+  ue.id = "u_e";
+  for (const auto& s : r.scenarios) {
+    const std::string wind = s.name == "constant" ? "constant wind" : "periodic wind";
+    Panel p{pos + ", " + wind, {}};
+    p.y_marks = {Mark(0.0)};
+    if (!s.baseline.x.empty()) p.series.push_back({"baseline", s.t, s.baseline.x, 0, true, false});
+    if (!s.conventional.x.empty()) p.series.push_back({"conventional DOB [18]", s.t, s.conventional.x, 1, false, false});
+    if (!s.hinf.x.empty()) p.series.push_back({"H-inf DOB", s.t, s.hinf.x, 2, false, false});
+    pe.panels.push_back(p);
+    Panel q{"force (units of u), " + wind, {}};
+    // drawn in this order: the noisy conventional estimate behind, the true force on top
+    if (!s.conventional.d_hat.empty())
+      q.series.push_back({"d_hat, conventional [18]", s.t, s.conventional.d_hat, 5, false, false});
+    if (!s.hinf.d_hat.empty()) q.series.push_back({"d_hat, H-inf", s.t, s.hinf.d_hat, 2, false, false});
+    q.series.push_back({"d (true)", s.t, s.d, 7, true, false});
+    dh.panels.push_back(q);
+    Panel u{"u_e (units of u), " + wind, {}};
+    if (!s.baseline.u_e.empty()) u.series.push_back({"baseline", s.t, s.baseline.u_e, 0, true, false});
+    if (!s.conventional.u_e.empty())
+      u.series.push_back({"conventional DOB [18]", s.t, s.conventional.u_e, 1, false, false});
+    if (!s.hinf.u_e.empty()) u.series.push_back({"H-inf DOB", s.t, s.hinf.u_e, 2, false, false});
+    ue.panels.push_back(u);
+  }
+  // Without a simulated loop (all unstable) there is no position or command to plot; d_hat still shows d.
+  std::vector<Figure> figs;
+  bool any = false;
+  for (const Panel& p : pe.panels) any = any || !p.series.empty();
+  if (any) figs.push_back(pe);
+  figs.push_back(dh);
+  if (any) figs.push_back(ue);
+  return figs;
+}
+
 void WriteSimulation(const StagedDir& out, const synth::SimulationResult& r, const synth::SimulationOptions& o,
                      const SimulationLabels& labels) {
   out.WriteText("simulation.json", SimulationJson(r, o).dump(2) + "\n");
-  const std::string pos = labels.channel == "velocity" ? "position error (m)" : labels.channel + " position error (m)";
-  Figure pe{"Hover in wind, " + labels.spec_name + ": " + pos, "time (s)", false, {}, 1000, 0};
-  Figure dh{"Hover in wind, " + labels.spec_name + ": disturbance estimate and the true force", "time (s)", false, {},
-            1000, 0};
   for (const auto& s : r.scenarios) {
     std::string csv = "t_s,d,n,x_baseline,x_conventional,x_hinf,d_hat_conventional,d_hat_hinf,u_e_baseline,"
                       "u_e_conventional,u_e_hinf\n";
@@ -204,25 +241,8 @@ void WriteSimulation(const StagedDir& out, const synth::SimulationResult& r, con
              at(s.hinf.u_e, k) + "\n";
     }
     out.WriteText(s.name + ".csv", csv);
-    const std::string wind = s.name == "constant" ? "constant wind" : "periodic wind";
-    Panel p{pos + ", " + wind, {}, true, 0.0, 0.0, {0.0}};
-    if (!s.baseline.x.empty()) p.series.push_back({"baseline", s.t, s.baseline.x, 0, true, false});
-    if (!s.conventional.x.empty()) p.series.push_back({"conventional DOB [18]", s.t, s.conventional.x, 1, false, false});
-    if (!s.hinf.x.empty()) p.series.push_back({"H-inf DOB", s.t, s.hinf.x, 2, false, false});
-    pe.panels.push_back(p);
-    Panel q{"force (units of u), " + wind, {}, true, 0.0, 0.0, {}};
-    // drawn in this order: the noisy conventional estimate behind, the true force on top
-    if (!s.conventional.d_hat.empty())
-      q.series.push_back({"d_hat, conventional [18]", s.t, s.conventional.d_hat, 5, false, false});
-    if (!s.hinf.d_hat.empty()) q.series.push_back({"d_hat, H-inf", s.t, s.hinf.d_hat, 2, false, false});
-    q.series.push_back({"d (true)", s.t, s.d, 7, true, false});
-    dh.panels.push_back(q);
   }
-  // Without a simulated loop (all unstable) there is no position to plot; d_hat.svg still shows d.
-  bool any = false;
-  for (const Panel& p : pe.panels) any = any || !p.series.empty();
-  if (any) WriteSvg(pe, out.File("position_error.svg").string());
-  WriteSvg(dh, out.File("d_hat.svg").string());
+  for (const Figure& f : SimulationFigures(r, labels)) WriteSvg(f, out.File(f.id + ".svg").string());
 }
 
 }  // namespace hinfdob::io

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "io/format/staged_dir.h"
+#include "io/report/plot.h"
 #include "synth/simulation.h"
 
 namespace hinfdob::io {
@@ -35,7 +37,10 @@ nlohmann::json SimulationJson(const synth::SimulationResult& r, const synth::Sim
 /// The text tables; a loop that was not simulated says why in its column, the
 /// paper's Table II row only with simulation.reference "paper".
 std::string SimulationTables(const synth::SimulationResult& r, const synth::SimulationOptions& o);
-/// simulation.json, <scenario>.csv, position_error.svg, d_hat.svg into `out`.
+/// The time traces: position_error, d_hat (against d) and u_e, one panel per
+/// scenario (position_error and u_e only when a loop was simulated).
+std::vector<Figure> SimulationFigures(const synth::SimulationResult& r, const SimulationLabels& labels);
+/// simulation.json, <scenario>.csv and the figures' SVGs into `out`.
 void WriteSimulation(const StagedDir& out, const synth::SimulationResult& r, const synth::SimulationOptions& o,
                      const SimulationLabels& labels);
 

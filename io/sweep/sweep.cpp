@@ -379,10 +379,24 @@ std::vector<size_t> ParetoFront(const std::vector<json>& lines) {
   return front;
 }
 
-int WriteParetoSvg(const std::vector<json>& lines, const std::vector<size_t>& front, const std::string& path) {
-  Figure fig{"Weight sweep: disturbance bandwidth against noise amplification", "peak of |n -> d_hat| (dB)", false,
-             {}, 900, 560};
-  Panel p{"-3 dB bandwidth of d -> d_hat (Hz)", {}, true, 0.0, 0.0, {}, true};  // the front rises to the upper right
+std::string PointLabel(const json& params) {
+  std::string s;
+  for (const auto& [path, v] : params.items()) {
+    if (!v.is_number()) continue;
+    const size_t dot = path.rfind('.');
+    char b[48];
+    std::snprintf(b, sizeof b, "%.3g", v.get<double>());
+    // one parameter: its value; several: each named by the last part of its path
+    s += (s.empty() ? "" : ", ") + (params.size() > 1 ? path.substr(dot == std::string::npos ? 0 : dot + 1) + " " : "") + b;
+  }
+  return s;
+}
+
+int ParetoFigure(const std::vector<json>& lines, const std::vector<size_t>& front, Figure* fig) {
+  *fig = Figure{"Weight sweep: disturbance bandwidth against noise amplification", "peak of |n -> d_hat| (dB)", false,
+                {}, 900, 560};
+  fig->id = "pareto";
+  Panel p{"-3 dB bandwidth of d -> d_hat (Hz)", {}};
   Series rest{"other grid points", {}, {}, 0, false, true}, marks{"on the Pareto front", {}, {}, 1, false, true},
       curve{"Pareto front", {}, {}, 1, false, false};
   std::vector<bool> on_front(lines.size(), false);
@@ -395,6 +409,8 @@ int WriteParetoSvg(const std::vector<json>& lines, const std::vector<size_t>& fr
     Series& dst = on_front[i] ? marks : rest;
     dst.x.push_back(l["n_to_dhat_peak_db"]);
     dst.y.push_back(l["d_to_dhat_3db_hz"]);
+    dst.point_labels.push_back("#" + std::to_string(l.value("index", 0)) + ": " +
+                               PointLabel(l.value("params", json::object())));
     ++n;
   }
   if (n == 0) return 0;
@@ -404,7 +420,16 @@ int WriteParetoSvg(const std::vector<json>& lines, const std::vector<size_t>& fr
   for (const auto& [x, y] : fp) curve.x.push_back(x), curve.y.push_back(y);
   p.series = {curve, marks};
   if (!rest.x.empty()) p.series.push_back(rest);
-  fig.panels.push_back(p);
+  fig->panels.push_back(p);
+  return n;
+}
+
+int WriteParetoSvg(const std::vector<json>& lines, const std::vector<size_t>& front, const std::string& path) {
+  Figure fig;
+  const int n = ParetoFigure(lines, front, &fig);
+  if (n == 0) return 0;
+  // the file labels only the front's points (the others would be a blur of text)
+  if (fig.panels[0].series.size() > 2) fig.panels[0].series[2].point_labels.clear();
   WriteSvg(fig, path);
   return n;
 }

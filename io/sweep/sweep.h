@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/report/plot.h"
+
 namespace hinfdob::io {
 
 struct SweepParameter {
@@ -62,6 +64,15 @@ std::vector<nlohmann::json> RunSweep(const nlohmann::json& spec, const SweepGrid
 /// Indices (into `lines`) of the "ok" points on the Pareto front of maximum
 /// d -> d_hat bandwidth and minimum n -> d_hat peak.
 std::vector<size_t> ParetoFront(const std::vector<nlohmann::json>& lines);
+
+/// The points' label: "#index: value" for one swept parameter, "#index: name
+/// value, name value" (the last part of each path) for several.
+std::string PointLabel(const nlohmann::json& params);
+
+/// The Pareto figure: noise peak (x) against bandwidth (y) for the "ok" points,
+/// the front joined and marked apart from the others, each point labelled.
+/// Returns the number of points in it (0: no figure).
+int ParetoFigure(const std::vector<nlohmann::json>& lines, const std::vector<size_t>& front, Figure* fig);
 
 /// pareto.svg: noise peak (x) against bandwidth (y) for the "ok" points, the
 /// front joined and marked apart from the others. Returns the number of points
