@@ -2,15 +2,27 @@
 // numbers of result.json as the page prints them.
 #pragma once
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <regex>
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "io/report/html.h"
 
 namespace hinfdob::testing {
+
+/// A fresh folder (removed if there) under the test's temporary folder, per process.
+inline std::string FreshDir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/" + name + "_" + std::to_string(::getpid());
+  std::filesystem::remove_all(d);
+  return d;
+}
+inline std::string ExampleSpec() { return std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json"; }
 
 struct PageValue {
   std::string pointer, text;

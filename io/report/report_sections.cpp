@@ -34,6 +34,15 @@ std::string HzOf(const json& w_rad_s) {
   return w_rad_s.is_number() ? "at " + F(w_rad_s.get<double>() / (2 * kPi), 3) + " Hz" : "";
 }
 
+// A section's id is its kind (`report` makes merged ids unique).
+ReportSection Section(const std::string& kind, const std::string& source, const std::string& title) {
+  ReportSection s;
+  s.id = s.kind = kind;
+  s.source = source;
+  s.title = title;
+  return s;
+}
+
 std::vector<ReportValue> Margins(const json& r, const std::string& which) {
   const std::string m = "/margins/" + which;
   const json& j = At(r, m);
@@ -48,12 +57,8 @@ std::vector<ReportValue> Margins(const json& r, const std::string& which) {
 }  // namespace
 
 ReportSection SynthSection(const json& r, const std::vector<FigureFile>& figures, const std::string& spec_file) {
-  ReportSection s;
-  s.id = "synth";
-  s.kind = "synth";
-  s.source = "result.json";
   const std::string name = r.value("name", "");
-  s.title = "Design: " + name;
+  ReportSection s = Section("synth", "result.json", "Design: " + name);
   s.facts = {{"spec", spec_file}, {"spec SHA-256", At(r, "/provenance/spec_sha256").get<std::string>()},
              {"generator", "hinfdob " + At(r, "/provenance/generator_version").get<std::string>()}};
   if (At(r, "/spec/channel").is_string()) s.facts.push_back({"channel", At(r, "/spec/channel")});
@@ -125,7 +130,8 @@ ReportSection SynthSection(const json& r, const std::vector<FigureFile>& figures
                                                                         : "zpk only (no SOS form)",
                        t.contains("sections") ? F(t["sections"], 3) : "-", F(t.value("zpk_error", json(nullptr)), 3),
                        F(t.value("sos_error", json(nullptr)), 3), F(t.value("sos_float32_error", json(nullptr)), 3),
-                       F(t.value("float32_run_error", json(nullptr)), 3), t.value("passed", false) ? "passed" : "failed: " + t.value("why", std::string("see result.json"))});
+                       F(t.value("float32_run_error", json(nullptr)), 3),
+                       t.value("passed", false) ? "passed" : "failed: " + t.value("why", std::string("see result.json"))});
   }
   s.tables.push_back(tc);
   for (const auto& f : figures) s.figures.push_back(f.figure);
@@ -133,11 +139,7 @@ ReportSection SynthSection(const json& r, const std::vector<FigureFile>& figures
 }
 
 ReportSection SimulationSection(const json& sim, const std::string& name, const std::vector<Figure>& figures) {
-  ReportSection s;
-  s.id = "simulate";
-  s.kind = "simulate";
-  s.source = "simulation.json";
-  s.title = "Hover in wind: " + name;
+  ReportSection s = Section("simulate", "simulation.json", "Hover in wind: " + name);
   s.facts = {{"wind", At(sim, "/options/wind_source").is_string() ? At(sim, "/options/wind_source").get<std::string>()
                                                                   : F(At(sim, "/options/wind_amplitude"), 4)},
              {"noise std", F(At(sim, "/options/noise_std"), 4)},
@@ -174,11 +176,7 @@ ReportSection SimulationSection(const json& sim, const std::string& name, const 
 }
 
 ReportSection RobustSection(const json& rob, const std::string& name, const std::vector<Figure>& figures) {
-  ReportSection s;
-  s.id = "robust";
-  s.kind = "robust";
-  s.source = "robust.json";
-  s.title = "Robustness on the plant family: " + name;
+  ReportSection s = Section("robust", "robust.json", "Robustness on the plant family: " + name);
   const json& u = At(rob, "/uncertainty");
   s.facts = {{"gain scale", u.contains("gain_scale") ? F(u["gain_scale"][0], 3) + " to " + F(u["gain_scale"][1], 3) : "-"},
              {"extra delay", F(u.value("extra_delay_samples", json(nullptr)), 3) + " samples"},
@@ -220,11 +218,7 @@ ReportSection RobustSection(const json& rob, const std::string& name, const std:
 }
 
 ReportSection SweepSection(const std::vector<json>& lines, const std::vector<size_t>& front, const std::string& name) {
-  ReportSection s;
-  s.id = "sweep";
-  s.kind = "sweep";
-  s.source = "sweep.jsonl";
-  s.title = "Weight sweep: " + name;
+  ReportSection s = Section("sweep", "sweep.jsonl", "Weight sweep: " + name);
   int ok = 0;
   for (const auto& l : lines) ok += l.value("status", "") == "ok";
   s.facts = {{"grid points", std::to_string(lines.size())}, {"ok", std::to_string(ok)},

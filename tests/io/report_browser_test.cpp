@@ -25,12 +25,9 @@ using hinfdob::testing::Exec;
 using hinfdob::testing::ExecCommand;
 using hinfdob::testing::Slurp;
 
-std::string Dir(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/" + name + "_" + std::to_string(::getpid());
-  fs::remove_all(d);
-  return d;
-}
-std::string Example() { return std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json"; }
+using hinfdob::testing::FreshDir;
+std::string Dir(const std::string& name) { return FreshDir(name); }
+std::string Example() { return hinfdob::testing::ExampleSpec(); }
 
 /// $HINFDOB_CHROMIUM, else the first of Debian's headless shell and chromium on PATH ("" if none).
 std::string Chromium() {

@@ -27,12 +27,9 @@ using hinfdob::testing::ExecCommand;
 using hinfdob::testing::Slurp;
 namespace io = hinfdob::io;
 
-std::string Dir(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/" + name + "_" + std::to_string(::getpid());
-  fs::remove_all(d);
-  return d;
-}
-std::string Example() { return std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json"; }
+using hinfdob::testing::FreshDir;
+std::string Dir(const std::string& name) { return FreshDir(name); }
+std::string Example() { return hinfdob::testing::ExampleSpec(); }
 
 io::Report SampleReport() {
   io::Report r;
