@@ -30,6 +30,8 @@ struct Row {
 
 io::Figure ModeMap(const Row& row, const std::string& spec_name) {
   io::Series st{"stable", {}, {}, 2, false, true}, un{"unstable", {}, {}, 1, false, true};
+  st.symbol = io::Symbol::kCircle;
+  un.symbol = io::Symbol::kCross;
   for (const auto& p : row.r.modes) {
     io::Series& s = p.stable ? st : un;
     s.x.push_back(p.mode.freq_hz);

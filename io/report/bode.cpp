@@ -206,15 +206,6 @@ std::vector<FigureFile> DesignFigures(const synth::DobLoops& l, const lft::State
   std::vector<FigureFile> out;
   auto add = [&](const std::vector<Response>& rs, Figure fig) { out.push_back({fig.id, Csv(f, rs), std::move(fig)}); };
 
-  std::vector<Complex> d1 = Eval(l.D1, f), q;
-  for (const Complex& c : d1) q.push_back(-c);
-  const std::vector<Response> dobr{{"D1", d1}, {"D2", Eval(l.D2, f)}, {"Q", q}};
-  add(dobr, MakeBode("dob", "H-inf DOB D = [D1 D2] and its filter Q = -D1" + of, f, dobr,
-                     {"D1 (from u_e)", "D2 (from y_m)", "Q = -D1"}, {false, false, true}));
-  const std::vector<Response> gr{{"G_inv", ginv}, {"Gn_inv", gn}};
-  add(gr, MakeBode("gn_inv", "Reconstructed nominal inverse" + of, f, gr, {"G^-1 (true)", "Gn^-1 = -D1^-1 D2"},
-                   {true, false}));
-
   const auto& b = an.bandwidth;
   const std::vector<Response> dr{{"d_to_dhat", Eval(l.d_to_dhat, f)}};
   Figure dfig = MakeBode("d_to_dhat", "Disturbance estimation d -> d_hat" + of, f, dr, {"d -> d_hat"}, {false},
@@ -272,6 +263,15 @@ std::vector<FigureFile> DesignFigures(const synth::DobLoops& l, const lft::State
                          {true, false}, false);
   sfig.panels[0].y_marks = {Mark(0.0, "0 dB")};
   add(sr, sfig);
+
+  std::vector<Complex> d1 = Eval(l.D1, f), q;
+  for (const Complex& c : d1) q.push_back(-c);
+  const std::vector<Response> dobr{{"D1", d1}, {"D2", Eval(l.D2, f)}, {"Q", q}};
+  add(dobr, MakeBode("dob", "H-inf DOB D = [D1 D2] and its filter Q = -D1" + of, f, dobr,
+                     {"D1 (from u_e)", "D2 (from y_m)", "Q = -D1"}, {false, false, true}));
+  const std::vector<Response> gr{{"G_inv", ginv}, {"Gn_inv", gn}};
+  add(gr, MakeBode("gn_inv", "Reconstructed nominal inverse" + of, f, gr, {"G^-1 (true)", "Gn^-1 = -D1^-1 D2"},
+                   {true, false}));
 
   // poles in the z-plane
   Figure pz;

@@ -25,10 +25,11 @@ struct FigureFile {
   Figure figure;
 };
 
-/// The figures of a DOB in its loop: dob (D1, D2, Q), gn_inv (Gn^-1 against
-/// G^-1), d_to_dhat (the +-1 dB band and the -3 dB point marked), n_to_dhat (its
-/// peak), loop_gain (with and without the DOB, GM/PM/delay margin marked),
-/// sensitivity, poles (the DOB's and both closed loops' in the z-plane).
+/// The figures of a DOB in its loop, in the order a reviewer reads them:
+/// d_to_dhat (the +-1 dB band and the -3 dB point marked), n_to_dhat (its peak),
+/// loop_gain (with and without the DOB, GM and PM marked), sensitivity, dob (D1,
+/// D2, Q), gn_inv (Gn^-1 against G^-1), poles (the DOB's and both closed loops'
+/// in the z-plane).
 std::vector<FigureFile> DesignFigures(const synth::DobLoops& loops, const lft::StateSpace& dob,
                                       const synth::DobAnalysis& analysis, const std::string& name = "");
 

@@ -44,7 +44,7 @@ h3 { font-size: 15px; margin: 14px 0 6px; }
 .facts { color: #57606a; font-size: 12.5px; margin: 0 0 10px; }
 .facts span { margin-right: 16px; white-space: nowrap; }
 .facts code { font-size: 11.5px; }
-.groups { display: flex; flex-wrap: wrap; gap: 14px; }
+.groups { display: flex; flex-wrap: wrap; gap: 14px; align-items: flex-start; }
 table { border-collapse: collapse; background: #fff; font-size: 13px; }
 td, th { border: 1px solid #d0d7de; padding: 3px 8px; text-align: left; vertical-align: top; }
 th { background: #f0f3f6; font-weight: 600; }

@@ -139,7 +139,7 @@ TEST(ReportPage, SynthPageIsSelfContainedDeterministicAndTellsResultJsonsNumbers
   ASSERT_EQ(rep.sections.size(), 1u);
   std::vector<std::string> ids;
   for (const auto& f : rep.sections[0].figures) ids.push_back(f.id);
-  EXPECT_EQ(ids, (std::vector<std::string>{"dob", "gn_inv", "d_to_dhat", "n_to_dhat", "loop_gain", "sensitivity",
+  EXPECT_EQ(ids, (std::vector<std::string>{"d_to_dhat", "n_to_dhat", "loop_gain", "sensitivity", "dob", "gn_inv",
                                            "poles"}));
   for (const auto& f : rep.sections[0].figures) {
     const std::string svg = Slurp(a + "/plots/" + f.id + ".svg");
