@@ -64,6 +64,12 @@ add_library(hinfdob_lmi STATIC
   lmi/sdpa_io.cpp
   lmi/barrier_oracle.cpp
   lmi/primal_dual.cpp
+  lmi/newton.cpp
+  lmi/ipopt_stage.cpp
+  lmi/phase_one.cpp
+  lmi/barrier_path.cpp
+  lmi/sizing.cpp
+  lmi/sdp_trace.cpp
   lmi/sdp_solver.cpp
   lmi/lmi_model.cpp)
 target_include_directories(hinfdob_lmi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>

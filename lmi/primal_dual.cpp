@@ -276,9 +276,8 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
         }
       }
     }
-    if (s.verbose)
-      std::fprintf(stderr, "  pd %d obj %.10g dual %.10g mu %.3e primal res %.3e dual res %.3e best merit %.3e\n",
-                   out.iterations, p.c.dot(x), InnerWithF(p, 0, Z), mu, rp, rd.norm(), out.best_merit);
+    if (s.trace && s.trace->on())
+      s.trace->PrimalDualIteration(out.iterations, p.c.dot(x), InnerWithF(p, 0, Z), mu, rp, rd.norm(), out.best_merit);
     if (out.best_merit <= s.gap_tol) {
       out.converged = true;
       break;
@@ -388,9 +387,7 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     BlockMatrix Sn = stepped(S, dX, alpha_p), Zn = stepped(Z, dZ, alpha_d);
     for (int k = 0; k < 30 && !PositiveDefinite(p, Sn); ++k) Sn = stepped(S, dX, alpha_p *= 0.5);
     for (int k = 0; k < 30 && !PositiveDefinite(p, Zn); ++k) Zn = stepped(Z, dZ, alpha_d *= 0.5);
-    if (s.verbose)
-      std::fprintf(stderr, "     sigma %.3e alpha_p %.3e alpha_d %.3e (predictor %.3e %.3e)\n", sigma, alpha_p,
-                   alpha_d, ap, ad);
+    if (s.trace) s.trace->PrimalDualStep(sigma, alpha_p, alpha_d, ap, ad);
     short_steps = (alpha_p < kShortStep && alpha_d < kShortStep) ? short_steps + 1 : 0;
     x += alpha_p * dx;
     S = std::move(Sn);

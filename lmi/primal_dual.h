@@ -9,6 +9,7 @@
 
 #include "lmi/barrier_oracle.h"
 #include "lmi/sdp_problem.h"
+#include "lmi/sdp_trace.h"
 
 namespace hinfdob::lmi::internal {
 
@@ -24,7 +25,7 @@ struct PrimalDualSettings {
   int max_iterations = 100;  ///< Newton iterations (one Schur complement each)
   /// Seconds left for this phase (the solve's time limit minus what is spent).
   std::function<double()> remaining;
-  bool verbose = false;
+  const SdpTrace* trace = nullptr;  ///< verbose lines (none when null)
 };
 
 struct PrimalDualOutcome {

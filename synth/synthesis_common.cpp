@@ -51,9 +51,7 @@ lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   // The long-step path: the gamma path's coordinate changes are tuned to its
   // stages, and on the DOB LMIs of high order the predictor saves no Newton
   // steps (docs/benchmarks.md, "The SDP path").
-  so.predictor = false;
-  so.mu_factor = 0.02;
-  so.primal_dual = false;
+  so.algorithm = lmi::SdpAlgorithm::kBarrierLongStep;
   so.gap_tol = 0.01 * o.tolerance;
   // On this problem the late stages' Newton systems are numerically broken
   // (cond(H) ~ 1e17..1e19) and gain almost nothing at great cost: stop once a

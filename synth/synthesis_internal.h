@@ -13,7 +13,9 @@
 #include "lmi/lmi_model.h"
 #include "lmi/sdp_solver.h"
 #include "synth/generalized_plant.h"
+#include "synth/change_of_variables.h"
 #include "synth/hinf_synthesis.h"
+#include "synth/observer_lmi.h"
 #include "synth/options.h"
 
 namespace hinfdob::synth::internal {

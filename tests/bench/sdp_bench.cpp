@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
   // its fallback), the barrier path alone (primal_dual off: tangent predictor +
   // Ipopt's centering) and CSDP.
   hinfdob::lmi::SdpSolverOptions barrier;
-  barrier.primal_dual = false;
+  barrier.algorithm = hinfdob::lmi::SdpAlgorithm::kBarrierPredictor;
   std::printf("\n| problem | ours s | its (primal-dual) | status | objective | max DIMACS | barrier path s | its | status |"
               " CSDP s | its | CSDP | ours/CSDP time | ours/CSDP its |\n");
   std::printf("|---|---:|---:|---|---:|---:|---:|---:|---|---:|---:|---|---:|---:|\n");

@@ -119,12 +119,12 @@ TEST(BarrierOracle, SolverGivesTheSameOptimumWithAndWithoutStructure) {
   // with the Nesterov-Todd scaling in place of X^-1), and the barrier path
   // with its phase I.
   SdpSolverOptions barrier;
-  barrier.primal_dual = false;
+  barrier.algorithm = SdpAlgorithm::kBarrierPredictor;
   for (const SdpSolverOptions& o : {SdpSolverOptions(), barrier}) {
     const SdpResult rs = solver.Solve(p, o), rg = solver.Solve(generic, o);
     ASSERT_EQ(rs.status, SdpStatus::kOptimal) << rs.message;
     ASSERT_EQ(rg.status, SdpStatus::kOptimal) << rg.message;
-    if (o.primal_dual) {
+    if (o.algorithm == SdpAlgorithm::kPrimalDual) {
       EXPECT_GT(rs.primal_dual_iterations, 0);
     } else {
       EXPECT_GT(rs.phase1_iterations, 0);

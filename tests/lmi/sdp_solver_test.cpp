@@ -181,9 +181,8 @@ TEST(SdpSolver, SdplibHinfAnswersHonestly) {
 // what it centers on.
 TEST(SdpSolver, PredictorAndLongStepPathsAgree) {
   SdpSolverOptions predictor, long_step;
-  predictor.primal_dual = long_step.primal_dual = false;
-  long_step.predictor = false;
-  long_step.mu_factor = 0.02;
+  predictor.algorithm = SdpAlgorithm::kBarrierPredictor;
+  long_step.algorithm = SdpAlgorithm::kBarrierLongStep;
   for (const char* name : {"control1", "theta1", "hinf4", "truss1"}) {
     const SdpProblem p = testing::SdplibProblem(name);
     const SdpResult a = kSolver.Solve(p, predictor), b = kSolver.Solve(p, long_step);
@@ -200,7 +199,7 @@ TEST(SdpSolver, PredictorAndLongStepPathsAgree) {
 // positive definite, F_i . Z = c_i to rounding), and both optima agree.
 TEST(SdpSolver, PrimalDualPhaseAgreesWithTheBarrierPath) {
   SdpSolverOptions barrier;
-  barrier.primal_dual = false;
+  barrier.algorithm = SdpAlgorithm::kBarrierPredictor;
   for (const char* name : {"control1", "control2", "hinf9", "truss1", "theta1"}) {
     const SdpProblem p = testing::SdplibProblem(name);
     const SdpResult a = kSolver.Solve(p), b = kSolver.Solve(p, barrier);

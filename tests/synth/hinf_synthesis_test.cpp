@@ -16,6 +16,7 @@
 #include "lft/interconnect.h"
 #include "lmi/sdpa_io.h"
 #include "synth/dob_parts.h"
+#include "synth/observer_lmi.h"
 #include "csdp_util.h"
 #include "test_util.h"
 #include "random_spec.h"
