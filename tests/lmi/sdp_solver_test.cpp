@@ -190,7 +190,21 @@ TEST(SdpSolver, PredictorAndLongStepPathsAgree) {
     ASSERT_EQ(a.status, SdpStatus::kOptimal) << name << ": " << a.message;
     ASSERT_EQ(b.status, SdpStatus::kOptimal) << name << ": " << b.message;
     EXPECT_NEAR(a.primal_objective, b.primal_objective, 1e-6 * (1 + std::abs(b.primal_objective))) << name;
+    EXPECT_NE(a.iterations, b.iterations) << name << ": the algorithm chosen is the one run";
   }
+}
+
+TEST(SdpSolver, AlgorithmIsValidatedAndNamed) {
+  SdpSolverOptions o;
+  EXPECT_EQ(o.algorithm, SdpAlgorithm::kPrimalDual);
+  EXPECT_EQ(ToString(SdpAlgorithm::kBarrierLongStep), "barrier-long-step");
+  EXPECT_DOUBLE_EQ(o.MuFactor(), 0.3);
+  o.algorithm = SdpAlgorithm::kBarrierLongStep;
+  EXPECT_DOUBLE_EQ(o.MuFactor(), 0.02);
+  EXPECT_FALSE(o.Predictor());
+  EXPECT_NO_THROW(o.Validate());
+  o.algorithm = static_cast<SdpAlgorithm>(7);
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
 }
 
 // The primal-dual phase (the default) against the barrier path, an
