@@ -243,8 +243,11 @@ std::vector<FigureFile> DesignFigures(const synth::DobLoops& l, const lft::State
     if (!m.closed_loop_stable) return;
     if (std::isfinite(m.phase_margin_deg) && std::isfinite(m.phase_margin_w) && m.phase_margin_w > 0) {
       const double hz = m.phase_margin_w / (2 * kPi);
+      const std::string dm = std::isfinite(m.delay_margin_s) && m.delay_margin_s > 0
+                                 ? ", DM " + Fmt("%.3g", m.delay_margin_s * 1e3) + " ms"
+                                 : "";
       lfig.panels[1].notes.push_back({hz, At(lfig.panels[1].series[k], hz),
-                                      who + " PM " + Fmt("%.1f", m.phase_margin_deg) + " deg at " + Hz(m.phase_margin_w)});
+                                      who + " PM " + Fmt("%.1f", m.phase_margin_deg) + " deg at " + Hz(m.phase_margin_w) + dm});
       lfig.panels[0].x_marks.push_back(Mark(hz, ""));
     }
     if (std::isfinite(m.gain_margin_db) && std::isfinite(m.gain_margin_w) && m.gain_margin_w > 0) {

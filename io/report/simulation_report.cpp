@@ -193,7 +193,8 @@ std::vector<Figure> SimulationFigures(const synth::SimulationResult& r, const Si
     const std::string wind = s.name == "constant" ? "constant wind" : "periodic wind";
     Panel p{pos + ", " + wind, {}};
     p.y_marks = {Mark(0.0)};
-    if (!s.baseline.x.empty()) p.series.push_back({"baseline", s.t, s.baseline.x, 0, true, false});
+    // solid lines: PLplot draws a dashed line as one element per dash (a 100 s trace: thousands)
+    if (!s.baseline.x.empty()) p.series.push_back({"baseline", s.t, s.baseline.x, 0, false, false});
     if (!s.conventional.x.empty()) p.series.push_back({"conventional DOB [18]", s.t, s.conventional.x, 1, false, false});
     if (!s.hinf.x.empty()) p.series.push_back({"H-inf DOB", s.t, s.hinf.x, 2, false, false});
     pe.panels.push_back(p);
@@ -205,7 +206,7 @@ std::vector<Figure> SimulationFigures(const synth::SimulationResult& r, const Si
     q.series.push_back({"d (true)", s.t, s.d, 7, true, false});
     dh.panels.push_back(q);
     Panel u{"u_e (units of u), " + wind, {}};
-    if (!s.baseline.u_e.empty()) u.series.push_back({"baseline", s.t, s.baseline.u_e, 0, true, false});
+    if (!s.baseline.u_e.empty()) u.series.push_back({"baseline", s.t, s.baseline.u_e, 0, false, false});
     if (!s.conventional.u_e.empty())
       u.series.push_back({"conventional DOB [18]", s.t, s.conventional.u_e, 1, false, false});
     if (!s.hinf.u_e.empty()) u.series.push_back({"H-inf DOB", s.t, s.hinf.u_e, 2, false, false});

@@ -172,8 +172,18 @@ TEST(ReportPage, SvgTextIsPlainAndTheFilesSmall) {
   EXPECT_NE(dh.find("-3 dB at 1.01 Hz"), std::string::npos);
   EXPECT_NE(dh.find("+-1 dB band"), std::string::npos);
   EXPECT_EQ(dh.find("-140"), std::string::npos) << "the magnitude axis stops 50 dB below the peak";
+  // the hover simulation's traces (10^4 samples each, noisy) stay small too
+  const std::string sim = Dir("report_svg_sim");
+  ASSERT_EQ(Exec("simulate " + Example() + " --result " + d + "/result.json --out " + sim).status, 0);
+  for (const char* f : {"position_error", "d_hat", "u_e"}) {
+    const std::string svg = Slurp(sim + "/" + f + ".svg");
+    ASSERT_FALSE(svg.empty()) << f;
+    EXPECT_EQ(svg.find("&#x"), std::string::npos) << f;
+    EXPECT_LT(svg.size(), 300000u) << f;
+  }
+  EXPECT_NE(Slurp(sim + "/d_hat.svg").find("force (units of u)"), std::string::npos) << "the d_hat axis has its unit";
   const std::string lg = Slurp(d + "/plots/loop_gain.svg");
-  EXPECT_NE(lg.find("DOB PM 44.8 deg at 0.71 Hz"), std::string::npos);
+  EXPECT_NE(lg.find("DOB PM 44.8 deg at 0.71 Hz, DM 175 ms"), std::string::npos);
   EXPECT_NE(lg.find("baseline GM 30.8 dB at 9.93 Hz"), std::string::npos);
   EXPECT_EQ(lg.find("Fig."), std::string::npos);
 }
