@@ -1,5 +1,6 @@
 #include "synth/synthesis_internal.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -82,7 +83,17 @@ lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdp
     so1.max_stages = last ? so.max_stages : 1;
     so1.max_iterations = so.max_iterations - total.iterations;
     so1.time_limit_s = so.time_limit_s - total.time_s;
-    r = solver.Solve(sdp, so1, x);
+    // The path's end (gap below kRecoordinateGap, in coordinates where P = I at
+    // the center) on the primal-dual path: a few Nesterov-Todd iterations from
+    // the center replace the barrier stages whose Newton systems the conditioning
+    // breaks (docs/benchmarks.md). A caller that counts stages keeps the barrier path.
+    lmi::SdpSolverOptions end = so1;
+    if (last && so.max_stages < 0) {
+      end.algorithm = lmi::SdpAlgorithm::kPrimalDual;
+      end.initial_mu = 0.0;
+      end.gap_tol = std::min(so.gap_tol, kPathEndGapTol);
+    }
+    r = solver.Solve(sdp, end, x);
     AddSolveCounts(&total, r);
     if (!last && r.stage_x.size()) centers.push_back(r.stage_x.back());
     path_ended = last;

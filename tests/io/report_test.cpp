@@ -130,7 +130,8 @@ TEST(ReportPage, SynthPageIsSelfContainedDeterministicAndTellsResultJsonsNumbers
         pm |= v.pointer == "/margins/dob/phase_margin_deg";
   }
   EXPECT_TRUE(gamma && bound && pm);
-  EXPECT_NE(page.find(">0.9527882597<"), std::string::npos);  // the paper's example: gamma to 10 digits
+  // gamma to 10 significant digits, as the certificate carries them
+  EXPECT_NE(page.find(">" + io::FormatValue(r["gamma"].get<double>(), 10) + "<"), std::string::npos);
   // provenance without a date: the spec's hash and the generator's version
   EXPECT_NE(page.find(r["provenance"]["spec_sha256"].get<std::string>()), std::string::npos);
   EXPECT_FALSE(std::regex_search(page, std::regex("20[0-9][0-9]-[01][0-9]-[0-3][0-9]")));

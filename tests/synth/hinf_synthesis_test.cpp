@@ -107,6 +107,30 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
   EXPECT_LE(r4.gamma, 0.9527);
 }
 
+// The gamma path's end runs on the primal-dual method (kPathEndGapTol): its pair is
+// optimal (every DIMACS error <= 1e-7) and gamma_min sits on the certified lower bound
+// to 1e-8 relative (the barrier stages it replaced ended inaccurate, 2e-7 above it),
+// on the example and on airframes with other Ts and channels. (On quad250_vx, with
+// two samples of delay, gamma_min stays 4.6e-7 above its bound before and after:
+// there the finite-horizon bound is the looser of the two.)
+TEST(HinfSynthesis, PathEndOnThePrimalDualPathReachesTheBound) {
+  std::vector<json> docs = {ExampleJson()};
+  for (const char* a : {"quad_vz", "hexa_vx", "quad_vz_biased"}) {
+    std::ifstream in(std::string(HINFDOB_SOURCE_DIR) + "/tests/data/airframes/" + a + ".json");
+    docs.push_back(json::parse(in));
+  }
+  for (const json& doc : docs) {
+    const SynthesisResult r = Synth(doc);
+    const std::string name = doc["name"];
+    ASSERT_TRUE(r.ok()) << name << ": " << r.message;
+    EXPECT_EQ(r.gamma_solve.status, lmi::SdpStatus::kOptimal) << name << ": " << r.gamma_solve.message;
+    EXPECT_GT(r.gamma_solve.primal_dual_iterations, 0) << name;
+    ASSERT_TRUE(r.gamma_lower_bound) << name;
+    EXPECT_LE(*r.gamma_lower_bound, r.gamma_min_lmi) << name;
+    EXPECT_LT(r.gamma_min_lmi / *r.gamma_lower_bound - 1.0, 1e-8) << name;
+  }
+}
+
 // Closed form: static P with P11 = [a b], P12 = 1, P21 = [1 1; 1 1] (rank 1),
 // so T xi = P11 xi for xi = [1 -1]/sqrt(2) whatever the controller: |a - b|/sqrt(2).
 // With P21 = I instead (full rank) and P12 = 1 there is no constraint: 0.
