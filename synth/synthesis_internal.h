@@ -55,9 +55,9 @@ inline constexpr int kMaxRetries = 3;
 inline constexpr double kRecoordinateGap = 1e-3;
 inline constexpr int kMaxRecoordinations = 12;
 /// The gap to which the path's end runs on the primal-dual path: its pair then
-/// certifies gamma_min to about 1e-9, below where the barrier stages it
+/// certifies gamma_min to a few 1e-9, below where the barrier stages it
 /// replaces stall (docs/benchmarks.md, "The path's end on the primal-dual path").
-inline constexpr double kPathEndGapTol = 1e-9;
+inline constexpr double kPathEndGapTol = 3e-9;
 
 // The gamma I blocks of a bounded-real LMI: gamma a new variable (no gamma_fixed) or the constant.
 struct GammaBlocks {

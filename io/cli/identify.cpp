@@ -19,7 +19,9 @@
 #include "io/log/csv_log.h"
 #include "io/log/signals.h"
 #include "io/log/ulog.h"
+#include "io/report/html.h"
 #include "io/report/plot.h"
+#include "io/report/report_sections.h"
 #include "lft/discretize.h"
 #include "lft/identification.h"
 
@@ -246,23 +248,28 @@ int RunIdentify(const IdentifyArgs& a) {
                    {"estimator", a.excitation.empty() ? "H1 = P_uy / P_uu" : "P_ry / P_ru (the excitation as instrument)"}}}}},
       {"estimate", {{"columns", {"freq_hz", "mag_db", "phase_deg", "coherence"}}, {"points", points}}}};
   out.WriteText("identified.json", j.dump(2) + "\n");
+  const std::string report_name = a.output + " / " + a.input;
   out.WriteText("estimate.csv", csv);
+  std::vector<io::Figure> figures;
   {  // the estimate against the model and W_m, and the coherence
     io::Series em{"estimate", {}, {}, 0, false, true}, mm{"model", {}, {}, 2, false, false},
         ep{"estimate", {}, {}, 0, false, true}, mp{"model", {}, {}, 2, false, false}, co{"coherence", {}, {}, 1, false, false},
         wmc{"W_m", {}, {}, 5, true, false}, err{"|H / model - 1|", {}, {}, 0, false, true};
     const lft::Zpk wz = lft::MakeWeight(cover.dc, cover.hf, cover.freq_hz, cover.mag);
+    double model_phase = 0.0;  // unwrapped along the grid (the delay turns it through many cycles)
     for (size_t i = 0; i < est.freq_hz.size(); ++i) {
       const double f = est.freq_hz[i], w = 2 * M_PI * f;
       const std::complex<double> h = est.response[i], m = model_at(w);
+      const double wrapped = std::arg(m) * 180 / M_PI;
+      model_phase = i == 0 ? wrapped : wrapped + 360.0 * std::round((model_phase - wrapped) / 360.0);
       const bool coherent = est.coherence[i] >= lft::kFitMinCoherence;
       if (coherent) {
         em.x.push_back(f), em.y.push_back(20 * std::log10(std::abs(h)));
-        ep.x.push_back(f), ep.y.push_back(std::arg(h / m) * 180 / M_PI + std::arg(m) * 180 / M_PI);
+        ep.x.push_back(f), ep.y.push_back(std::arg(h / m) * 180 / M_PI + model_phase);
         err.x.push_back(f), err.y.push_back(std::abs(h / m - 1.0));
       }
       mm.x.push_back(f), mm.y.push_back(20 * std::log10(std::abs(m)));
-      mp.x.push_back(f), mp.y.push_back(std::arg(m) * 180 / M_PI);
+      mp.x.push_back(f), mp.y.push_back(model_phase);
       co.x.push_back(f), co.y.push_back(est.coherence[i]);
       wmc.x.push_back(f), wmc.y.push_back(std::abs(lft::Evaluate(wz, std::complex<double>(0.0, w))));
     }
@@ -270,11 +277,16 @@ int RunIdentify(const IdentifyArgs& a) {
       io::Figure fr{"Identified plant, " + a.output + " / " + a.input + " (coherent points)", "frequency (Hz)", true,
                     {io::Panel{"magnitude (dB)", {em, mm}, true, 0, 0, {}}, io::Panel{"phase (deg)", {ep, mp}, true, 0, 0, {}},
                      io::Panel{"relative error", {err, wmc}, true, 0, 0, {}},
-                     io::Panel{"coherence", {co}, true, 0.0, 1.0, {lft::kFitMinCoherence}}},
+                     io::Panel{"coherence", {co}, true, 0.0, 1.0,
+                               {io::Mark(lft::kFitMinCoherence, "fit uses coherence >= " +
+                                                                    io::FormatValue(lft::kFitMinCoherence, 2))}}},
                     900, 0};
+      fr.id = "identified";
       io::WriteSvg(fr, out.File("identified.svg").string());
+      figures.push_back(fr);
     }
   }
+  out.WriteText("report.html", io::ReportHtml(io::SingleReport(report_name, io::IdentifySection(j, figures))));
   if (spec) {
     json sj = spec->json;
     sj["plant"] = model;
@@ -317,7 +329,8 @@ int RunIdentify(const IdentifyArgs& a) {
     if (s["gaps"].get<int>() > 0)
       std::printf("  GAPS                 %s: %d, the longest %.3g s (interpolated across)\n",
                   s["name"].get<std::string>().c_str(), s["gaps"].get<int>(), s["longest_gap_s"].get<double>());
-  std::printf("wrote %s/identified.json, estimate.csv, identified.svg%s\n", a.out_dir.c_str(), spec ? ", identified_spec.json" : "");
+  std::printf("wrote %s/report.html, identified.json, estimate.csv, identified.svg%s\n", a.out_dir.c_str(),
+              spec ? ", identified_spec.json" : "");
   return kExitOk;
 }
 

@@ -239,6 +239,35 @@ ReportSection SweepSection(const std::vector<json>& lines, const std::vector<siz
   return s;
 }
 
+ReportSection IdentifySection(const json& id, const std::vector<Figure>& figures) {
+  ReportSection s = Section("identify", "identified.json",
+                            "Identified plant: " + id.value("output", "") + " / " + id.value("input", ""));
+  s.facts = {{"log", id.value("log", "")}, {"input", id.value("input", "")}, {"output", id.value("output", "")},
+             {"excitation", At(id, "/excitation").is_string() ? At(id, "/excitation").get<std::string>() : "none"},
+             {"sample time", F(At(id, "/sample_time"), 6) + " s"},
+             {"structure", At(id, "/fit/structure").is_string() ? At(id, "/fit/structure").get<std::string>() : "-"},
+             {"estimator", At(id, "/fit/welch/estimator").is_string() ? At(id, "/fit/welch/estimator").get<std::string>()
+                                                                       : "-"}};
+  s.values.push_back({"K e^{-s tau} / (s (T s + 1))",
+                      {V(id, "K", "/fit/K", "", 5), V(id, "sd K", "/fit/sd_K", "", 3), V(id, "T", "/fit/T_s", "s", 5),
+                       V(id, "sd T", "/fit/sd_T_s", "s", 3), V(id, "tau", "/fit/tau_s", "s", 5),
+                       V(id, "sd tau", "/fit/sd_tau_s", "s", 3)}});
+  s.values.push_back({"Fit and validation",
+                      {V(id, "rms log error", "/fit/rms_log_error", "", 3),
+                       V(id, "coherent points", "/fit/points", "", 6),
+                       V(id, "coherent band from", "/fit/coherent_band_hz/0", "Hz", 4),
+                       V(id, "to", "/fit/coherent_band_hz/1", "Hz", 4),
+                       V(id, "largest relative error", "/fit/largest_relative_error", "", 3),
+                       V(id, "held-out NRMSE fit", "/fit/validation/nrmse_fit", "", 3)}});
+  for (const auto& sig : At(id, "/signals"))
+    if (sig.value("gaps", 0) > 0)
+      s.warnings.push_back(sig.value("name", "") + ": " + std::to_string(sig.value("gaps", 0)) +
+                           " gaps, the longest " + F(sig.value("longest_gap_s", json(nullptr)), 3) +
+                           " s (interpolated across)");
+  s.figures = figures;
+  return s;
+}
+
 Report SingleReport(const std::string& name, ReportSection section) {
   Report r;
   r.title = "hinfdob report: " + name + " (" + section.kind + ")";

@@ -31,6 +31,10 @@ ReportSection RobustSection(const nlohmann::json& robust, const std::string& nam
 ReportSection SweepSection(const std::vector<nlohmann::json>& lines, const std::vector<size_t>& front,
                            const std::string& name);
 
+/// identify: the log and signals, the fitted model with its standard deviations,
+/// the coherent band, the held-out validation, W_m, and the estimate against the model.
+ReportSection IdentifySection(const nlohmann::json& identified, const std::vector<Figure>& figures);
+
 /// The page of one section: its title and the section.
 Report SingleReport(const std::string& name, ReportSection section);
 

@@ -1,4 +1,5 @@
-// The example's report pages in a real browser (headless Chromium): no console
+// The example's report pages, and identify's on a simulated chirp log, in a real
+// browser (headless Chromium): no console
 // error, every chart drawn with a nonzero size, the headline numbers in the
 // rendered page equal to the files', no network request; a screenshot of each
 // page is kept in the build folder (tests/report_screenshots/) for review.
@@ -14,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "chirp_log.h"
 #include "cli_util.h"
 #include "report_util.h"
 
@@ -173,6 +175,21 @@ TEST_F(Browser, SimulateRobustAndMergedPagesRenderClean) {
   const std::string merged = Dir("browser_merged") + ".html";
   ASSERT_EQ(Exec("report " + s + " " + sim + " " + rob + " --out " + merged).status, 0);
   ExpectRendersClean(chromium_, merged, nullptr, "merged");
+}
+
+TEST_F(Browser, IdentifyPageRendersClean) {
+  const std::string d = Dir("browser_identify");
+  fs::create_directories(d);
+  const std::vector<uint8_t> b = hinfdob::testing::ChirpUlog(hinfdob::testing::SimulateChirp(15.0, 0.05, 0.005, 60.0));
+  std::ofstream(d + "/chirp.ulg", std::ios::binary).write(reinterpret_cast<const char*>(b.data()),
+                                                          static_cast<long>(b.size()));
+  ASSERT_EQ(Exec("identify " + d + "/chirp.ulg --input vehicle_thrust_setpoint.xyz[0] --output "
+                 "vehicle_local_position.vx --excitation vehicle_thrust_setpoint.chirp --sample-time 0.004 --out " +
+                 d + "/id")
+                .status,
+            0);
+  const json id = json::parse(Slurp(d + "/id/identified.json"));
+  ExpectRendersClean(chromium_, d + "/id/report.html", &id, "identify");
 }
 
 TEST_F(Browser, SweepPageRendersCleanWithItsPointLabels) {

@@ -18,6 +18,7 @@
 
 #include "chirp_log.h"
 #include "cli_util.h"
+#include "report_util.h"
 #include "io/format/json_path.h"
 #include "io/log/csv_log.h"
 #include "lft/discretize.h"
@@ -344,9 +345,20 @@ TEST(Identify, ChirpLogsInCsvAndUlogGiveThePlantAndASpecThatSynthesizes) {
   ExpectIdentified(u, K, T, tau, "ulog", BestHeldOutFit(c));
   EXPECT_NEAR(u["signals"][1]["rate_hz"].get<double>(), 100.0, 40.0);
   EXPECT_TRUE(u["signals"][0]["rate_hz"].get<double>() > 200.0);
-  // the identified spec synthesizes
+  // its report.html tells identified.json's numbers
+  {
+    const std::string page = Slurp(dir + "/ulg/report.html");
+    const auto values = hinfdob::testing::PageValues(page);
+    EXPECT_GE(values.size(), 10u);
+    for (const auto& v : values)
+      EXPECT_EQ(hinfdob::testing::NumberPart(v.text), hinfdob::testing::ExpectedText(u, v.pointer, v.digits)) << v.pointer;
+  }
+  // the identified spec synthesizes, and one page holds the log's plant and its design
   const auto s = Exec("synth " + dir + "/ulg/identified_spec.json --out " + dir + "/syn");
   EXPECT_EQ(s.status, 0) << s.err;
+  const auto merged = Exec("report " + dir + "/ulg " + dir + "/syn --out " + dir + "/plant_and_design.html");
+  EXPECT_EQ(merged.status, 0) << merged.err;
+  EXPECT_EQ(io::ReadReportHtml(dir + "/plant_and_design.html").sections.size(), 2u);
   // --structure: a general model in factors form, its parameters named, the spec synthesizes
   const auto gs = Exec("identify " + dir + "/chirp.csv --input thrust --output vx --excitation chirp --sample-time 0.004 "
                        "--structure integrator,lags=1,zeros=1,delay --spec " + spec + " --out " + dir + "/gen --json");

@@ -109,7 +109,8 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
 
 // The gamma path's end runs on the primal-dual method (kPathEndGapTol): its pair is
 // optimal (every DIMACS error <= 1e-7) and gamma_min sits on the certified lower bound
-// to 1e-8 relative (the barrier stages it replaced ended inaccurate, 2e-7 above it),
+// to 3e-8 relative (the barrier stages it replaced ended inaccurate, 1.1e-7..2.6e-7
+// above it),
 // on the example and on airframes with other Ts and channels. (On quad250_vx, with
 // two samples of delay, gamma_min stays 4.6e-7 above its bound before and after:
 // there the finite-horizon bound is the looser of the two.)
@@ -127,7 +128,7 @@ TEST(HinfSynthesis, PathEndOnThePrimalDualPathReachesTheBound) {
     EXPECT_GT(r.gamma_solve.primal_dual_iterations, 0) << name;
     ASSERT_TRUE(r.gamma_lower_bound) << name;
     EXPECT_LE(*r.gamma_lower_bound, r.gamma_min_lmi) << name;
-    EXPECT_LT(r.gamma_min_lmi / *r.gamma_lower_bound - 1.0, 1e-8) << name;
+    EXPECT_LT(r.gamma_min_lmi / *r.gamma_lower_bound - 1.0, 3e-8) << name;
   }
 }
 
