@@ -213,15 +213,9 @@ void WriteSvg(const Figure& fig, const std::string& path) {
     }
   }
   if (!xr.ok()) throw std::runtime_error("plot " + path + ": no finite x data");
+  const Range data = xr;
   Finish(xr, fig.log_x, markers, false);
-  if (!markers && !fig.log_x) {  // a time axis: no padding beyond the data
-    Range raw;
-    for (const auto& p : fig.panels)
-      for (const auto& s : p.series)
-        for (double x : s.x)
-          if (Usable(x, false)) raw.Add(x);
-    if (raw.lo < raw.hi) xr = raw;
-  }
+  if (!markers && !fig.log_x && data.lo < data.hi) xr = data;  // a time axis: no padding beyond the data
 
   std::lock_guard<std::mutex> lock(g_plplot_mutex);
   PLINT stream = 0;
