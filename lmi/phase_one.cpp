@@ -105,7 +105,8 @@ PhaseOneOutcome RunPhaseOne(const SdpProblem& orig, const SdpProblem& p, const E
           // Infeasible within the box. A Farkas certificate for the original
           // problem needs the box multipliers (they enter the bound as -B sum z,
           // about 2 m mu) to be negligible: keep reducing mu until they are.
-          const double box_part = opt.variable_bound * Z[nb0].sum();
+          const bool boxed = p.num_blocks() > nb0;
+          const double box_part = boxed ? opt.variable_bound * Z[nb0].sum() : 0.0;
           BlockMatrix Y(Z.begin(), Z.begin() + nb0);
           double tr = 0.0;
           for (int b = 0; b < nb0; ++b) tr += orig.IsDiagonal(b) ? Y[b].sum() : Y[b].trace();

@@ -113,12 +113,14 @@ class SchurSolver {
     // and gets a unit diagonal after scaling, like every other variable.
     const double floor = kDiagonalFloor * std::max(M.diagonal().maxCoeff(), 1e-300);
     d_ = M.diagonal().cwiseMax(floor).cwiseSqrt().cwiseInverse();
-    MatrixXd Ms = d_.asDiagonal() * M * d_.asDiagonal();
-    for (Eigen::Index i = 0; i < Ms.rows(); ++i)
-      if (!(M(i, i) > floor)) Ms(i, i) = 1.0;
-    llt_.compute(Ms);
-    for (double shift = kFirstShift; llt_.info() != Eigen::Success && shift <= kMaxShift; shift *= 100.0)
-      llt_.compute(Ms + shift * MatrixXd::Identity(Ms.rows(), Ms.cols()));
+    Ms_.noalias() = d_.asDiagonal() * M * d_.asDiagonal();
+    for (Eigen::Index i = 0; i < Ms_.rows(); ++i)
+      if (!(M(i, i) > floor)) Ms_(i, i) = 1.0;
+    llt_.compute(Ms_);
+    for (double shift = kFirstShift; llt_.info() != Eigen::Success && shift <= kMaxShift; shift *= 100.0) {
+      Ms_.diagonal().array() += shift - (shift == kFirstShift ? 0.0 : shift / 100.0);
+      llt_.compute(Ms_);
+    }
     return llt_.info() == Eigen::Success;
   }
   VectorXd Solve(const VectorXd& v) const {
@@ -133,6 +135,7 @@ class SchurSolver {
  private:
   const MatrixXd* M_ = nullptr;
   VectorXd d_;
+  MatrixXd Ms_;  // the scaled (and shifted) M, kept between iterations: no 8 MB allocation each
   Eigen::LLT<MatrixXd> llt_;
 };
 
@@ -223,10 +226,14 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     const bool primal_feasible = PositiveDefinite(p, Xx);
     if (primal_feasible) {
       out.last_x = x;
+      out.feasible_x.push_back(x);
       if (out.lowest_x.size() == 0 || p.c.dot(x) < p.c.dot(out.lowest_x)) out.lowest_x = x;
     }
     const double mu = Inner(p, S, Z) / n;
     out.last_mu = mu;
+    out.final_x = x;
+    out.final_X = S;
+    out.final_Z = Z;
     bool progress = false;
     if (out.iterations == 0) mu_ref = mu, infeasibility_ref = std::numeric_limits<double>::infinity();
     bool scaled = true;
@@ -298,6 +305,10 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     }
     if (out.iterations >= s.max_iterations) {
       out.stop = "iteration limit";
+      break;
+    }
+    if (primal_feasible && s.stop_at && s.stop_at(x)) {
+      out.stop = "stopped by the caller";
       break;
     }
     if (s.remaining && s.remaining() <= 0) {

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -26,6 +27,9 @@ struct PrimalDualSettings {
   /// Seconds left for this phase (the solve's time limit minus what is spent).
   std::function<double()> remaining;
   const SdpTrace* trace = nullptr;  ///< verbose lines (none when null)
+  /// Called with every iterate whose X(x) is positive definite; true ends the
+  /// phase there (stop "stopped by the caller").
+  std::function<bool(const Eigen::VectorXd&)> stop_at;
 };
 
 struct PrimalDualOutcome {
@@ -35,7 +39,11 @@ struct PrimalDualOutcome {
   BlockMatrix best_Z;       ///< positive definite with F_i . Z = c_i (projected)
   double best_merit = 0.0;  ///< max(Merit(orig, best_x, best_Z), DIMACS err6 on orig)
   Eigen::VectorXd last_x;   ///< the last iterate with X(x) positive definite (empty if none)
+  /// The last iterate (x, X, Z) the phase evaluated, feasible or not.
+  Eigen::VectorXd final_x;
+  BlockMatrix final_X, final_Z;
   Eigen::VectorXd lowest_x; ///< the one of those with the smallest objective
+  std::vector<Eigen::VectorXd> feasible_x;  ///< every iterate with X(x) positive definite, in order
   double last_mu = 0.0;     ///< X . Z / n at the last iterate
   int iterations = 0;
   std::string stop;         ///< why it stopped short of gap_tol (empty when converged)

@@ -1,7 +1,11 @@
 // The options of an SDP solve, and the algorithm it runs.
 #pragma once
 
+#include <functional>
+#include <limits>
 #include <string>
+
+#include <Eigen/Dense>
 
 namespace hinfdob::lmi {
 
@@ -24,6 +28,9 @@ enum class SdpAlgorithm { kPrimalDual, kBarrierPredictor, kBarrierLongStep };
 /// "primal-dual", "barrier-predictor", "barrier-long-step".
 std::string ToString(SdpAlgorithm a);
 
+/// SdpSolverOptions::variable_bound for "no box block".
+inline constexpr double kNoVariableBound = std::numeric_limits<double>::infinity();
+
 struct SdpSolverOptions {
   SdpAlgorithm algorithm = SdpAlgorithm::kPrimalDual;
   /// Target relative duality gap (DIMACS err5) of a certified primal-dual pair.
@@ -38,7 +45,10 @@ struct SdpSolverOptions {
   /// |x|_inf beyond which iterates count as diverging (unboundedness test).
   double divergence_bound = 1e12;
   /// The solver adds |x_i| <= variable_bound (see WithBox in lmi/phase_one.h);
-  /// results with some |x_i| above a tenth of it are flagged.
+  /// results with some |x_i| above a tenth of it are flagged. kNoVariableBound:
+  /// no box, for problems whose own constraints bound what the objective
+  /// needs (a caller continuing the primal-dual phase across changes of
+  /// variables, where the box would not follow the map).
   double variable_bound = 1e6;
   /// > 0: stop the path when a stage lowers the objective by less than this,
   /// relative to 1 + |c^T x| (for callers that need the primal value only to
@@ -48,6 +58,16 @@ struct SdpSolverOptions {
   /// of an equivalent problem, e.g. after a change of coordinates); 0: the most
   /// central mu for the start point (InitialMu).
   double initial_mu = 0.0;
+  /// kPrimalDual, where the phase stops short of gap_tol: true runs phase I
+  /// and the barrier path afresh; false reports the phase's own result (its best
+  /// certified pair, graded as below, or its last strictly feasible iterate
+  /// as "feasible"), with SdpResult::iterate to continue from. The phase needs
+  /// a strictly feasible start for that (x0, else status "failed").
+  bool primal_dual_fallback = true;
+  /// kPrimalDual: called with every iterate x whose X(x) is positive definite
+  /// (before its step); true ends the phase there, as its iteration limit would
+  /// (Ipopt's intermediate callback). Empty: never.
+  std::function<bool(const Eigen::VectorXd& x)> primal_dual_stop;
   /// >= 0: stop after this many phase-II stages (0: return the strictly
   /// feasible point of phase I, status "not run"); -1: no limit. The result's
   /// next_mu is where the path would go on.

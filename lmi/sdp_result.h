@@ -26,6 +26,16 @@ enum class SdpStatus { kNotRun, kOptimal, kInaccurate, kFeasible, kInfeasible, k
 /// "not run", "optimal", "inaccurate", "feasible", "infeasible", "unbounded", "failed".
 std::string ToString(SdpStatus s);
 
+/// A point of the primal-dual iteration on the problem's blocks: x, the primal
+/// slack X (positive definite; X(x) - X is the primal residual) and the dual Z
+/// (positive definite; F_i . Z = c_i is not required). As a start: X and Z
+/// both given, or both empty (the solver's start: from x if X(x) is positive
+/// definite, else CSDP's).
+struct SdpIterate {
+  Eigen::VectorXd x;
+  BlockMatrix X, Z;
+};
+
 struct SdpResult {
   SdpStatus status = SdpStatus::kNotRun;
   std::string message;           ///< what happened, with numbers
@@ -55,6 +65,11 @@ struct SdpResult {
   /// below x when the path stalls after its best certified pair).
   std::vector<Eigen::VectorXd> stage_x;
   Eigen::VectorXd x_lowest;
+  /// The primal-dual phase's last iterate (empty when the phase did not run):
+  /// where a caller continues the phase (SdpSolverOptions::primal_dual_fallback
+  /// = false), e.g. after a change of coordinates that maps X and Z by each
+  /// block's congruence.
+  SdpIterate iterate;
   /// Infeasible: Z with F_i . Z = 0, trace(Z) = 1, F_0 . Z > 0 (Farkas certificate).
   /// Unbounded: a direction d with c^T d < 0 and sum d_i F_i PSD in `direction`.
   BlockMatrix infeasibility_certificate;

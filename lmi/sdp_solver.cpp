@@ -49,7 +49,8 @@ void SdpSolverOptions::Validate() const {
     bad("algorithm", "not an SdpAlgorithm");
   if (!(centering_delta > 0 && centering_delta < 1)) bad("centering_delta", "must be in (0, 1)");
   if (!(divergence_bound > 1)) bad("divergence_bound", "must be > 1");
-  if (!(variable_bound > 1 && variable_bound < divergence_bound)) bad("variable_bound", "must be in (1, divergence_bound)");
+  if (!(variable_bound > 1 && (variable_bound < divergence_bound || variable_bound == kNoVariableBound)))
+    bad("variable_bound", "must be in (1, divergence_bound) or kNoVariableBound");
   if (max_iterations < 1) bad("max_iterations", "must be >= 1");
   if (max_stage_iterations < 1) bad("max_stage_iterations", "must be >= 1");
   if (!(time_limit_s > 0)) bad("time_limit_s", "must be > 0");
@@ -60,6 +61,11 @@ void SdpSolverOptions::Validate() const {
 
 SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options,
                            const Eigen::VectorXd& x0) const {
+  return Solve(problem, options, SdpIterate{x0, {}});
+}
+
+SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options, const SdpIterate& start) const {
+  const Eigen::VectorXd& x0 = start.x;
   options.Validate();
   const double need = EstimateSolverBytes(problem);
   if (need > options.memory_limit_bytes) {
@@ -75,18 +81,37 @@ SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& op
   if (x0.size() != 0 && x0.size() != p.num_vars())
     throw std::invalid_argument("SdpSolver::Solve: x0 has " + std::to_string(x0.size()) + " entries, m = " +
                                 std::to_string(p.num_vars()));
-  return DoSolve(p, options, x0);
+  if (start.X.empty() != start.Z.empty())
+    throw std::invalid_argument("SdpSolver::Solve: the start has one of X and Z (both or neither)");
+  if (!start.Z.empty() && x0.size() != p.num_vars())
+    throw std::invalid_argument("SdpSolver::Solve: the start has X and Z but no x");
+  for (const BlockMatrix* A : {&start.X, &start.Z}) {
+    if (A->empty()) continue;
+    const char* name = A == &start.X ? "X" : "Z";
+    if (static_cast<int>(A->size()) != p.num_blocks())
+      throw std::invalid_argument(std::string("SdpSolver::Solve: the start's ") + name + " has " +
+                                  std::to_string(A->size()) + " blocks, the problem " + std::to_string(p.num_blocks()));
+    for (int b = 0; b < p.num_blocks(); ++b) {
+      const int d = p.BlockDim(b);
+      const auto& a = (*A)[b];
+      if (!(a.rows() == d && a.cols() == (p.IsDiagonal(b) ? 1 : d)))
+        throw std::invalid_argument(std::string("SdpSolver::Solve: the start's ") + name + " block " +
+                                    std::to_string(b) + " does not have the block's size");
+    }
+  }
+  return DoSolve(p, options, start);
 }
 
 using internal::Clock;
 
 SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions& opt,
-                                  const Eigen::VectorXd& x0) const {
+                                  const SdpIterate& from) const {
   const auto start = Clock::now();
+  const Eigen::VectorXd& x0 = from.x;
   SdpResult r;
   const int m = orig.num_vars();
   const int nb0 = orig.num_blocks();
-  const SdpProblem p = internal::WithBox(orig, opt.variable_bound);
+  const SdpProblem p = opt.variable_bound == kNoVariableBound ? orig : internal::WithBox(orig, opt.variable_bound);
   const int ntot = p.TotalDim();
   internal::PathRunner runner(opt, start);
   const internal::SdpTrace trace(opt.verbose);
@@ -104,11 +129,27 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   // allow), and the better of the two pairs is reported. Feasibility problems
   // (c = 0) want the analytic center, and callers continuing a path
   // (max_stages, initial_mu) want the barrier path's stages: both skip it.
+  // Without the fallback the phase's own result is the answer.
   const bool try_primal_dual = opt.algorithm == SdpAlgorithm::kPrimalDual && !p.c.isZero() && opt.max_stages < 0 && opt.initial_mu == 0.0;
+  const bool pd_only = try_primal_dual && !opt.primal_dual_fallback;
   internal::PrimalDualOutcome pd;
   if (try_primal_dual) {
     internal::PrimalDualStart start = internal::CsdpStart(p, nb0);
-    if (x0.size() == m && oracle.Evaluate(x0)) {
+    if (!from.Z.empty()) {
+      // The caller's iterate on its blocks; the box block at X(x), where the
+      // box is feasible, and the same complementarity: Z = mu X^-1 with
+      // mu = X . Z / n over the caller's blocks.
+      const double mu = Inner(orig, from.X, from.Z) / orig.TotalDim();
+      const BlockMatrix Xx = EvaluateSlack(p, x0);
+      start.x = x0;
+      start.X = from.X;
+      start.Z = from.Z;
+      for (int b = nb0; b < p.num_blocks(); ++b) {
+        start.X.push_back(Xx[b]);
+        start.Z.push_back(p.IsDiagonal(b) ? Eigen::MatrixXd(mu * Xx[b].cwiseInverse())
+                                          : Eigen::MatrixXd(mu * Xx[b].inverse()));
+      }
+    } else if (x0.size() == m && oracle.Evaluate(x0)) {
       const double mu0 = internal::InitialMu(p.c, oracle, ntot);
       start.x = x0;
       start.X = oracle.X();
@@ -121,18 +162,48 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     ps.max_iterations = opt.max_iterations;
     ps.remaining = [&] { return runner.Remaining(); };
     ps.trace = &trace;
+    ps.stop_at = opt.primal_dual_stop;
     pd = internal::RunPrimalDual(oracle, orig, start, ps);
     r.iterations += pd.iterations;
     r.primal_dual_iterations = pd.iterations;
     if (!pd.converged) trace.PrimalDualStopped(pd.stop);
+    if (pd.final_x.size()) {
+      r.iterate.x = pd.final_x;
+      r.iterate.X.assign(pd.final_X.begin(), pd.final_X.begin() + nb0);
+      r.iterate.Z.assign(pd.final_Z.begin(), pd.final_Z.begin() + nb0);
+    }
+    if (pd_only) r.stage_x = pd.feasible_x;
     if (pd.converged) {
       x = pd.best_x;
+    } else if (pd_only && (pd.has_pair || pd.last_x.size())) {
+      x = pd.has_pair ? pd.best_x : pd.last_x;
+      if (pd.lowest_x.size()) r.x_lowest = pd.lowest_x;
     } else if ((r.iterations >= opt.max_iterations || runner.Remaining() <= 0) && pd.lowest_x.size()) {
       // The budget went to this phase: report what it has (its pair, or its
       // best strictly feasible point), not phase I's failure to start.
       x = pd.has_pair ? pd.best_x : pd.lowest_x;
       r.x_lowest = pd.lowest_x;
     }
+  }
+
+  if (pd_only && !pd.converged && !pd.has_pair) {
+    // The phase's last strictly feasible iterate, or nothing.
+    r.time_s = elapsed();
+    r.reason = pd.stop;
+    if (pd.last_x.size() == 0) {
+      r.status = SdpStatus::kFailed;
+      r.message = "failed: the primal-dual phase reached no strictly feasible point (" + pd.stop + ")";
+      return r;
+    }
+    r.status = SdpStatus::kFeasible;
+    r.x = x;
+    r.X = EvaluateSlack(orig, x);
+    r.primal_objective = orig.c.dot(x);
+    r.gap = std::numeric_limits<double>::infinity();
+    std::snprintf(buf, sizeof buf, "feasible: objective %.10g after %d primal-dual iterations, no certified pair (",
+                  r.primal_objective, r.primal_dual_iterations);
+    r.message = buf + pd.stop + ")";
+    return r;
   }
 
   // ---- Phase I: a strictly feasible start.
@@ -186,12 +257,14 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   };
 
   // ---- Phase II: the central path.
-  double mu = opt.initial_mu > 0 ? opt.initial_mu : internal::InitialMu(p.c, oracle, ntot);
-  r.next_mu = mu;
+  // Its first mu costs a Hessian: only where the path runs or a caller continues it.
+  const bool run_path = !pd.converged && !pd_only;
+  if (run_path || opt.max_stages == 0) r.next_mu = opt.initial_mu > 0 ? opt.initial_mu : internal::InitialMu(p.c, oracle, ntot);
   if (opt.max_stages == 0)
     return primal_only(SdpStatus::kNotRun, "stopped before phase II (max_stages = 0): a strictly feasible point");
   internal::PathOutcome path;
-  if (!pd.converged) path = internal::RunBarrierPath(orig, p, oracle, runner, opt, trace, x, mu, r);
+  if (run_path) path = internal::RunBarrierPath(orig, p, oracle, runner, opt, trace, x, r.next_mu, r);
+  if (pd_only && !pd.converged) path.stop_reason = pd.stop;
   if (path.stop_reason.empty() && r.iterations >= opt.max_iterations) path.stop_reason = "iteration limit";
   if (pd.has_pair && pd.best_merit < path.best_gap) {
     path.best_gap = pd.best_merit;

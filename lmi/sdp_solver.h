@@ -25,11 +25,14 @@ class SdpSolver {
   /// skipped, otherwise phase I starts from it.
   SdpResult Solve(const SdpProblem& problem, const SdpSolverOptions& options = {},
                   const Eigen::VectorXd& x0 = Eigen::VectorXd()) const;
+  /// The same from start.x, with start.Z (if not empty: one positive definite
+  /// matrix per block of problem) as the primal-dual phase's first dual.
+  SdpResult Solve(const SdpProblem& problem, const SdpSolverOptions& options, const SdpIterate& start) const;
   virtual std::string name() const = 0;
 
  protected:
   virtual SdpResult DoSolve(const SdpProblem& problem, const SdpSolverOptions& options,
-                            const Eigen::VectorXd& x0) const = 0;
+                            const SdpIterate& start) const = 0;
 };
 
 /// The barrier (central) path: for mu_k -> 0, Ipopt minimizes
@@ -48,7 +51,7 @@ class IpoptSdpSolver : public SdpSolver {
 
  protected:
   SdpResult DoSolve(const SdpProblem& problem, const SdpSolverOptions& options,
-                    const Eigen::VectorXd& x0) const override;
+                    const SdpIterate& start) const override;
 };
 
 }  // namespace hinfdob::lmi

@@ -30,6 +30,66 @@ Eigen::VectorXd MapObserverPoint(const ObserverLmi& L, const Eigen::VectorXd& x,
   return y;
 }
 
+// The congruence C of each LMI of the observer LMI (BuildObserverLmi, bounded)
+// under x = Tr x~: LMI~(x~) = C^T LMI(x) C with C block diagonal of Tr (the
+// state rows) and identities. An iterate maps as X~ = C^T X C, Z~ = C^-1 Z C^-T
+// (Tr_inv = Tr^-1): the same point of the same problem (primal residual, F_i . Z
+// and the eigenvalues of X Z kept). Laid out as ToSdp lays the LMIs out: the
+// dense ones in order, then the 1 x 1 ones on one diagonal block. Returns false
+// when the mapped slack X(x) differs from the new problem's X~(x~) by more than
+// kCongruenceCheckTol (the layout is not this one).
+bool MapObserverIterate(const lmi::SdpProblem& from, const lmi::SdpIterate& it, const lmi::SdpProblem& to,
+                        const Eigen::VectorXd& x_to, const MatrixXd& Tr, const MatrixXd& Tr_inv, const Channels& ch,
+                        lmi::SdpIterate* out) {
+  const int n = static_cast<int>(Tr.rows());
+  using Parts = std::vector<std::pair<bool, int>>;  // (state rows?, size)
+  const std::vector<Parts> lmis = {{{true, n}, {true, n}, {false, ch.nw}, {false, ch.nz}},
+                                   {{true, n}},
+                                   {{false, n + ch.nz}, {false, ch.ny}},
+                                   {{true, n}, {false, ch.ny}}};
+  auto congruence = [&](const Parts& parts, bool inverse) {
+    int d = 0;
+    for (const auto& pr : parts) d += pr.second;
+    MatrixXd C = MatrixXd::Zero(d, d);
+    int o = 0;
+    for (const auto& pr : parts) {
+      C.block(o, o, pr.second, pr.second) =
+          pr.first ? (inverse ? Tr_inv : Tr) : MatrixXd::Identity(pr.second, pr.second);
+      o += pr.second;
+    }
+    return C;
+  };
+  int dense = 0, scalars = 0;
+  for (const auto& l : lmis) (l.size() == 1 && l[0].second == 1 ? scalars : dense)++;
+  if (from.num_blocks() != dense + (scalars ? 1 : 0) || to.num_blocks() != from.num_blocks()) return false;
+  const lmi::BlockMatrix Xf = lmi::EvaluateSlack(from, it.x), Xt = lmi::EvaluateSlack(to, x_to);
+  lmi::SdpIterate m{x_to, it.X, it.Z};
+  int b = 0, diag = 0;
+  auto close = [](const MatrixXd& a, const MatrixXd& ref) {
+    return (a - ref).norm() <= kCongruenceCheckTol * (1.0 + ref.norm());
+  };
+  for (const auto& l : lmis) {
+    const MatrixXd C = congruence(l, false), Ci = congruence(l, true);
+    if (C.rows() > 1) {
+      if (!close(C.transpose() * Xf[b] * C, Xt[b])) return false;
+      m.X[b] = C.transpose() * it.X[b] * C;
+      m.Z[b] = Ci * it.Z[b] * Ci.transpose();
+      m.X[b] = 0.5 * (m.X[b] + m.X[b].transpose()).eval();
+      m.Z[b] = 0.5 * (m.Z[b] + m.Z[b].transpose()).eval();
+      ++b;
+    } else {
+      const double c2 = C(0, 0) * C(0, 0);
+      if (!close(MatrixXd::Constant(1, 1, c2 * Xf[dense](diag)), MatrixXd::Constant(1, 1, Xt[dense](diag))))
+        return false;
+      m.X[dense](diag) *= c2;
+      m.Z[dense](diag) /= c2;
+      ++diag;
+    }
+  }
+  *out = std::move(m);
+  return true;
+}
+
 void AddSolveCounts(lmi::SdpResult* total, const lmi::SdpResult& part) {
   total->iterations += part.iterations;
   total->phase1_iterations += part.phase1_iterations;
@@ -37,15 +97,147 @@ void AddSolveCounts(lmi::SdpResult* total, const lmi::SdpResult& part) {
   total->time_s += part.time_s;
 }
 
-// The gamma solve of an observer form on a path that changes state coordinates:
-// P has cond ~1e11 at the optimum in the balanced coordinates, the barrier
-// Hessian (W (x) W terms) ~1e20, and Newton steps there are noise. After phase I
-// and after every stage while the gap is large, the coordinates change to those
-// where the center's P is I (Tr = chol(P)^-T) and the path goes on at the same
-// mu (it is the same path). Result points are in the coordinates *final.
+// The gamma solve on the primal-dual method: P has cond ~1e11 at the optimum in
+// the balanced coordinates and the Schur complement ~1e20, where Newton steps
+// are noise. Nesterov-Todd iterations run from CSDP's start in pieces: a piece
+// ends when P's condition number in its coordinates passes kRecoordinateCond,
+// and the next starts in the coordinates where that iterate's P is I
+// (Tr = chol(P)^-T), with x, X and Z mapped (the same point of the same
+// problem: the Nesterov-Todd direction is invariant under the map, its
+// rounding is not). Once the certified gap is below kRecoordinateGap the last
+// piece runs to kPathEndGapTol.
+lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
+                                      const lmi::SdpSolverOptions& so, Coordinates* final_coords,
+                                      lmi::SdpProblem* final_sdp) {
+  Coordinates c{plant, MatrixXd::Identity(plant.P.order(), plant.P.order())};
+  ObserverLmi L = CoordinateLmi(c);
+  lmi::SdpProblem sdp = L.problem.ToSdp();
+  lmi::SdpResult total, r;
+  std::vector<Eigen::VectorXd> points;  // the pieces' strictly feasible iterates, in the current coordinates
+  lmi::SdpIterate it;
+  bool path_ended = false;
+  bool mapped_ok = true;  // false: the last change of coordinates was refused (the rest runs where it is)
+  for (int k = 0; k <= kMaxPrimalDualPieces; ++k) {
+    if (total.iterations >= so.max_iterations || total.time_s >= so.time_limit_s) break;
+    if (it.x.size() == sdp.num_vars() && lmi::MinEigenvalue(sdp, lmi::EvaluateSlack(sdp, it.x)) > 0) {
+      mapped_ok = false;
+      Eigen::LLT<MatrixXd> llt(L.problem.Value(L.P, it.x));
+      if (llt.info() == Eigen::Success) {
+        const MatrixXd Lc = llt.matrixL();
+        const MatrixXd Tr =
+            Lc.transpose().triangularView<Eigen::Upper>().solve(MatrixXd::Identity(Lc.rows(), Lc.cols()));
+        const Eigen::VectorXd x = MapObserverPoint(L, it.x, Tr);
+        const Coordinates c2 = Recoordinate(c, Tr, Lc.transpose());
+        const ObserverLmi L2 = CoordinateLmi(c2);
+        const lmi::SdpProblem sdp2 = L2.problem.ToSdp();
+        lmi::SdpIterate mapped;
+        if (MapObserverIterate(sdp, it, sdp2, x, Tr, Lc.transpose(), c.plant.ch, &mapped)) {
+          for (auto& xc : points) xc = MapObserverPoint(L, xc, Tr);
+          c = c2;
+          L = L2;
+          sdp = sdp2;
+          it = std::move(mapped);
+          mapped_ok = true;
+        }
+      }
+    }
+    const bool last = k == kMaxPrimalDualPieces || !mapped_ok || (r.has_pair && r.gap < kRecoordinateGap);
+    lmi::SdpSolverOptions so1 = so;
+    so1.algorithm = lmi::SdpAlgorithm::kPrimalDual;
+    so1.primal_dual_fallback = false;
+    so1.variable_bound = lmi::kNoVariableBound;  // the LMI bounds P, W and M itself
+    so1.gap_tol = std::min(so.gap_tol, kPathEndGapTol);
+    so1.max_iterations = so.max_iterations - total.iterations;
+    if (!last) {
+      // On until P's conditioning in these coordinates passes kRecoordinateCond
+      // (estimated from its Cholesky factor's diagonal).
+      so1.primal_dual_stop = [&L](const Eigen::VectorXd& x) {
+        Eigen::LLT<MatrixXd> f(L.problem.Value(L.P, x));
+        if (f.info() != Eigen::Success) return true;
+        const Eigen::VectorXd d = f.matrixLLT().diagonal().cwiseAbs();
+        const double ratio = d.maxCoeff() / d.minCoeff();
+        return ratio * ratio > kRecoordinateCond;
+      };
+    }
+    so1.time_limit_s = so.time_limit_s - total.time_s;
+    r = solver.Solve(sdp, so1, it);
+    AddSolveCounts(&total, r);
+    path_ended = last || r.status == lmi::SdpStatus::kOptimal;
+    if (path_ended || r.iterate.x.size() == 0) break;
+    it = r.iterate;
+    points.insert(points.end(), r.stage_x.begin(), r.stage_x.end());
+  }
+  if (path_ended) points.insert(points.end(), r.stage_x.begin(), r.stage_x.end());
+  lmi::SdpResult out = r;
+  if (!path_ended) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "feasible: the iteration or time limit ended the path after %d Newton iterations, %.3g s",
+                  total.iterations, total.time_s);
+    out.status = lmi::SdpStatus::kFeasible;
+    out.reason = "iteration or time limit before the path's end";
+    out.message = buf;
+    out.dimacs.clear();
+  }
+  out.iterations = total.iterations;
+  out.phase1_iterations = total.phase1_iterations;
+  out.stages = total.stages;
+  out.time_s = total.time_s;
+  out.stage_x = points;
+  *final_coords = c;
+  *final_sdp = sdp;
+  return out;
+}
+
+namespace {
+
+// Certified and accurate: what ends the gamma solve without the barrier path.
+int Rank(const lmi::SdpResult& r) {
+  switch (r.status) {
+    case lmi::SdpStatus::kOptimal: return 3;
+    case lmi::SdpStatus::kInaccurate: return 2;
+    case lmi::SdpStatus::kFeasible: return 1;
+    default: return 0;
+  }
+}
+
+}  // namespace
+
 lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
                                  const lmi::SdpSolverOptions& so, Coordinates* final_coords,
                                  lmi::SdpProblem* final_sdp) {
+  if (so.max_stages >= 0) return ObserverBarrierPath(plant, solver, so, final_coords, final_sdp);
+  lmi::SdpResult pd = ObserverPrimalDualPath(plant, solver, so, final_coords, final_sdp);
+  if (pd.status == lmi::SdpStatus::kOptimal || pd.status == lmi::SdpStatus::kInfeasible) return pd;
+  // Short of optimal: the barrier path afresh with what the budget has left,
+  // and the better of the two (status, then the lower certified gamma).
+  lmi::SdpSolverOptions sb = so;
+  sb.max_iterations = so.max_iterations - pd.iterations;
+  sb.time_limit_s = so.time_limit_s - pd.time_s;
+  if (sb.max_iterations < 1 || !(sb.time_limit_s > 0)) return pd;
+  Coordinates cb;
+  lmi::SdpProblem sdpb;
+  lmi::SdpResult bp = ObserverBarrierPath(plant, solver, sb, &cb, &sdpb);
+  const bool barrier_better =
+      Rank(bp) > Rank(pd) || (Rank(bp) == Rank(pd) && Rank(bp) > 0 && bp.primal_objective < pd.primal_objective);
+  lmi::SdpResult& best = barrier_better ? bp : pd;
+  const lmi::SdpResult& other = barrier_better ? pd : bp;
+  if (barrier_better) {
+    *final_coords = cb;
+    *final_sdp = sdpb;
+  }
+  best.message += barrier_better ? " (the barrier path, after the primal-dual path ended " + ToString(pd.status) + ")"
+                                 : " (the barrier path after it ended " + ToString(bp.status) + ")";
+  AddSolveCounts(&best, other);
+  return best;
+}
+
+// The same path on the barrier method: after phase I and after every stage
+// while the gap is large, the coordinates change to those where the center's P
+// is I and the path goes on at the same mu (it is the same path).
+lmi::SdpResult ObserverBarrierPath(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
+                                   const lmi::SdpSolverOptions& so, Coordinates* final_coords,
+                                   lmi::SdpProblem* final_sdp) {
   Coordinates c{plant, MatrixXd::Identity(plant.P.order(), plant.P.order())};
   ObserverLmi L = CoordinateLmi(c);
   lmi::SdpProblem sdp = L.problem.ToSdp();

@@ -146,7 +146,9 @@ FormulationSolver ObserverFormulation(const ObserverPlant& plant, const lmi::Ipo
     const ObserverPlant& op = coords->plant;
     const ObserverLmi L = CoordinateLmi(*coords, g);
     const lmi::SdpProblem sdp = L.problem.ToSdp();
-    *solve = solver.Solve(sdp, so, x1);
+    lmi::SdpSolverOptions sc = so;
+    sc.centering_delta = kConditioningDelta;
+    *solve = solver.Solve(sdp, sc, x1);
     Controller c;
     if (!PrimalUsable(sdp, *solve)) {
       c.why = "conditioning solve: " + Describe(*solve);

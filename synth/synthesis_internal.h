@@ -47,17 +47,29 @@ inline constexpr double kObserverGainBound2 = 1e6;
 inline constexpr int kStageIterations = 30;
 /// Retries of the verification with 10x the backoff before giving up.
 inline constexpr int kMaxRetries = 3;
-/// The observer forms' gamma solve changes state coordinates to P = I after
-/// phase I and at every center while the path's relative gap is above
-/// kRecoordinateGap (at most kMaxRecoordinations times), then runs to the end in
-/// the last coordinates (ObserverGammaPath): in the balanced coordinates the
-/// late Newton steps are rounding noise (cond(H) ~ 1e20 at order 44).
+/// The observer forms' gamma solve (ObserverGammaPath) runs on the primal-dual
+/// method from CSDP's start and changes state coordinates to P = I whenever P's
+/// condition number in the current ones passes kRecoordinateCond, while the
+/// certified gap is above kRecoordinateGap; from there it runs to kPathEndGapTol
+/// in the last coordinates. In the balanced coordinates the late Newton systems
+/// are rounding noise (cond(P) ~ 1e11, the Schur complement's ~ 1e20 at order 44).
 inline constexpr double kRecoordinateGap = 1e-3;
+inline constexpr double kRecoordinateCond = 1e2;
+/// At most this many changes of coordinates (pieces of the path) per solve.
+inline constexpr int kMaxPrimalDualPieces = 30;
+/// The barrier path (ObserverBarrierPath, where the primal-dual one ends short)
+/// changes coordinates at most this many times.
 inline constexpr int kMaxRecoordinations = 12;
-/// The gap to which the path's end runs on the primal-dual path: its pair then
-/// certifies gamma_min to a few 1e-9, below where the barrier stages it
-/// replaces stall (docs/benchmarks.md, "The path's end on the primal-dual path").
+/// The gap to which the path's end runs: its pair then certifies gamma_min to a
+/// few 1e-9 (docs/benchmarks.md, "The path's end on the primal-dual path").
 inline constexpr double kPathEndGapTol = 3e-9;
+/// The observer LMI's slack mapped by its block congruences agrees with the new
+/// coordinates' to rounding (cond(Tr) <= ~1e1 between two changes).
+inline constexpr double kCongruenceCheckTol = 1e-7;
+/// The conditioning solve's Newton decrement: the analytic center to ~delta^2/2
+/// in barrier value, so that the DOB it gives depends on gamma_min and not on
+/// the start point (the solver's default 0.5 leaves 1e-8 relative in gamma).
+inline constexpr double kConditioningDelta = 1e-4;
 
 // The gamma I blocks of a bounded-real LMI: gamma a new variable (no gamma_fixed) or the constant.
 struct GammaBlocks {
@@ -151,10 +163,33 @@ Coordinates Recoordinate(const Coordinates& c, const MatrixXd& Tr, const MatrixX
 ObserverLmi CoordinateLmi(const Coordinates& c, std::optional<double> gamma_fixed = std::nullopt);
 
 /// The gamma solve of an observer form on a path that changes state coordinates
-/// (kRecoordinateGap); result points are in the coordinates *final_coords.
+/// (kRecoordinateCond, kRecoordinateGap): the primal-dual path, and where it ends
+/// short of optimal the barrier path afresh (the better result); a caller
+/// counting stages (so.max_stages >= 0) gets the barrier path. Result points
+/// (x, stage_x: the path's strictly feasible iterates) are in the coordinates
+/// *final_coords, whose LMI is *final_sdp.
 lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
                                  const lmi::SdpSolverOptions& so, Coordinates* final_coords,
                                  lmi::SdpProblem* final_sdp);
+/// The primal-dual path alone: Nesterov-Todd iterations (no solver box: the LMI
+/// bounds P, W and M), the iterate (x, X, Z) mapped at each change of coordinates.
+lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
+                                      const lmi::SdpSolverOptions& so, Coordinates* final_coords,
+                                      lmi::SdpProblem* final_sdp);
+/// The barrier path alone: phase I, long-step barrier stages with a change of
+/// coordinates at each center while the gap is above kRecoordinateGap, and its
+/// end on the primal-dual method from the last center.
+lmi::SdpResult ObserverBarrierPath(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
+                                   const lmi::SdpSolverOptions& so, Coordinates* final_coords,
+                                   lmi::SdpProblem* final_sdp);
+/// An iterate of the observer LMI `from` (coordinates T) mapped to the same
+/// LMI in coordinates T Tr (`to`, x_to the mapped x) by each block's congruence;
+/// false when the layout is not BuildObserverLmi's (bounded).
+bool MapObserverIterate(const lmi::SdpProblem& from, const lmi::SdpIterate& it, const lmi::SdpProblem& to,
+                        const Eigen::VectorXd& x_to, const MatrixXd& Tr, const MatrixXd& Tr_inv, const Channels& ch,
+                        lmi::SdpIterate* out);
+/// x of an observer LMI mapped to coordinates T Tr (P~ = Tr^T P Tr, W~ = Tr^T W).
+Eigen::VectorXd MapObserverPoint(const ObserverLmi& L, const Eigen::VectorXd& x, const MatrixXd& Tr);
 
 /// The observer forms ("estimator", "observer") and the change of variables, as
 /// SynthesizeScaled uses them.

@@ -20,7 +20,7 @@ namespace hinfdob::cli {
 inline constexpr int kExitOk = 0, kExitUnsolved = 1, kExitBadInput = 2;
 
 int RunPlant(const std::string& spec_path, bool as_json);
-int RunSdp(const std::string& path, bool as_json);
+int RunSdp(const std::string& path, bool as_json, bool trace = false);
 int RunExportSdpa(const std::string& spec_path, const std::string& out_file);
 int RunSynth(const std::string& spec_path, const std::string& out_dir, bool as_json, bool trace, bool strict = false);
 int RunBode(const std::string& result_path, const std::string& out_dir, bool as_json);

@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   CLI::App* sdp = app.add_subcommand("sdp", "Solve an SDP in SDPA sparse format (min c'x, sum x_i F_i - F_0 PSD)");
   sdp->add_option("FILE", sdp_path, "problem file (.dat-s)")->required();
   sdp->add_flag("--json", sdp_json, "print a JSON report");
+  bool sdp_trace = false;
+  sdp->add_flag("--trace-sdp", sdp_trace, "one line per iteration or barrier stage on stderr");
 
   std::string synth_spec, synth_out;
   bool synth_json = false, synth_trace = false, synth_strict = false;
@@ -130,7 +132,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*plant) return RunPlant(spec_path, as_json);
-    if (*sdp) return RunSdp(sdp_path, sdp_json);
+    if (*sdp) return RunSdp(sdp_path, sdp_json, sdp_trace);
     if (*synth) {
       // HINFDOB_SDP_TRACE=1 is the flag's environment form (for synth inside scripts)
       const char* env = std::getenv("HINFDOB_SDP_TRACE");

@@ -18,7 +18,7 @@
 
 namespace hinfdob::cli {
 
-int RunSdp(const std::string& path, bool as_json) {
+int RunSdp(const std::string& path, bool as_json, bool trace) {
   hinfdob::lmi::SdpProblem p;
   try {
     p = hinfdob::lmi::ReadSdpaFile(path);
@@ -27,7 +27,8 @@ int RunSdp(const std::string& path, bool as_json) {
   } catch (const std::invalid_argument& e) {
     throw hinfdob::io::InputError(path + ": " + e.what());
   }
-  const hinfdob::lmi::SdpSolverOptions options;
+  hinfdob::lmi::SdpSolverOptions options;
+  options.verbose = trace;
   const double need = hinfdob::lmi::EstimateSolverBytes(p);
   if (need > options.memory_limit_bytes)
     throw hinfdob::io::InputError(path + ": problem too large: the solver's dense storage needs about " +

@@ -196,8 +196,9 @@ class SdpNlp : public Ipopt::TNLP {
 
 }  // namespace
 
-SdpResult IpoptNlpSdpSolver::DoSolve(const SdpProblem& p, const SdpSolverOptions& opt, const Eigen::VectorXd& x0) const {
+SdpResult IpoptNlpSdpSolver::DoSolve(const SdpProblem& p, const SdpSolverOptions& opt, const SdpIterate& from) const {
   const auto start = Clock::now();
+  const Eigen::VectorXd& x0 = from.x;
   // Phase I of the barrier solver: a strictly feasible start (or its certificate).
   SdpSolverOptions o1 = opt;
   o1.max_stages = 0;

@@ -29,7 +29,7 @@ class IpoptNlpSdpSolver : public SdpSolver {
 
  protected:
   SdpResult DoSolve(const SdpProblem& problem, const SdpSolverOptions& options,
-                    const Eigen::VectorXd& x0) const override;
+                    const SdpIterate& start) const override;
 };
 
 }  // namespace hinfdob::lmi
