@@ -309,6 +309,7 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     }
     if (primal_feasible && s.stop_at && s.stop_at(x)) {
       out.stop = "stopped by the caller";
+      out.paused = true;
       break;
     }
     if (s.remaining && s.remaining() <= 0) {
@@ -408,9 +409,10 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
       break;
     }
   }
-  // Stopped short of gap_tol: the best pair still counts as converged when it
-  // meets the DIMACS tolerance of an optimal answer.
-  if (!out.converged && out.has_pair) {
+  // Stopped short of gap_tol by its own rules: the best pair still counts as
+  // converged when it meets the DIMACS tolerance of an optimal answer. (A
+  // caller's stop is a pause: the phase goes on from its iterate.)
+  if (!out.converged && out.has_pair && !out.paused) {
     const BlockMatrix Zo(out.best_Z.begin(), out.best_Z.begin() + orig.num_blocks());
     double worst = 0.0;
     for (double e : DimacsErrors(orig, out.best_x, EvaluateSlack(orig, out.best_x), Zo))

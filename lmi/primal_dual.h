@@ -47,6 +47,7 @@ struct PrimalDualOutcome {
   double last_mu = 0.0;     ///< X . Z / n at the last iterate
   int iterations = 0;
   std::string stop;         ///< why it stopped short of gap_tol (empty when converged)
+  bool paused = false;      ///< stopped by settings.stop_at
 };
 
 /// A start (x, X, Z) for RunPrimalDual: X and Z positive definite; X need

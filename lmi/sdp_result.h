@@ -70,6 +70,9 @@ struct SdpResult {
   /// = false), e.g. after a change of coordinates that maps X and Z by each
   /// block's congruence.
   SdpIterate iterate;
+  /// The primal-dual phase ended at the caller's primal_dual_stop (a pause, to
+  /// be continued from iterate), not by its own rules.
+  bool primal_dual_paused = false;
   /// Infeasible: Z with F_i . Z = 0, trace(Z) = 1, F_0 . Z > 0 (Farkas certificate).
   /// Unbounded: a direction d with c^T d < 0 and sum d_i F_i PSD in `direction`.
   BlockMatrix infeasibility_certificate;

@@ -166,6 +166,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     pd = internal::RunPrimalDual(oracle, orig, start, ps);
     r.iterations += pd.iterations;
     r.primal_dual_iterations = pd.iterations;
+    r.primal_dual_paused = pd.paused;
     if (!pd.converged) trace.PrimalDualStopped(pd.stop);
     if (pd.final_x.size()) {
       r.iterate.x = pd.final_x;

@@ -117,6 +117,8 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
   lmi::SdpIterate it;
   bool path_ended = false;
   bool mapped_ok = true;  // false: the last change of coordinates was refused (the rest runs where it is)
+  Eigen::VectorXd last_start;  // where the last piece started, and the result before it
+  lmi::SdpResult before_last;
   for (int k = 0; k <= kMaxPrimalDualPieces; ++k) {
     if (total.iterations >= so.max_iterations || total.time_s >= so.time_limit_s) break;
     if (it.x.size() == sdp.num_vars() && lmi::MinEigenvalue(sdp, lmi::EvaluateSlack(sdp, it.x)) > 0) {
@@ -160,14 +162,48 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
       };
     }
     so1.time_limit_s = so.time_limit_s - total.time_s;
+    if (last) last_start = it.x, before_last = r;
     r = solver.Solve(sdp, so1, it);
     AddSolveCounts(&total, r);
-    path_ended = last || r.status == lmi::SdpStatus::kOptimal;
+    // The path goes on from a pause (the piece's stop rule); any other end of
+    // the phase (its gap reached, or its own stop rules) ends it.
+    path_ended = last || !r.primal_dual_paused;
     if (path_ended || r.iterate.x.size() == 0) break;
     it = r.iterate;
     points.insert(points.end(), r.stage_x.begin(), r.stage_x.end());
   }
   if (path_ended) points.insert(points.end(), r.stage_x.begin(), r.stage_x.end());
+  // The end stalled short of optimal (the Mehrotra iterates drift from the
+  // central path, and off it the end's Newton systems lose their digits
+  // first): once more from the barrier's center at the last piece's start.
+  const double end_tol = std::min(so.gap_tol, kPathEndGapTol);
+  if (path_ended && r.status != lmi::SdpStatus::kOptimal && before_last.has_pair && last_start.size() == sdp.num_vars() &&
+      total.iterations < so.max_iterations && total.time_s < so.time_limit_s) {
+    lmi::SdpSolverOptions sc = so;
+    sc.algorithm = lmi::SdpAlgorithm::kBarrierLongStep;
+    sc.max_stages = 1;
+    sc.initial_mu = std::max(before_last.primal_objective - before_last.dual_objective, 0.0) /
+                    (sdp.TotalDim() + 2.0 * sdp.num_vars());
+    sc.max_iterations = so.max_iterations - total.iterations;
+    sc.time_limit_s = so.time_limit_s - total.time_s;
+    const lmi::SdpResult centered = solver.Solve(sdp, sc, last_start);
+    AddSolveCounts(&total, centered);
+    if (centered.dimacs.size() == 6 && centered.stage_x.size() && total.iterations < so.max_iterations) {
+      lmi::SdpSolverOptions se = so;
+      se.algorithm = lmi::SdpAlgorithm::kPrimalDual;
+      se.primal_dual_fallback = false;
+      se.variable_bound = lmi::kNoVariableBound;
+      se.gap_tol = end_tol;
+      se.max_iterations = so.max_iterations - total.iterations;
+      se.time_limit_s = so.time_limit_s - total.time_s;
+      lmi::SdpResult again = solver.Solve(sdp, se, centered.stage_x.back());
+      AddSolveCounts(&total, again);
+      if (again.has_pair && (!r.has_pair || again.gap < r.gap)) {
+        points.insert(points.end(), again.stage_x.begin(), again.stage_x.end());
+        r = again;
+      }
+    }
+  }
   lmi::SdpResult out = r;
   if (!path_ended) {
     char buf[160];

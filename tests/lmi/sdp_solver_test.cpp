@@ -319,6 +319,110 @@ TEST(SdpSolver, PathContinuesAcrossCalls) {
   EXPECT_THROW(kSolver.Solve(p, o), std::invalid_argument);
 }
 
+// The primal-dual phase paused by the caller (primal_dual_stop) and continued
+// from its iterate (x, X, Z) runs the same iterations as one uninterrupted
+// phase: without the solver's box the iterate is the whole state, so the
+// pieces end where the whole phase does, in as many Newton iterations.
+TEST(SdpSolver, PrimalDualPhaseContinuesFromItsIterate) {
+  for (const char* name : {"control1", "truss1"}) {
+    const SdpProblem p = testing::SdplibProblem(name);
+    SdpSolverOptions o;
+    o.variable_bound = kNoVariableBound;
+    o.primal_dual_fallback = false;
+    const SdpResult whole = kSolver.Solve(p, o);
+    ASSERT_EQ(whole.status, SdpStatus::kOptimal) << name << ": " << whole.message;
+    EXPECT_FALSE(whole.primal_dual_paused) << name;
+    EXPECT_EQ(whole.stages, 0) << name;
+    SdpIterate it;
+    int total = 0, pieces = 0;
+    SdpResult r;
+    for (; pieces < 50; ++pieces) {
+      int seen = 0;  // pause at the third strictly feasible iterate of each piece
+      o.primal_dual_stop = [&seen](const Eigen::VectorXd&) { return ++seen == 3; };
+      r = kSolver.Solve(p, o, it);
+      total += r.iterations;
+      if (!r.primal_dual_paused) break;
+      ASSERT_EQ(r.iterate.x.size(), p.num_vars()) << name;
+      ASSERT_EQ(r.iterate.X.size(), static_cast<size_t>(p.num_blocks())) << name;
+      ASSERT_EQ(r.iterate.Z.size(), static_cast<size_t>(p.num_blocks())) << name;
+      it = r.iterate;
+    }
+    EXPECT_GT(pieces, 1) << name;  // it did pause
+    ASSERT_EQ(r.status, SdpStatus::kOptimal) << name << ": " << r.message;
+    EXPECT_EQ(total, whole.iterations) << name;
+    EXPECT_NEAR(r.primal_objective, whole.primal_objective, 1e-10 * (1 + std::abs(whole.primal_objective))) << name;
+    EXPECT_NEAR(r.dual_objective, whole.dual_objective, 1e-10 * (1 + std::abs(whole.dual_objective))) << name;
+  }
+}
+
+// Without the fallback a phase cut short reports its own result: the best
+// certified pair graded as usual, or its strictly feasible iterate; never
+// phase I or barrier stages.
+TEST(SdpSolver, PrimalDualPhaseWithoutFallbackReportsItsOwnResult) {
+  const SdpProblem p = testing::SdplibProblem("control1");
+  SdpSolverOptions o;
+  o.primal_dual_fallback = false;
+  o.max_iterations = 8;
+  const SdpResult r = kSolver.Solve(p, o);
+  EXPECT_EQ(r.stages, 0);
+  EXPECT_EQ(r.phase1_iterations, 0);
+  EXPECT_EQ(r.iterations, r.primal_dual_iterations);
+  EXPECT_LE(r.iterations, 8);
+  ASSERT_TRUE(r.status == SdpStatus::kFeasible || r.status == SdpStatus::kInaccurate) << r.message;
+  EXPECT_GT(MinEigenvalue(p, EvaluateSlack(p, r.x)), 0.0);
+  EXPECT_GT(r.primal_objective, 17.78463 * (1 - 1e-6));
+  EXPECT_FALSE(r.primal_dual_paused);
+  EXPECT_EQ(r.iterate.x.size(), p.num_vars());
+  // With the fallback the same budget goes on to phase I and the path.
+  o.primal_dual_fallback = true;
+  o.max_iterations = 60;
+  const SdpResult f = kSolver.Solve(p, o);
+  EXPECT_EQ(f.status, SdpStatus::kOptimal) << f.message;
+}
+
+// A start is x with both X and Z (one matrix per block, of its size) or x alone.
+TEST(SdpSolver, StartIsValidated) {
+  const SdpProblem p = testing::SdplibProblem("control1");
+  SdpSolverOptions o;
+  o.max_iterations = 3;
+  o.primal_dual_fallback = false;
+  const SdpResult r = kSolver.Solve(p, o);
+  ASSERT_EQ(r.iterate.Z.size(), static_cast<size_t>(p.num_blocks()));
+  SdpIterate bad = r.iterate;
+  bad.X.clear();
+  EXPECT_THROW(kSolver.Solve(p, o, bad), std::invalid_argument);
+  bad = r.iterate;
+  bad.Z.pop_back();
+  EXPECT_THROW(kSolver.Solve(p, o, bad), std::invalid_argument);
+  bad = r.iterate;
+  bad.Z[0] = Eigen::MatrixXd::Identity(bad.Z[0].rows() + 1, bad.Z[0].rows() + 1);
+  EXPECT_THROW(kSolver.Solve(p, o, bad), std::invalid_argument);
+  bad = r.iterate;
+  bad.x.resize(0);
+  EXPECT_THROW(kSolver.Solve(p, o, bad), std::invalid_argument);
+  EXPECT_NO_THROW(kSolver.Solve(p, o, r.iterate));
+}
+
+// kNoVariableBound drops the solver's box: a bounded problem has the same
+// optimum; anything else that is not a bound is refused.
+TEST(SdpSolver, NoVariableBound) {
+  SdpSolverOptions o;
+  o.variable_bound = kNoVariableBound;
+  for (const char* name : {"control1", "hinf9"}) {
+    const SdpProblem p = testing::SdplibProblem(name);
+    const SdpResult a = kSolver.Solve(p, o), b = kSolver.Solve(p);
+    ASSERT_EQ(a.status, SdpStatus::kOptimal) << name << ": " << a.message;
+    ASSERT_EQ(b.status, SdpStatus::kOptimal) << name << ": " << b.message;
+    EXPECT_NEAR(a.primal_objective, b.primal_objective, 1e-7 * (1 + std::abs(b.primal_objective))) << name;
+    EXPECT_EQ(a.Z.size(), static_cast<size_t>(p.num_blocks())) << name;
+  }
+  const SdpProblem p = testing::SdplibProblem("control1");
+  o.variable_bound = std::nan("");
+  EXPECT_THROW(kSolver.Solve(p, o), std::invalid_argument);
+  o.variable_bound = -kNoVariableBound;
+  EXPECT_THROW(kSolver.Solve(p, o), std::invalid_argument);
+}
+
 TEST(SdpSolver, AgreesWithCsdpWhenInstalled) {
   const std::string dir = std::string(HINFDOB_SDPLIB_DIR);
   ASSERT_TRUE(std::filesystem::exists(dir)) << dir;
