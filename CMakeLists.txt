@@ -17,6 +17,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 find_package(Threads REQUIRED)
+# LAPACK's Cholesky (dpotrf) for the primal-dual phase's Schur complement: OpenBLAS's is 2x
+# Eigen's at m = 1080 (docs/benchmarks.md).
+find_package(LAPACK REQUIRED)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -74,7 +77,7 @@ add_library(hinfdob_lmi STATIC
   lmi/lmi_model.cpp)
 target_include_directories(hinfdob_lmi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hinfdob>)
-target_link_libraries(hinfdob_lmi PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT)
+target_link_libraries(hinfdob_lmi PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT LAPACK::LAPACK)
 target_compile_options(hinfdob_lmi PRIVATE ${HINFDOB_WARNINGS})
 
 # synth/: the DOB problem. Uses lft/ and lmi/.

@@ -3,7 +3,7 @@
 
 PACKAGES := cmake g++ make pkg-config libeigen3-dev coinor-libipopt-dev \
             nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev libplplot-dev \
-            libssl-dev libopenblas0-serial libjs-dygraphs
+            libssl-dev liblapack-dev libopenblas0-serial libjs-dygraphs
 # Independent cross-checks for tests and benchmarks (never linked): CSDP and SDPA; the
 # Cortex-M4F cross-compiler that compile-tests the generated headers for the target;
 # headless Chromium, in which the tests open the report pages.

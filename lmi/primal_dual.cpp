@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+extern "C" void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info);
+
 namespace hinfdob::lmi::internal {
 
 double Merit(const SdpProblem& p, const Eigen::VectorXd& x, const BlockMatrix& Zfull) {
@@ -21,8 +23,9 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 // Iterations without progress after which the phase stops. Progress is a
-// certified pair kProgressFactor better than the best so far, or mu down by
-// kProgressFactor while n mu is still above a tenth of the gap tolerance.
+// certified pair kProgressFactor better than the best so far, mu down by
+// kProgressFactor while n mu can still limit the merit, or the infeasibility
+// down by kProgressFactor.
 constexpr int kNoProgressIterations = 3;
 constexpr double kProgressFactor = 0.9;
 // The Schur complement's Jacobi-scaled matrix (unit diagonal) gets this shift,
@@ -101,9 +104,17 @@ double MaxStep(const NtBlock& s, const MatrixXd& A) {
   return lmin < 0 ? -1.0 / lmin : std::numeric_limits<double>::infinity();
 }
 
-// The Schur complement M, Jacobi-scaled and factored once per iteration, with
-// two steps of iterative refinement per solve (M inherits the barrier
-// Hessian's conditioning, 1e12 and more on control LMIs).
+// LAPACK's Cholesky factorization of the lower triangle, in place (info 0: done).
+int Potrf(MatrixXd& A) {
+  const int n = static_cast<int>(A.rows());
+  int info = 0;
+  if (n > 0) dpotrf_("L", &n, A.data(), &n, &info);
+  return info;
+}
+
+// The Schur complement M, Jacobi-scaled and factored once per iteration (LAPACK's
+// blocked Cholesky), with two steps of iterative refinement per solve (M
+// inherits the barrier Hessian's conditioning, 1e12 and more on control LMIs).
 class SchurSolver {
  public:
   bool Factor(const MatrixXd& M) {
@@ -116,16 +127,22 @@ class SchurSolver {
     Ms_.noalias() = d_.asDiagonal() * M * d_.asDiagonal();
     for (Eigen::Index i = 0; i < Ms_.rows(); ++i)
       if (!(M(i, i) > floor)) Ms_(i, i) = 1.0;
-    llt_.compute(Ms_);
-    for (double shift = kFirstShift; llt_.info() != Eigen::Success && shift <= kMaxShift; shift *= 100.0) {
-      Ms_.diagonal().array() += shift - (shift == kFirstShift ? 0.0 : shift / 100.0);
-      llt_.compute(Ms_);
+    L_ = Ms_;
+    ok_ = Potrf(L_) == 0;
+    for (double shift = kFirstShift; !ok_ && shift <= kMaxShift; shift *= 100.0) {
+      L_ = Ms_;
+      L_.diagonal().array() += shift;
+      ok_ = Potrf(L_) == 0;
     }
-    return llt_.info() == Eigen::Success;
+    return ok_;
   }
   VectorXd Solve(const VectorXd& v) const {
+    const auto L = L_.triangularView<Eigen::Lower>();
     auto once = [&](const VectorXd& r) -> VectorXd {
-      return d_.cwiseProduct(llt_.solve(d_.cwiseProduct(r)));
+      VectorXd y = d_.cwiseProduct(r);
+      L.solveInPlace(y);
+      L.transpose().solveInPlace(y);
+      return d_.cwiseProduct(y);
     };
     VectorXd y = once(v);
     for (int k = 0; k < 2; ++k) y += once(v - (*M_) * y);
@@ -135,8 +152,9 @@ class SchurSolver {
  private:
   const MatrixXd* M_ = nullptr;
   VectorXd d_;
-  MatrixXd Ms_;  // the scaled (and shifted) M, kept between iterations: no 8 MB allocation each
-  Eigen::LLT<MatrixXd> llt_;
+  MatrixXd Ms_;  // the scaled M, kept between iterations (no 8 MB allocation each)
+  MatrixXd L_;   // its Cholesky factor in the lower triangle
+  bool ok_ = false;
 };
 
 }  // namespace
@@ -290,7 +308,12 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
       break;
     }
     const double infeasibility = std::max(rp, rd.norm() / (1.0 + p.c.lpNorm<Eigen::Infinity>()));
-    if (mu < kProgressFactor * mu_ref && n * mu > 0.1 * s.gap_tol * (1.0 + std::abs(p.c.dot(x)))) {
+    // A smaller mu is progress while the complementarity it measures could
+    // still limit the merit: above a tenth of the tolerance, and not once n mu
+    // is below the best pair's merit (then the pair's dual residual limits it
+    // and mu -> 0 does not help; a falling residual is progress of its own).
+    const double mu_floor = std::max(0.1 * s.gap_tol, out.has_pair ? out.best_merit : 0.0);
+    if (mu < kProgressFactor * mu_ref && n * mu > mu_floor * (1.0 + std::abs(p.c.dot(x)))) {
       mu_ref = mu;
       progress = true;
     }

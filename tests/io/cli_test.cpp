@@ -195,11 +195,23 @@ TEST(Cli, TraceSdpPrintsTheBarrierStagesOnlyWhenAsked) {
   EXPECT_EQ(quiet.err.find("stage 0"), std::string::npos) << quiet.err;
   const CmdResult traced = Exec("synth --trace-sdp " + kExample + " --out " + dir + "_t");
   ASSERT_EQ(traced.status, 0) << traced.err;
-  EXPECT_NE(traced.err.find("stage 0 its"), std::string::npos) << traced.err;
+  EXPECT_NE(traced.err.find("stage 0 its"), std::string::npos) << traced.err;  // the conditioning solve
+  EXPECT_NE(traced.err.find("  pd 0 obj"), std::string::npos) << traced.err;   // the gamma path
   // the same DOB either way
   EXPECT_EQ(Slurp(dir + "_q/tailsitter_xc_dob.h"), Slurp(dir + "_t/tailsitter_xc_dob.h"));
   std::filesystem::remove_all(dir + "_q");
   std::filesystem::remove_all(dir + "_t");
+}
+
+// sdp --trace-sdp: the same report on stdout, one line per iteration on stderr.
+TEST(Cli, SdpTraceGoesToStderr) {
+  const std::string file = std::string(HINFDOB_SOURCE_DIR) + "/tests/data/sdplib/truss1.dat-s";
+  const CmdResult quiet = Exec("sdp " + file), traced = Exec("sdp --trace-sdp " + file);
+  ASSERT_EQ(quiet.status, 0) << quiet.err;
+  ASSERT_EQ(traced.status, 0) << traced.err;
+  EXPECT_EQ(quiet.err.find("pd 0"), std::string::npos) << quiet.err;
+  EXPECT_NE(traced.err.find("  pd 0 obj"), std::string::npos) << traced.err;
+  EXPECT_EQ(quiet.out.substr(0, quiet.out.find("iterations")), traced.out.substr(0, traced.out.find("iterations")));
 }
 
 TEST(Cli, MissingFileAndUsageErrors) {
