@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lmi/dense_cholesky.h"
+
 namespace hinfdob::lmi::internal {
 
 // H^-1 v for the barrier Hessian at the oracle's point: Jacobi-scaled LDLT with
@@ -20,8 +22,11 @@ Eigen::VectorXd SolveHessian(BarrierOracle& o, const Eigen::VectorXd& v) {
     if (!y.allFinite()) return {};
     return y;
   };
-  Eigen::LLT<Eigen::MatrixXd> llt(Hs);
-  if (llt.info() == Eigen::Success) return refine(llt);
+  struct Factor {  // LAPACK's Cholesky, behind the solve() that refine() calls
+    Eigen::MatrixXd L;
+    Eigen::VectorXd solve(const Eigen::VectorXd& r) const { return CholeskySolve(L, r); }
+  } chol{Hs};
+  if (CholeskyInPlace(chol.L)) return refine(chol);
   Eigen::LDLT<Eigen::MatrixXd> ldlt(Hs);
   if (ldlt.info() != Eigen::Success) return {};
   return refine(ldlt);

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <limits>
 
-extern "C" void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info);
+#include "lmi/dense_cholesky.h"
 
 namespace hinfdob::lmi::internal {
 
@@ -104,14 +104,6 @@ double MaxStep(const NtBlock& s, const MatrixXd& A) {
   return lmin < 0 ? -1.0 / lmin : std::numeric_limits<double>::infinity();
 }
 
-// LAPACK's Cholesky factorization of the lower triangle, in place (info 0: done).
-int Potrf(MatrixXd& A) {
-  const int n = static_cast<int>(A.rows());
-  int info = 0;
-  if (n > 0) dpotrf_("L", &n, A.data(), &n, &info);
-  return info;
-}
-
 // The Schur complement M, Jacobi-scaled and factored once per iteration (LAPACK's
 // blocked Cholesky), with two steps of iterative refinement per solve (M
 // inherits the barrier Hessian's conditioning, 1e12 and more on control LMIs).
@@ -128,22 +120,16 @@ class SchurSolver {
     for (Eigen::Index i = 0; i < Ms_.rows(); ++i)
       if (!(M(i, i) > floor)) Ms_(i, i) = 1.0;
     L_ = Ms_;
-    ok_ = Potrf(L_) == 0;
+    ok_ = CholeskyInPlace(L_);
     for (double shift = kFirstShift; !ok_ && shift <= kMaxShift; shift *= 100.0) {
       L_ = Ms_;
       L_.diagonal().array() += shift;
-      ok_ = Potrf(L_) == 0;
+      ok_ = CholeskyInPlace(L_);
     }
     return ok_;
   }
   VectorXd Solve(const VectorXd& v) const {
-    const auto L = L_.triangularView<Eigen::Lower>();
-    auto once = [&](const VectorXd& r) -> VectorXd {
-      VectorXd y = d_.cwiseProduct(r);
-      L.solveInPlace(y);
-      L.transpose().solveInPlace(y);
-      return d_.cwiseProduct(y);
-    };
+    auto once = [&](const VectorXd& r) -> VectorXd { return d_.cwiseProduct(CholeskySolve(L_, d_.cwiseProduct(r))); };
     VectorXd y = once(v);
     for (int k = 0; k < 2; ++k) y += once(v - (*M_) * y);
     return y;
