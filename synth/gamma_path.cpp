@@ -90,6 +90,44 @@ bool MapObserverIterate(const lmi::SdpProblem& from, const lmi::SdpIterate& it, 
   return true;
 }
 
+namespace {
+
+// The change of coordinates to where P is I: Tr = chol(P)^-T (P~ = Tr^T P Tr = I)
+// and its inverse chol(P)^T. False when P is not positive definite.
+bool ToIdentityP(const MatrixXd& P, MatrixXd* Tr, MatrixXd* Tr_inv) {
+  Eigen::LLT<MatrixXd> llt(P);
+  if (llt.info() != Eigen::Success) return false;
+  *Tr_inv = llt.matrixU();
+  *Tr = Tr_inv->triangularView<Eigen::Upper>().solve(MatrixXd::Identity(P.rows(), P.cols()));
+  return true;
+}
+
+// A path's result: its last solve's, with the whole path's counts and points.
+// A path the budget cut short (not ended) has feasible points but no gamma_min
+// (SynthesizeScaled refuses a result without DIMACS errors).
+lmi::SdpResult PathResult(const lmi::SdpResult& last, const lmi::SdpResult& total, std::vector<Eigen::VectorXd> points,
+                          bool ended) {
+  lmi::SdpResult out = last;
+  if (!ended) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "feasible: the iteration or time limit ended the path after %d Newton iterations, %.3g s",
+                  total.iterations, total.time_s);
+    out.status = lmi::SdpStatus::kFeasible;
+    out.reason = "iteration or time limit before the path's end";
+    out.message = buf;
+    out.dimacs.clear();
+  }
+  out.iterations = total.iterations;
+  out.phase1_iterations = total.phase1_iterations;
+  out.stages = total.stages;
+  out.time_s = total.time_s;
+  out.stage_x = std::move(points);
+  return out;
+}
+
+}  // namespace
+
 void AddSolveCounts(lmi::SdpResult* total, const lmi::SdpResult& part) {
   total->iterations += part.iterations;
   total->phase1_iterations += part.phase1_iterations;
@@ -123,17 +161,14 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
     if (total.iterations >= so.max_iterations || total.time_s >= so.time_limit_s) break;
     if (it.x.size() == sdp.num_vars() && lmi::MinEigenvalue(sdp, lmi::EvaluateSlack(sdp, it.x)) > 0) {
       mapped_ok = false;
-      Eigen::LLT<MatrixXd> llt(L.problem.Value(L.P, it.x));
-      if (llt.info() == Eigen::Success) {
-        const MatrixXd Lc = llt.matrixL();
-        const MatrixXd Tr =
-            Lc.transpose().triangularView<Eigen::Upper>().solve(MatrixXd::Identity(Lc.rows(), Lc.cols()));
+      MatrixXd Tr, Tr_inv;
+      if (ToIdentityP(L.problem.Value(L.P, it.x), &Tr, &Tr_inv)) {
         const Eigen::VectorXd x = MapObserverPoint(L, it.x, Tr);
-        const Coordinates c2 = Recoordinate(c, Tr, Lc.transpose());
+        const Coordinates c2 = Recoordinate(c, Tr, Tr_inv);
         const ObserverLmi L2 = CoordinateLmi(c2);
         const lmi::SdpProblem sdp2 = L2.problem.ToSdp();
         lmi::SdpIterate mapped;
-        if (MapObserverIterate(sdp, it, sdp2, x, Tr, Lc.transpose(), c.plant.ch, &mapped)) {
+        if (MapObserverIterate(sdp, it, sdp2, x, Tr, Tr_inv, c.plant.ch, &mapped)) {
           for (auto& xc : points) xc = MapObserverPoint(L, xc, Tr);
           c = c2;
           L = L2;
@@ -204,25 +239,9 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
       }
     }
   }
-  lmi::SdpResult out = r;
-  if (!path_ended) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "feasible: the iteration or time limit ended the path after %d Newton iterations, %.3g s",
-                  total.iterations, total.time_s);
-    out.status = lmi::SdpStatus::kFeasible;
-    out.reason = "iteration or time limit before the path's end";
-    out.message = buf;
-    out.dimacs.clear();
-  }
-  out.iterations = total.iterations;
-  out.phase1_iterations = total.phase1_iterations;
-  out.stages = total.stages;
-  out.time_s = total.time_s;
-  out.stage_x = points;
   *final_coords = c;
   *final_sdp = sdp;
-  return out;
+  return PathResult(r, total, std::move(points), path_ended);
 }
 
 namespace {
@@ -288,13 +307,11 @@ lmi::SdpResult ObserverBarrierPath(const ObserverPlant& plant, const lmi::IpoptS
     if (total.iterations >= so.max_iterations || total.time_s >= so.time_limit_s) break;
     const bool strictly_feasible = r.x.size() == sdp.num_vars() && lmi::MinEigenvalue(sdp, lmi::EvaluateSlack(sdp, r.x)) > 0;
     if (!strictly_feasible) break;
-    Eigen::LLT<MatrixXd> llt(L.problem.Value(L.P, r.x));
-    if (llt.info() != Eigen::Success) break;
-    const MatrixXd Lc = llt.matrixL();
-    const MatrixXd Tr = Lc.transpose().triangularView<Eigen::Upper>().solve(MatrixXd::Identity(Lc.rows(), Lc.cols()));
+    MatrixXd Tr, Tr_inv;
+    if (!ToIdentityP(L.problem.Value(L.P, r.x), &Tr, &Tr_inv)) break;
     const Eigen::VectorXd x = MapObserverPoint(L, r.x, Tr);
     for (auto& xc : centers) xc = MapObserverPoint(L, xc, Tr);
-    c = Recoordinate(c, Tr, Lc.transpose());
+    c = Recoordinate(c, Tr, Tr_inv);
     L = CoordinateLmi(c);
     sdp = L.problem.ToSdp();
     if (k == 0) {
@@ -327,29 +344,10 @@ lmi::SdpResult ObserverBarrierPath(const ObserverPlant& plant, const lmi::IpoptS
     path_ended = last;
     if (last || r.status == lmi::SdpStatus::kInfeasible) break;
   }
-  // The last solve's result with the whole path's counts and centers.
-  lmi::SdpResult out = r;
-  if (!path_ended && r.status != lmi::SdpStatus::kInfeasible) {
-    // Budget spent before the path's end: its points are feasible but not a
-    // gamma_min (SynthesizeScaled refuses a result without DIMACS errors).
-    char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "feasible: the iteration or time limit ended the path after %d Newton iterations, %.3g s",
-                  total.iterations, total.time_s);
-    out.status = lmi::SdpStatus::kFeasible;
-    out.reason = "iteration or time limit before the path's end";
-    out.message = buf;
-    out.dimacs.clear();
-  }
-  out.iterations = total.iterations;
-  out.phase1_iterations = total.phase1_iterations;
-  out.stages = total.stages;
-  out.time_s = total.time_s;
   centers.insert(centers.end(), r.stage_x.begin(), r.stage_x.end());
-  out.stage_x = centers;
   *final_coords = c;
   *final_sdp = sdp;
-  return out;
+  return PathResult(r, total, std::move(centers), path_ended || r.status == lmi::SdpStatus::kInfeasible);
 }
 
 }  // namespace hinfdob::synth::internal

@@ -48,9 +48,11 @@ double Cond(const MatrixXd& m) {
 
 lmi::SdpSolverOptions SolverOptions(const SynthesisOptions& o) {
   lmi::SdpSolverOptions so;
-  // The long-step path: the gamma path's coordinate changes are tuned to its
-  // stages, and on the DOB LMIs of high order the predictor saves no Newton
-  // steps (docs/benchmarks.md, "The SDP path").
+  // The long-step path for the barrier solves (the conditioning solve, the
+  // change-of-variables form, the observer gamma path's fallback): its coordinate
+  // changes are tuned to these stages, and on the DOB LMIs of high order the
+  // predictor saves no Newton steps (docs/benchmarks.md, "The SDP path"). The
+  // observer gamma solve sets kPrimalDual itself (ObserverPrimalDualPath).
   so.algorithm = lmi::SdpAlgorithm::kBarrierLongStep;
   so.gap_tol = 0.01 * o.tolerance;
   // On this problem the late stages' Newton systems are numerically broken

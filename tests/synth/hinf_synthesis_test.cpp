@@ -107,12 +107,11 @@ TEST(HinfSynthesis, ExampleMeetsTheTargetsAndVerifies) {
   EXPECT_LE(r4.gamma, 0.9527);
 }
 
-// The gamma path's end runs on the primal-dual method (kPathEndGapTol): its pair is
-// optimal (every DIMACS error <= 1e-7) and gamma_min sits on the certified lower bound
-// to 3e-8 relative (the barrier stages it replaced ended inaccurate, 1.1e-7..2.6e-7
-// above it),
-// on the example and on airframes with other Ts and channels. (On quad250_vx, with
-// two samples of delay, gamma_min stays 4.6e-7 above its bound before and after:
+// The gamma path runs on the primal-dual method to kPathEndGapTol: its pair is
+// optimal (every DIMACS error <= 1e-7) and gamma_min sits on the certified lower
+// bound to 3e-8 relative (barrier stages there ended inaccurate, 1.1e-7..2.6e-7
+// above it), on the example and on airframes with other Ts and channels. (On
+// quad250_vx, with two samples of delay, gamma_min stays 4.6e-7 above its bound:
 // there the finite-horizon bound is the looser of the two.)
 TEST(HinfSynthesis, PathEndOnThePrimalDualPathReachesTheBound) {
   std::vector<json> docs = {ExampleJson()};
