@@ -61,7 +61,9 @@ void SdpSolverOptions::Validate() const {
 
 SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options,
                            const Eigen::VectorXd& x0) const {
-  return Solve(problem, options, SdpIterate{x0, {}});
+  SdpIterate start;
+  start.x = x0;
+  return Solve(problem, options, start);
 }
 
 SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options, const SdpIterate& start) const {
@@ -187,23 +189,11 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     }
   }
 
-  if (pd_only && !pd.converged && !pd.has_pair) {
-    // The phase's last strictly feasible iterate, or nothing.
+  if (pd_only && !pd.converged && !pd.has_pair && pd.last_x.size() == 0) {
     r.time_s = elapsed();
     r.reason = pd.stop;
-    if (pd.last_x.size() == 0) {
-      r.status = SdpStatus::kFailed;
-      r.message = "failed: the primal-dual phase reached no strictly feasible point (" + pd.stop + ")";
-      return r;
-    }
-    r.status = SdpStatus::kFeasible;
-    r.x = x;
-    r.X = EvaluateSlack(orig, x);
-    r.primal_objective = orig.c.dot(x);
-    r.gap = std::numeric_limits<double>::infinity();
-    std::snprintf(buf, sizeof buf, "feasible: objective %.10g after %d primal-dual iterations, no certified pair (",
-                  r.primal_objective, r.primal_dual_iterations);
-    r.message = buf + pd.stop + ")";
+    r.status = SdpStatus::kFailed;
+    r.message = "failed: the primal-dual phase reached no strictly feasible point (" + pd.stop + ")";
     return r;
   }
 
@@ -256,6 +246,14 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     r.message = message;
     return r;
   };
+
+  if (pd_only && !pd.converged && !pd.has_pair) {
+    // The phase's last strictly feasible iterate (x, phase I skipped).
+    std::snprintf(buf, sizeof buf, "feasible: objective %.10g after %d primal-dual iterations, no certified pair (",
+                  orig.c.dot(x), r.primal_dual_iterations);
+    r.reason = pd.stop;
+    return primal_only(SdpStatus::kFeasible, buf + pd.stop + ")");
+  }
 
   // ---- Phase II: the central path.
   // Its first mu costs a Hessian: only where the path runs or a caller continues it.

@@ -92,6 +92,16 @@ bool MapObserverIterate(const lmi::SdpProblem& from, const lmi::SdpIterate& it, 
 
 namespace {
 
+// Certified and accurate first: how two results of the gamma solve compare.
+int Rank(const lmi::SdpResult& r) {
+  switch (r.status) {
+    case lmi::SdpStatus::kOptimal: return 3;
+    case lmi::SdpStatus::kInaccurate: return 2;
+    case lmi::SdpStatus::kFeasible: return 1;
+    default: return 0;
+  }
+}
+
 // The change of coordinates to where P is I: Tr = chol(P)^-T (P~ = Tr^T P Tr = I)
 // and its inverse chol(P)^T. False when P is not positive definite.
 bool ToIdentityP(const MatrixXd& P, MatrixXd* Tr, MatrixXd* Tr_inv) {
@@ -157,6 +167,19 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
   bool mapped_ok = true;  // false: the last change of coordinates was refused (the rest runs where it is)
   Eigen::VectorXd last_start;  // where the last piece started, and the result before it
   lmi::SdpResult before_last;
+  // A piece: the primal-dual phase alone, without the solver's box (the LMI
+  // bounds P, W and M itself), to the path's end gap, on what the budget has left.
+  const double end_tol = std::min(so.gap_tol, kPathEndGapTol);
+  auto piece_options = [&] {
+    lmi::SdpSolverOptions o = so;
+    o.algorithm = lmi::SdpAlgorithm::kPrimalDual;
+    o.primal_dual_fallback = false;
+    o.variable_bound = lmi::kNoVariableBound;
+    o.gap_tol = end_tol;
+    o.max_iterations = so.max_iterations - total.iterations;
+    o.time_limit_s = so.time_limit_s - total.time_s;
+    return o;
+  };
   for (int k = 0; k <= kMaxPrimalDualPieces; ++k) {
     if (total.iterations >= so.max_iterations || total.time_s >= so.time_limit_s) break;
     if (it.x.size() == sdp.num_vars() && lmi::MinEigenvalue(sdp, lmi::EvaluateSlack(sdp, it.x)) > 0) {
@@ -179,12 +202,7 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
       }
     }
     const bool last = k == kMaxPrimalDualPieces || !mapped_ok || (r.has_pair && r.gap < kRecoordinateGap);
-    lmi::SdpSolverOptions so1 = so;
-    so1.algorithm = lmi::SdpAlgorithm::kPrimalDual;
-    so1.primal_dual_fallback = false;
-    so1.variable_bound = lmi::kNoVariableBound;  // the LMI bounds P, W and M itself
-    so1.gap_tol = std::min(so.gap_tol, kPathEndGapTol);
-    so1.max_iterations = so.max_iterations - total.iterations;
+    lmi::SdpSolverOptions so1 = piece_options();
     if (!last) {
       // On until P's conditioning in these coordinates passes kRecoordinateCond
       // (estimated from its Cholesky factor's diagonal).
@@ -196,7 +214,6 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
         return ratio * ratio > kRecoordinateCond;
       };
     }
-    so1.time_limit_s = so.time_limit_s - total.time_s;
     if (last) last_start = it.x, before_last = r;
     r = solver.Solve(sdp, so1, it);
     AddSolveCounts(&total, r);
@@ -211,7 +228,6 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
   // The end stalled short of optimal (the Mehrotra iterates drift from the
   // central path, and off it the end's Newton systems lose their digits
   // first): once more from the barrier's center at the last piece's start.
-  const double end_tol = std::min(so.gap_tol, kPathEndGapTol);
   if (path_ended && r.status != lmi::SdpStatus::kOptimal && before_last.has_pair && last_start.size() == sdp.num_vars() &&
       total.iterations < so.max_iterations && total.time_s < so.time_limit_s) {
     lmi::SdpSolverOptions sc = so;
@@ -224,16 +240,9 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
     const lmi::SdpResult centered = solver.Solve(sdp, sc, last_start);
     AddSolveCounts(&total, centered);
     if (centered.dimacs.size() == 6 && centered.stage_x.size() && total.iterations < so.max_iterations) {
-      lmi::SdpSolverOptions se = so;
-      se.algorithm = lmi::SdpAlgorithm::kPrimalDual;
-      se.primal_dual_fallback = false;
-      se.variable_bound = lmi::kNoVariableBound;
-      se.gap_tol = end_tol;
-      se.max_iterations = so.max_iterations - total.iterations;
-      se.time_limit_s = so.time_limit_s - total.time_s;
-      lmi::SdpResult again = solver.Solve(sdp, se, centered.stage_x.back());
+      lmi::SdpResult again = solver.Solve(sdp, piece_options(), centered.stage_x.back());
       AddSolveCounts(&total, again);
-      if (again.has_pair && (!r.has_pair || again.gap < r.gap)) {
+      if (again.has_pair && (!r.has_pair || Rank(again) > Rank(r) || (Rank(again) == Rank(r) && again.gap < r.gap))) {
         points.insert(points.end(), again.stage_x.begin(), again.stage_x.end());
         r = again;
       }
@@ -243,20 +252,6 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
   *final_sdp = sdp;
   return PathResult(r, total, std::move(points), path_ended);
 }
-
-namespace {
-
-// Certified and accurate: what ends the gamma solve without the barrier path.
-int Rank(const lmi::SdpResult& r) {
-  switch (r.status) {
-    case lmi::SdpStatus::kOptimal: return 3;
-    case lmi::SdpStatus::kInaccurate: return 2;
-    case lmi::SdpStatus::kFeasible: return 1;
-    default: return 0;
-  }
-}
-
-}  // namespace
 
 lmi::SdpResult ObserverGammaPath(const ObserverPlant& plant, const lmi::IpoptSdpSolver& solver,
                                  const lmi::SdpSolverOptions& so, Coordinates* final_coords,
