@@ -18,33 +18,37 @@ using Eigen::VectorXd;
 MatrixXd Toeplitz(const std::vector<MatrixXd>& h, int k) {
   const int p = static_cast<int>(h[0].rows()), m = static_cast<int>(h[0].cols());
   MatrixXd T = MatrixXd::Zero(static_cast<Eigen::Index>(k) * p, static_cast<Eigen::Index>(k) * m);
-  for (int i = 0; i < k; ++i)
-    for (int j = 0; j <= i; ++j) T.block(i * p, j * m, p, m) = h[i - j];
+  for (int j = 0; j < k; ++j)
+    for (int i = j; i < k; ++i) {
+      const MatrixXd& b = h[i - j];
+      for (int c = 0; c < m; ++c)
+        for (int r = 0; r < p; ++r) T(static_cast<Eigen::Index>(i) * p + r, static_cast<Eigen::Index>(j) * m + c) = b(r, c);
+    }
   return T;
 }
 
-// Top eigenvector of the PSD operator x -> M (M^T x), M = Bm or Bm^T, by Lanczos
-// with full reorthogonalization (a full eigendecomposition cost 0.4 s at k = 768,
-// 2/3 of the bound). Any unit vector gives a valid certificate (its Rayleigh
-// quotient is below the top one), so the iteration needs no exactness proof; it
-// stops when the Ritz value has settled to kLanczosTol or after kLanczosSteps.
-// The start vector is a deterministic ramp towards the window's end, where
-// transient worst cases live.
+// Top eigenvector of a PSD operator `op` on R^n, by Lanczos with full
+// reorthogonalization (a full eigendecomposition cost 0.4 s at k = 768, 2/3 of
+// the bound). Any unit vector gives a valid certificate (its Rayleigh quotient
+// is below the top one), so the iteration needs no exactness proof; it stops
+// when the Ritz value has settled to kLanczosTol or after kLanczosSteps. The
+// start is `start` when given (the previous horizon's certificate), else a
+// deterministic ramp towards the window's end, where transient worst cases live.
 constexpr int kLanczosSteps = 120;
 constexpr double kLanczosTol = 1e-15;
 
-VectorXd TopEigenvector(const MatrixXd& M) {
-  const Eigen::Index n = M.rows();
+template <class Op>
+VectorXd TopEigenvector(const Op& op, Eigen::Index n, const VectorXd& start = VectorXd()) {
   const int steps = static_cast<int>(std::min<Eigen::Index>(kLanczosSteps, n));
   MatrixXd V(n, steps);
   VectorXd alpha(steps), beta(steps);
-  VectorXd v = VectorXd::LinSpaced(n, 1.0, static_cast<double>(n));
+  VectorXd v = start.size() == n && start.norm() > 0.0 ? start : VectorXd::LinSpaced(n, 1.0, static_cast<double>(n));
   v.normalize();
   double ritz = 0.0;
   VectorXd best = v;
   for (int j = 0; j < steps; ++j) {
     V.col(j) = v;
-    VectorXd w = M * (M.transpose() * v);
+    VectorXd w = op(v);
     alpha[j] = v.dot(w);
     for (int pass = 0; pass < 2; ++pass) w -= V.leftCols(j + 1) * (V.leftCols(j + 1).transpose() * w);
     beta[j] = w.norm();
@@ -63,6 +67,37 @@ VectorXd TopEigenvector(const MatrixXd& M) {
     v = w / beta[j];
   }
   return best;
+}
+
+// The top eigenvector of M M^T.
+VectorXd TopEigenvector(const MatrixXd& M) {
+  return TopEigenvector([&M](const VectorXd& v) { return VectorXd(M * (M.transpose() * v)); }, M.rows());
+}
+
+// Tg^T Tg for the block lower-triangular Toeplitz Tg of h[0..k-1] (each r x p),
+// lower triangle only, in O(k^2 r p^2) instead of a dense product's O(k^3):
+// block (i, j) = sum over l >= max(i, j) of h[l - i]^T h[l - j], so along each
+// diagonal S(i, j) = S(i + 1, j + 1) + h[k - 1 - i]^T h[k - 1 - j], S(k, .) = 0.
+MatrixXd ToeplitzGram(const std::vector<MatrixXd>& h, int k) {
+  const int p = static_cast<int>(h[0].cols()), r = static_cast<int>(h[0].rows());
+  MatrixXd S = MatrixXd::Zero(static_cast<Eigen::Index>(k) * p, static_cast<Eigen::Index>(k) * p);
+  std::vector<double> acc(static_cast<size_t>(p) * p);
+  for (int d = 0; d < k; ++d) {  // block diagonal i - j = d
+    std::fill(acc.begin(), acc.end(), 0.0);
+    for (int i = k - 1; i >= d; --i) {
+      const int j = i - d;
+      const MatrixXd& hi = h[k - 1 - i];
+      const MatrixXd& hj = h[k - 1 - j];
+      for (int a = 0; a < p; ++a)
+        for (int b = 0; b < p; ++b) {
+          double t = acc[a * p + b];
+          for (int q = 0; q < r; ++q) t += hi(q, a) * hj(q, b);
+          acc[a * p + b] = t;
+          S(static_cast<Eigen::Index>(i) * p + a, static_cast<Eigen::Index>(j) * p + b) = t;
+        }
+    }
+  }
+  return S;
 }
 
 // Markov parameters of (A, B, C, D) on k >= 1 samples: h[0] = D, h[j] = C A^(j-1) B.
@@ -118,15 +153,19 @@ Eigen::VectorXd HouseholderDirection(const lft::StateSpace& P, int nw, int nz, c
 //   x+ = (A - B_j Cy / Dy_j) x + (B_v - B_j Dy_v / Dy_j) v,
 // and w_j = Tg v, z = Th v with lower-triangular Toeplitz Tg, Th of that
 // system's Markov parameters. The best certificate maximizes ||Th v|| / ||N v||,
-// ||N v||^2 = v^T (I + Tg^T Tg) v = ||L^T v||^2: the top right singular vector
-// u of Th L^-T, v = L^-T u. About a third of the Householder route's flops.
+// ||N v||^2 = v^T (I + Tg^T Tg) v = ||L^T v||^2: the top eigenvector u of
+// L^-1 Th^T Th L^-T, v = L^-T u. Tg^T Tg comes from its Toeplitz recurrence and
+// the operator is applied through two triangular solves, so the only O(k^3)
+// step is the Cholesky factor (k^3 / 3 for one free channel). `start` (the
+// previous horizon's certificate, zero-padded at the front: the same ratio on
+// this horizon, since P rests until it begins) starts the Lanczos iteration.
 // Empty (no *why) when it does not apply: no usable pivot, or zero dynamics
 // whose response grows past kZeroDynamicsGrowth on the horizon (then the
 // Householder route decides).
 constexpr double kZeroDynamicsPivotTol = 1e-8;
 constexpr double kZeroDynamicsGrowth = 1e6;
 Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, const MatrixXd& Cy,
-                                      const MatrixXd& Dy, int k, std::string* why) {
+                                      const MatrixXd& Dy, int k, const MatrixXd* start, std::string* why) {
   if (Cy.rows() != 1) return {};
   Eigen::Index j = 0;
   const double dj = Dy.row(0).cwiseAbs().maxCoeff(&j);
@@ -150,24 +189,62 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
   const double g0 = 1.0 + Cg.norm() * Bz.norm() + Dg.norm();
   for (const MatrixXd& h : hg)
     if (!(h.norm() <= kZeroDynamicsGrowth * g0)) return {};
-  const MatrixXd Tg = Toeplitz(hg, k), Th = Toeplitz(MarkovParameters(Az, Bz, Cq, Dq, k), k);
-  MatrixXd G = MatrixXd::Identity(Tg.cols(), Tg.cols());
-  G.selfadjointView<Eigen::Lower>().rankUpdate(Tg.transpose());
-  const Eigen::LLT<MatrixXd> llt(G);
+  const Eigen::Index n = static_cast<Eigen::Index>(k) * p;
+  MatrixXd G = ToeplitzGram(hg, k);
+  G.diagonal().array() += 1.0;
+  const Eigen::LLT<Eigen::Ref<MatrixXd>> llt(G);  // in place: G holds its factor
   if (llt.info() != Eigen::Success) return {};
-  const MatrixXd BtT = llt.matrixL().solve(Th.transpose());  // (Th L^-T)^T
-  const VectorXd u = BtT.cols() <= BtT.rows() ? VectorXd(BtT * TopEigenvector(BtT.transpose()))
-                                              : TopEigenvector(BtT);
-  if (!(u.norm() > 0.0)) {
+  const auto L = llt.matrixL();
+  const auto U = llt.matrixU();
+  // Th v by stepping the zero-dynamics system, Th^T y by stepping its adjoint
+  // backwards (O(k n^2) each, no k x k matrix).
+  auto th = [&](const VectorXd& v) {
+    VectorXd z(static_cast<Eigen::Index>(k) * nz), x = VectorXd::Zero(Az.rows());
+    for (int i = 0; i < k; ++i) {
+      const auto vi = v.segment(static_cast<Eigen::Index>(i) * p, p);
+      z.segment(static_cast<Eigen::Index>(i) * nz, nz).noalias() = Cq * x + Dq * vi;
+      x = Az * x + Bz * vi;
+    }
+    return z;
+  };
+  auto th_adjoint = [&](const VectorXd& z) {
+    VectorXd v(n), mu = VectorXd::Zero(Az.rows());  // mu_i = sum over l > i of (Az^T)^(l-i-1) Cq^T z_l
+    for (int i = k - 1; i >= 0; --i) {
+      const auto zi = z.segment(static_cast<Eigen::Index>(i) * nz, nz);
+      v.segment(static_cast<Eigen::Index>(i) * p, p).noalias() = Dq.transpose() * zi + Bz.transpose() * mu;
+      mu = Az.transpose() * mu + Cq.transpose() * zi;
+    }
+    return v;
+  };
+  VectorXd u0;
+  if (start && start->cols() == nw && start->rows() <= k && start->rows() > 0) {
+    // v of the previous certificate at the window's end, u0 = L^T v
+    VectorXd v0 = VectorXd::Zero(n);
+    const Eigen::Index shift = k - start->rows();
+    for (Eigen::Index i = 0; i < start->rows(); ++i)
+      for (int c = 0; c < p; ++c) v0[(shift + i) * p + c] = (*start)(i, free[c]);
+    u0 = U * v0;
+  }
+  const VectorXd u = TopEigenvector(
+      [&](const VectorXd& x) {
+        VectorXd y = th_adjoint(th(U.solve(x)));
+        L.solveInPlace(y);
+        return y;
+      },
+      n, u0);
+  if (!(u.norm() > 0.0) || !(th(U.solve(u)).norm() > 0.0)) {
     *why = "z does not respond to any zero-output disturbance on the horizon";
     return {};
   }
-  const VectorXd v = llt.matrixU().solve(u);  // L^-T u
-  const VectorXd wj = Tg * v;
+  const VectorXd v = U.solve(u);  // L^-T u
+  // w_j = Tg v, by stepping the zero-dynamics system
   VectorXd g(static_cast<Eigen::Index>(k) * nw);
+  VectorXd x = VectorXd::Zero(Az.rows());
   for (int i = 0; i < k; ++i) {
-    g[static_cast<Eigen::Index>(i) * nw + j] = wj[i];
-    for (int c = 0; c < p; ++c) g[static_cast<Eigen::Index>(i) * nw + free[c]] = v[static_cast<Eigen::Index>(i) * p + c];
+    const VectorXd vi = v.segment(static_cast<Eigen::Index>(i) * p, p);
+    g[static_cast<Eigen::Index>(i) * nw + j] = (Cg * x + Dg * vi)(0);
+    x = Az * x + Bz * vi;
+    for (int c = 0; c < p; ++c) g[static_cast<Eigen::Index>(i) * nw + free[c]] = vi[c];
   }
   return g / g.norm();
 }
@@ -175,7 +252,8 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
 }  // namespace
 
 ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, const Channels& ch,
-                                       const std::vector<int>& zeroed, int k, ZeroOutputRoute route) {
+                                       const std::vector<int>& zeroed, int k, ZeroOutputRoute route,
+                                       const Eigen::MatrixXd* start) {
   const int nw = ch.nw, nz = ch.nz, ny = ch.ny;
   const auto t0 = std::chrono::steady_clock::now();
   ZeroOutputBound b;
@@ -194,12 +272,12 @@ ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, const Channels&
     // The zero-dynamics route where it applies and its certificate checks out
     // (a residual above kZeroOutputResidualTol means cancellation in w_j), the
     // Householder route otherwise.
-    ZeroOutputBound z = ZeroOutputLowerBoundAt(P, ch, zeroed, k, ZeroOutputRoute::kZeroDynamics);
+    ZeroOutputBound z = ZeroOutputLowerBoundAt(P, ch, zeroed, k, ZeroOutputRoute::kZeroDynamics, start);
     if (z.ok) return z;
     return ZeroOutputLowerBoundAt(P, ch, zeroed, k, ZeroOutputRoute::kHouseholder);
   }
   b.route = route == ZeroOutputRoute::kZeroDynamics ? "zero_dynamics" : "householder";
-  const VectorXd g = route == ZeroOutputRoute::kZeroDynamics ? ZeroDynamicsDirection(P, nw, nz, Cy, Dy, k, &b.why)
+  const VectorXd g = route == ZeroOutputRoute::kZeroDynamics ? ZeroDynamicsDirection(P, nw, nz, Cy, Dy, k, start, &b.why)
                                                              : HouseholderDirection(P, nw, nz, Cy, Dy, k, &b.why);
   if (g.size() == 0) {
     if (b.why.empty()) b.why = "the zero-dynamics route does not apply (one zeroed output, a pivot, bounded zero dynamics)";
@@ -245,7 +323,9 @@ ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, const Channels& c
   ZeroOutputBound best;
   double previous = 0.0;
   for (int k = std::max(1, options.initial_horizon);; k = std::min(options.max_horizon, std::max(k + 1, 3 * k / 2))) {
-    ZeroOutputBound b = ZeroOutputLowerBoundAt(P, ch, zeroed, k);
+    // each horizon's Lanczos iteration starts from the previous certificate
+    ZeroOutputBound b = ZeroOutputLowerBoundAt(P, ch, zeroed, k, ZeroOutputRoute::kAuto,
+                                               best.ok ? &best.disturbance : nullptr);
     if (!b.ok) {
       if (!best.ok) best = b;
       break;

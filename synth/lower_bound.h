@@ -86,9 +86,15 @@ ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, const Channels& c
                                      const std::vector<int>& zeroed, const ZeroOutputOptions& options = {});
 
 /// The bound for one horizon k (no schedule). For tests and the schedule.
+/// `start` (optional): a certificate of a horizon <= k (its `disturbance`),
+/// where the zero-dynamics route starts its iteration (padded with zeros at
+/// the front it is a certificate of this horizon with the same ratio); the
+/// result is the same best certificate, reached in fewer steps. Ignored unless
+/// it has nw columns and 1..k rows, and by the Householder route.
 ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, const Channels& ch,
                                        const std::vector<int>& zeroed, int k,
-                                       ZeroOutputRoute route = ZeroOutputRoute::kAuto);
+                                       ZeroOutputRoute route = ZeroOutputRoute::kAuto,
+                                       const Eigen::MatrixXd* start = nullptr);
 
 /// A lower bound on the H-infinity norm of the closed loop for EVERY controller
 /// (any order, stabilizing or not): on the unit circle T = P11 + P12 Q P21 for

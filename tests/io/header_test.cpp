@@ -256,7 +256,9 @@ void ExpectPlanChecked(const Generated& g, bool all_written = true) {
     // D1's relative degree, which is below D1's order
     EXPECT_LE(e.part->zpk.zeros.size(),
               e.part->zpk.poles.size() + (e.part->proper ? 0 : g.parts.D1.zpk.poles.size())) << e.tag;
-    if (all_written) EXPECT_TRUE(e.check.ok) << g.spec.name << " " << e.tag << ": " << e.check.why;
+    if (all_written) {
+      EXPECT_TRUE(e.check.ok) << g.spec.name << " " << e.tag << ": " << e.check.why;
+    }
     const bool has = h.find("#define " + N + "HAS_" + e.tag + "_SOS 1") != std::string::npos;
     EXPECT_EQ(has, e.written()) << g.spec.name << " " << e.tag;
     EXPECT_NE(h.find("#define " + N + "HAS_" + e.tag + "_SOS " + (e.written() ? "1" : "0")), std::string::npos)

@@ -175,5 +175,45 @@ TEST(ZeroOutputLowerBound, ZeroDynamicsRouteAgreesWithHouseholder) {
   EXPECT_EQ(a3.route, "householder");
 }
 
+// A horizon's iteration started from a shorter horizon's certificate (zero-
+// padded at the front: the same ratio on the longer window) reaches the same
+// best certificate as the cold start, and the schedule (which starts each
+// horizon from the best so far) the same bound as horizons solved one by one.
+TEST(ZeroOutputLowerBound, WarmStartFromAShorterHorizonReachesTheSameCertificate) {
+  using Ch = PlantChannels;
+  const io::Spec spec = io::ParseSpec(testing::FlexibleSpec(14));
+  const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
+  const std::vector<int> zeroed = {Ch::kYm - Ch::nz};
+  const ZeroOutputBound shorter = ZeroOutputLowerBoundAt(gp.P, kDobChannels, zeroed, 144);
+  ASSERT_TRUE(shorter.ok) << shorter.why;
+  const ZeroOutputBound cold = ZeroOutputLowerBoundAt(gp.P, kDobChannels, zeroed, 216);
+  const ZeroOutputBound warm =
+      ZeroOutputLowerBoundAt(gp.P, kDobChannels, zeroed, 216, ZeroOutputRoute::kAuto, &shorter.disturbance);
+  ASSERT_TRUE(cold.ok && warm.ok) << cold.why << warm.why;
+  EXPECT_EQ(warm.route, "zero_dynamics");
+  EXPECT_GT(cold.gamma, shorter.gamma);
+  EXPECT_NEAR(warm.gamma, cold.gamma, 1e-13 * cold.gamma);
+  const double c = (warm.disturbance.array() * cold.disturbance.array()).sum() /
+                   (warm.disturbance.norm() * cold.disturbance.norm());
+  EXPECT_NEAR(std::abs(c), 1.0, 1e-8);
+  // a start of the wrong shape is ignored
+  const Eigen::MatrixXd wrong = Eigen::MatrixXd::Ones(300, kDobChannels.nw);
+  const ZeroOutputBound ignored =
+      ZeroOutputLowerBoundAt(gp.P, kDobChannels, zeroed, 216, ZeroOutputRoute::kAuto, &wrong);
+  EXPECT_NEAR(ignored.gamma, cold.gamma, 1e-13 * cold.gamma);
+  // the schedule's bound is the largest of its horizons' cold-start bounds
+  ZeroOutputOptions o;
+  o.initial_horizon = 96;
+  o.max_horizon = 324;
+  const ZeroOutputBound s = ZeroOutputLowerBound(gp.P, kDobChannels, zeroed, o);
+  ASSERT_TRUE(s.ok) << s.why;
+  double best = 0.0;
+  for (int k = 96; k <= s.horizon; k = std::min(o.max_horizon, std::max(k + 1, 3 * k / 2))) {
+    best = std::max(best, ZeroOutputLowerBoundAt(gp.P, kDobChannels, zeroed, k).gamma);
+    if (k == o.max_horizon) break;
+  }
+  EXPECT_NEAR(s.gamma, best, 1e-13 * best);
+}
+
 }  // namespace
 }  // namespace hinfdob::synth
