@@ -68,7 +68,7 @@ add_library(hinfdob_lmi STATIC
   lmi/barrier_oracle.cpp
   lmi/primal_dual.cpp
   lmi/newton.cpp
-  lmi/dense_cholesky.cpp
+  lmi/dense_lapack.cpp
   lmi/ipopt_stage.cpp
   lmi/phase_one.cpp
   lmi/barrier_path.cpp

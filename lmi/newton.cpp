@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "lmi/dense_cholesky.h"
+#include "lmi/dense_lapack.h"
 
 namespace hinfdob::lmi::internal {
 

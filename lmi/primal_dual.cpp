@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <limits>
 
-#include "lmi/dense_cholesky.h"
+#include "lmi/dense_lapack.h"
 
 namespace hinfdob::lmi::internal {
 
@@ -70,10 +70,10 @@ bool Scale(const MatrixXd& X, const MatrixXd& Z, bool diagonal, NtBlock* out) {
   if (lx.info() != Eigen::Success || lz.info() != Eigen::Success) return false;
   const MatrixXd Lz = lz.matrixL();
   const MatrixXd K = Lz.transpose() * lx.matrixL();  // = U D W^T
-  Eigen::BDCSVD<MatrixXd> svd(K, Eigen::ComputeFullU);
-  out->d = svd.singularValues();
+  MatrixXd U;
+  if (!LeftSingularVectors(K, &U, &out->d)) return false;
   if (!(out->d.minCoeff() > 0) || !out->d.allFinite()) return false;
-  out->G = Lz * svd.matrixU() * out->d.cwiseInverse().cwiseSqrt().asDiagonal();
+  out->G = Lz * U * out->d.cwiseInverse().cwiseSqrt().asDiagonal();
   out->V = out->G * out->G.transpose();
   return out->G.allFinite();
 }
@@ -98,8 +98,10 @@ double MaxStep(const NtBlock& s, const MatrixXd& A) {
     lmin = (A.array() / s.d.array()).minCoeff();
   } else {
     const MatrixXd T = r.asDiagonal() * A * r.asDiagonal();
-    lmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (T + T.transpose()), Eigen::EigenvaluesOnly)
-               .eigenvalues()(0);
+    const MatrixXd Ts = 0.5 * (T + T.transpose());
+    lmin = SmallestEigenvalue(Ts);
+    if (!std::isfinite(lmin))
+      lmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(Ts, Eigen::EigenvaluesOnly).eigenvalues()(0);
   }
   return lmin < 0 ? -1.0 / lmin : std::numeric_limits<double>::infinity();
 }

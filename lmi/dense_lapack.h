@@ -1,0 +1,28 @@
+// Internal: LAPACK's dense kernels (OpenBLAS) for the solver's small and
+// medium dense matrices, where they beat Eigen's (docs/benchmarks.md): the
+// blocked Cholesky of the Newton matrices (2x Eigen's LLT at m ~ 1000), the SVD
+// of the Nesterov-Todd scaling (dgesvd: 2-3x Eigen's BDCSVD at n = 14-91) and
+// the smallest eigenvalue of a step-length test (dsyevr for one eigenvalue:
+// 1.4-2.4x Eigen's full tridiagonal QR).
+#pragma once
+
+#include <Eigen/Dense>
+
+namespace hinfdob::lmi::internal {
+
+/// A = L L^T in place (lower triangle; the strict upper triangle is left as
+/// it was). Returns false when A is not numerically positive definite.
+bool CholeskyInPlace(Eigen::MatrixXd& A);
+
+/// Solves L L^T y = v with the factor of CholeskyInPlace.
+Eigen::VectorXd CholeskySolve(const Eigen::MatrixXd& L, const Eigen::VectorXd& v);
+
+/// K = U diag(s) V^T for a square K: its singular values (descending) and left
+/// singular vectors. Returns false when LAPACK reports no convergence.
+bool LeftSingularVectors(const Eigen::MatrixXd& K, Eigen::MatrixXd* U, Eigen::VectorXd* s);
+
+/// The smallest eigenvalue of the symmetric S (its lower triangle is read).
+/// NaN when LAPACK reports a failure.
+double SmallestEigenvalue(const Eigen::MatrixXd& S);
+
+}  // namespace hinfdob::lmi::internal
