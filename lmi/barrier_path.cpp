@@ -17,6 +17,9 @@ constexpr int kStallStages = 3;
 // tolerance by this factor (the stage that still gains has n mu about 5x its
 // gain; the ones after it gain orders of magnitude less; docs/benchmarks.md).
 constexpr double kStallGapFactor = 10.0;
+// Damped Newton iterations an analytic centering gets before Ipopt takes over
+// (the conditioning solves center in 8-12).
+constexpr int kNewtonCenteringIterations = 50;
 }  // namespace
 
 PathOutcome RunBarrierPath(const SdpProblem& orig, const SdpProblem& p, BarrierOracle& oracle, PathRunner& runner,
@@ -30,6 +33,27 @@ PathOutcome RunBarrierPath(const SdpProblem& orig, const SdpProblem& p, BarrierO
   // function at ever smaller mu.
   const bool feasibility = p.c.isZero();
   int stalled = 0;
+  // A centering at mu. The analytic center (c = 0) is one damped Newton
+  // iteration away from Ipopt's (the same barrier), at the cost of one Cholesky
+  // of H per iteration instead of Ipopt's factorization and line search; Ipopt
+  // takes over where it does not center in kNewtonCenteringIterations.
+  auto center = [&](const Eigen::VectorXd& from, double delta) {
+    if (feasibility) {
+      const NewtonCentering nc = CenterByNewton(oracle, p.c, mu, from, delta,
+                                                std::min(kNewtonCenteringIterations, opt.max_iterations - r.iterations),
+                                                opt.divergence_bound);
+      if (nc.centered) {
+        StageOutcome so;
+        so.x = nc.x;
+        so.iterations = nc.iterations;
+        return so;
+      }
+      StageOutcome so = runner.Center(oracle, p.c, mu, from, delta);
+      so.iterations += nc.iterations;
+      return so;
+    }
+    return runner.Center(oracle, p.c, mu, from, delta);
+  };
   // The current center, centered once more to kPolishDelta at the current mu,
   // and its Newton quantities (ok: the polished point is strictly feasible).
   struct Polished {
@@ -39,7 +63,7 @@ PathOutcome RunBarrierPath(const SdpProblem& orig, const SdpProblem& p, BarrierO
   };
   auto polish = [&]() {
     Polished pol;
-    const StageOutcome po = runner.Center(oracle, p.c, mu, x, kPolishDelta);
+    const StageOutcome po = center(x, kPolishDelta);
     r.iterations += po.iterations;
     pol.x = po.x;
     pol.ok = oracle.Evaluate(po.x);
@@ -48,7 +72,7 @@ PathOutcome RunBarrierPath(const SdpProblem& orig, const SdpProblem& p, BarrierO
   };
   for (int stage = 0; r.iterations < opt.max_iterations; ++stage) {
     r.stages = stage + 1;
-    const StageOutcome so = runner.Center(oracle, p.c, mu, x, opt.centering_delta);
+    const StageOutcome so = center(x, opt.centering_delta);
     r.iterations += so.iterations;
     x = so.x;
     if (!oracle.Evaluate(x)) break;

@@ -43,6 +43,41 @@ NewtonInfo Newton(BarrierOracle& o, const Eigen::VectorXd& c, double mu) {
   return n;
 }
 
+NewtonCentering CenterByNewton(BarrierOracle& o, const Eigen::VectorXd& c, double mu, const Eigen::VectorXd& x0,
+                               double delta_stop, int max_iterations, double divergence_bound) {
+  // Halvings of a step that rounding takes out of the cone (the damped step
+  // stays inside in exact arithmetic).
+  constexpr int kMaxHalvings = 30;
+  NewtonCentering out;
+  out.x = x0;
+  if (!o.Evaluate(out.x)) return out;
+  while (true) {
+    const NewtonInfo ni = Newton(o, c, mu);
+    if (!ni.ok) return out;
+    out.delta = ni.delta;
+    if (ni.delta <= delta_stop) {
+      out.centered = true;
+      return out;
+    }
+    if (out.iterations >= max_iterations) return out;
+    double t = ni.delta > kDampedNewtonDelta ? 1.0 / (1.0 + ni.delta) : 1.0;
+    bool moved = false;
+    for (int h = 0; h < kMaxHalvings && !moved; ++h, t *= 0.5) {
+      const Eigen::VectorXd xn = out.x + t * ni.dx;
+      if (o.Evaluate(xn)) {
+        out.x = xn;
+        moved = true;
+      }
+    }
+    ++out.iterations;
+    if (!moved) {
+      o.Evaluate(out.x);
+      return out;
+    }
+    if (!(out.x.cwiseAbs().maxCoeff() < divergence_bound)) return out;
+  }
+}
+
 // Z = mu (W - W dX W), dX = sum dx_i F_i.
 BlockMatrix CorrectedDual(const SdpProblem& p, const BarrierOracle& o, const Eigen::VectorXd& dx,
                           double mu) {

@@ -29,6 +29,26 @@ Eigen::VectorXd SolveHessian(BarrierOracle& o, const Eigen::VectorXd& v);
 /// The Newton step and decrement of c^T x / mu - log det X at the oracle's point.
 NewtonInfo Newton(BarrierOracle& o, const Eigen::VectorXd& c, double mu);
 
+/// Damped Newton centering of c^T x / mu - log det X (self-concordant: the
+/// step 1 / (1 + delta) keeps X positive definite and decreases the function
+/// while delta > kDampedNewtonDelta; below it full steps converge
+/// quadratically), from a strictly feasible x0 until the Newton decrement is at
+/// most delta_stop. Not centered (centered = false) after max_iterations, when
+/// |x| passes divergence_bound (no center: the set is unbounded along c = 0
+/// directions) or when the Hessian solve fails; x is then the last iterate.
+/// The oracle is left at x.
+struct NewtonCentering {
+  Eigen::VectorXd x;
+  int iterations = 0;
+  bool centered = false;
+  double delta = std::numeric_limits<double>::infinity();
+};
+NewtonCentering CenterByNewton(BarrierOracle& o, const Eigen::VectorXd& c, double mu, const Eigen::VectorXd& x0,
+                               double delta_stop, int max_iterations, double divergence_bound);
+/// Above this Newton decrement the centering step is damped (Nesterov's
+/// 1 / (1 + delta)); at or below it a full step at least squares delta.
+inline constexpr double kDampedNewtonDelta = 0.25;
+
 /// Z = mu (W - W dX W), dX = sum dx_i F_i: F_i . Z = c_i exactly, positive
 /// definite when the Newton decrement is below 1.
 BlockMatrix CorrectedDual(const SdpProblem& p, const BarrierOracle& o, const Eigen::VectorXd& dx, double mu);
