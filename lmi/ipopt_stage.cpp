@@ -157,7 +157,12 @@ struct PathRunner::Impl {
 };
 
 PathRunner::PathRunner(const SdpSolverOptions& o, Clock::time_point start)
-    : impl_(std::make_unique<Impl>()), opt_(o), start_(start) {
+    : impl_(std::make_unique<Impl>()), opt_(o), start_(start) {}
+
+// The Ipopt application is made at the first centering: a solve that ends on
+// the primal-dual method or damped Newton never pays for it.
+void PathRunner::Initialize() {
+  const SdpSolverOptions& o = opt_;
   impl_->app = IpoptApplicationFactory();
   auto& ops = *impl_->app->Options();
   ops.SetIntegerValue("print_level", o.ipopt_print_level);
@@ -182,6 +187,7 @@ double PathRunner::Remaining() const {
 
 StageOutcome PathRunner::Center(BarrierOracle& o, const Eigen::VectorXd& c, double mu, const Eigen::VectorXd& x0,
                                 double delta_stop, int stop_var, double stop_below) {
+  if (!Ipopt::IsValid(impl_->app)) Initialize();
   impl_->app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, Remaining()));
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(x0.size());
   if (o.Evaluate(x0)) {

@@ -39,6 +39,7 @@ class PathRunner {
                       double delta_stop, int stop_var = -1, double stop_below = 0.0);
 
  private:
+  void Initialize();
   struct Impl;
   std::unique_ptr<Impl> impl_;
   const SdpSolverOptions& opt_;

@@ -1,7 +1,9 @@
-// make bench (second part): end-to-end synthesis on generated specs whose
-// generalized plant has order 14, 24, 34, 44 (HINFDOB_BENCH_ORDERS=14,24 for a
-// quick run), side by side with CSDP on the exported LMIs of the same spec in
-// the same run. Each synthesis runs in a forked child, so its
+// make bench (second part): end-to-end synthesis on the example (generalized
+// order 9) and on generated specs whose generalized plant has order 14, 24, 34,
+// 44 (HINFDOB_BENCH_ORDERS=14,24 for a quick run), side by side with CSDP on the
+// exported LMIs of the same spec in the same run: medians of kAlternatingRuns
+// runs, ours and CSDP's one after the other, so both see the same load. Each
+// synthesis runs in a forked child (a fresh process, as CSDP's is), so its
 // peak memory (ru_maxrss of that child) is its own.
 #include <benchmark/benchmark.h>
 
@@ -9,7 +11,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -79,6 +83,14 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
   return r;
 }
 
+
+// Runs of each side in the table, alternating (the machine is shared).
+constexpr int kAlternatingRuns = 5;
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? std::nan("") : v[v.size() / 2];
+}
 
 std::vector<int> Orders() {
   std::vector<int> v;
@@ -166,18 +178,29 @@ void HeaderOnTarget(const nlohmann::json& doc, const std::string& label) {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   const bool csdp = hinfdob::testing::HaveCsdp();
-  const std::vector<int> orders = Orders();
+  // The rows: the example, then the generated specs.
+  struct Entry {
+    std::string label, name;
+    nlohmann::json doc;
+  };
+  std::vector<Entry> entries;
+  {
+    std::ifstream ex(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
+    entries.push_back({"9 (example)", "example", nlohmann::json::parse(ex)});
+  }
+  for (int order : Orders())
+    entries.push_back({std::to_string(order), "flexible_order_" + std::to_string(order), hinfdob::testing::FlexibleSpec(order)});
   // sized up front: the benchmarks hold pointers into them
-  std::vector<Run> ours(orders.size()), tight(orders.size());
-  for (size_t k = 0; k < orders.size(); ++k) {
+  std::vector<Run> ours(entries.size()), tight(entries.size());
+  for (size_t k = 0; k < entries.size(); ++k) {
     // the default synthesis, and the same with backoff 0 (the DOB from the
     // gamma_min point: no conditioning margin)
     for (int b = 0; b < 2; ++b) {
-      nlohmann::json doc = hinfdob::testing::FlexibleSpec(orders[k]);
+      nlohmann::json doc = entries[k].doc;
       if (b == 1) doc["synthesis"]["backoff"] = 0.0;
       Run* out = b == 0 ? &ours[k] : &tight[k];
       benchmark::RegisterBenchmark(
-          ("synth/flexible_order_" + std::to_string(orders[k]) + (b == 1 ? "/backoff_0" : "")).c_str(),
+          ("synth/" + entries[k].name + (b == 1 ? "/backoff_0" : "")).c_str(),
           [doc, out](benchmark::State& st) {
             for (auto _ : st) *out = SynthInChild(doc, 3600.0);
             st.counters["gamma"] = out->gamma;
@@ -193,27 +216,43 @@ int main(int argc, char** argv) {
   // success), its point turned into a DOB and verified by our code; (b) the
   // change-of-variables LMI as exported before the observer forms (bounded: the
   // file the CSDP times were measured on).
+  std::printf("\nMedians of %d alternating runs (ours, CSDP on the estimator LMI); the backoff-0 synthesis and CSDP on"
+              " the change-of-variables LMI once.\n", kAlternatingRuns);
   std::printf("\n| order of P | ours s | status | verified gamma | backoff 0: s | verified gamma | gamma_min |"
               " lower bound | peak MiB | gamma solve s (Newton its) | CSDP s, estimator LMI | CSDP | objective |"
               " CSDP's DOB verified | ours / CSDP | gamma solve / CSDP | CSDP s, change-of-variables LMI | CSDP |"
               " ours / CSDP |\n");
   std::printf("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---|---:|\n");
-  for (size_t k = 0; k < orders.size(); ++k) {
-    const int order = orders[k];
-    const nlohmann::json doc = hinfdob::testing::FlexibleSpec(order);
+  for (size_t k = 0; k < entries.size(); ++k) {
+    const nlohmann::json& doc = entries[k].doc;
     std::string cstat[2] = {"not installed", "not installed"};
+    Run o = ours[k];
+    std::vector<double> ours_s, ours_solve_s, csdp_s;
     double cs[2] = {std::nan(""), std::nan("")}, cobj = std::nan(""), cver = std::nan("");
     if (csdp) {
       const auto spec = hinfdob::io::ParseSpec(doc);
       const auto gp = hinfdob::synth::BuildGeneralizedPlant(spec.Models());
       for (int b = 0; b < 2; ++b) {
         const std::string file = (std::filesystem::temp_directory_path() /
-                                  ("hinfdob_flex" + std::to_string(order) + (b == 0 ? "_estimator" : "_cov") + ".dat-s"))
+                                  ("hinfdob_" + entries[k].name + (b == 0 ? "_estimator" : "_cov") + ".dat-s"))
                                      .string();
         hinfdob::lmi::WriteSdpaFile(
             hinfdob::synth::GammaSdp(gp, b == 0 ? hinfdob::synth::Formulation::kEstimator : hinfdob::synth::Formulation::kChangeOfVariables,
                                        nullptr, b == 1), file);
-        const hinfdob::testing::CsdpRun run = hinfdob::testing::RunCsdp(file, 120, b == 0);
+        hinfdob::testing::CsdpRun run = hinfdob::testing::RunCsdp(file, 120, b == 0);
+        if (b == 0) {
+          // alternating: ours (a fresh child), then CSDP again
+          csdp_s.push_back(run.seconds);
+          for (int i = 0; i < kAlternatingRuns; ++i) {
+            const Run again = i == 0 ? ours[k] : SynthInChild(doc, 3600.0);
+            ours_s.push_back(again.seconds);
+            ours_solve_s.push_back(again.gamma_solve_s);
+            if (i + 1 < kAlternatingRuns) csdp_s.push_back(hinfdob::testing::RunCsdp(file, 120).seconds);
+          }
+          run.seconds = Median(csdp_s);
+          o.seconds = Median(ours_s);
+          o.gamma_solve_s = Median(ours_solve_s);
+        }
         cs[b] = run.seconds, cstat[b] = run.status;
         if (b == 0) {
           cobj = run.objective;
@@ -223,13 +262,12 @@ int main(int argc, char** argv) {
         std::remove(file.c_str());
       }
     }
-    const Run& o = ours[k];
     const Run& t = tight[k];
     char tg[32];
     std::snprintf(tg, sizeof tg, "%.7f", t.gamma);
-    std::printf("| %d | %.2f | %s | %.6f | %.2f | %s | %.7f | %.7f | %.1f | %.2f (%d) | %.2f | %s | %.7f | %.7f | %.2f |"
+    std::printf("| %s | %.3f | %s | %.6f | %.2f | %s | %.7f | %.7f | %.1f | %.3f (%d) | %.3f | %s | %.7f | %.7f | %.2f |"
                 " %.2f | %.1f | %s | %.2f |\n",
-                order, o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, t.seconds,
+                entries[k].label.c_str(), o.seconds, o.ok ? "verified" : ("failed: " + o.message).c_str(), o.gamma, t.seconds,
                 t.ok ? tg : ("failed: " + t.message).c_str(), o.gamma_min, o.lower_bound, o.peak_kib / 1024.0,
                 o.gamma_solve_s, o.iterations, cs[0], cstat[0].c_str(), cobj, cver, o.seconds / cs[0],
                 o.gamma_solve_s / cs[0], cs[1], cstat[1].c_str(), o.seconds / cs[1]);
@@ -241,8 +279,7 @@ int main(int argc, char** argv) {
   }
   std::printf("\nThe header's step on a Cortex-M4F (arm-none-eabi-gcc -O2, bytes)\n\n| spec | DOB order | realization | multiply-adds | dense would be | _step B | _output B |"
               " _advance B | instructions (step + output + advance) | .text B | .rodata B |\n|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  std::ifstream ex(std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json");
-  HeaderOnTarget(nlohmann::json::parse(ex), "example");
+  HeaderOnTarget(entries[0].doc, "example");
   HeaderOnTarget(hinfdob::testing::FlexibleSpec(44), "generalized order 44");
   return 0;
 }
