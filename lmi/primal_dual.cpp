@@ -106,6 +106,19 @@ double MaxStep(const NtBlock& s, const MatrixXd& A) {
   return lmin < 0 ? -1.0 / lmin : std::numeric_limits<double>::infinity();
 }
 
+// min(cap, MaxStep(s, A)). Where the step reaches cap, a Cholesky factor of
+// I + cap D^-1/2 A D^-1/2 settles it (a quarter of the flops of the
+// tridiagonalization an eigenvalue needs); near the optimum most steps do.
+double MaxStepUpTo(const NtBlock& s, const MatrixXd& A, double cap) {
+  if (!s.diagonal && std::isfinite(cap) && cap > 0) {
+    const VectorXd r = s.d.cwiseInverse().cwiseSqrt();
+    MatrixXd T = (0.5 * cap) * (r.asDiagonal() * (A + A.transpose()) * r.asDiagonal());
+    T.diagonal().array() += 1.0;
+    if (Eigen::LLT<MatrixXd>(T).info() == Eigen::Success) return cap;
+  }
+  return std::min(cap, MaxStep(s, A));
+}
+
 // The Schur complement M, Jacobi-scaled and factored once per iteration (LAPACK's
 // blocked Cholesky), with two steps of iterative refinement per solve (M
 // inherits the barrier Hessian's conditioning, 1e12 and more on control LMIs).
@@ -352,8 +365,8 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
         sZ[b] -= nt[b].d;
       else
         sZ[b].diagonal() -= nt[b].d;
-      ap = std::min(ap, MaxStep(nt[b], sX[b]));
-      ad = std::min(ad, MaxStep(nt[b], sZ[b]));
+      ap = MaxStepUpTo(nt[b], sX[b], ap);
+      ad = MaxStepUpTo(nt[b], sZ[b], ad);
     }
     double mu_aff = 0.0;
     for (int b = 0; b < nb; ++b) {
@@ -391,16 +404,19 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     }
     const VectorXd dx = schur.Solve(ApplyAdjoint(p, GEG) + base);
     const BlockMatrix dX = primal_step(dx);
-    double sp = std::numeric_limits<double>::infinity(), sd = sp;
+    // Steps beyond 1 / fraction are cut to 1 below: that is as far as they need resolving.
+    const double full = 1.0 / fraction;
+    double sp = full, sd = full;
     BlockMatrix dZ(nb);
     for (int b = 0; b < nb; ++b) {
       const MatrixXd tX = ScaledPrimal(nt[b], dX[b]);
       const MatrixXd tZ = E[b] - tX;
-      sp = std::min(sp, MaxStep(nt[b], tX));
-      sd = std::min(sd, MaxStep(nt[b], tZ));
+      sp = MaxStepUpTo(nt[b], tX, sp);
+      sd = MaxStepUpTo(nt[b], tZ, sd);
       dZ[b] = Unscaled(nt[b], tZ);
     }
-    double alpha_p = std::min(1.0, fraction * sp), alpha_d = std::min(1.0, fraction * sd);
+    double alpha_p = sp >= full ? 1.0 : std::min(1.0, fraction * sp);
+    double alpha_d = sd >= full ? 1.0 : std::min(1.0, fraction * sd);
     // Rounding at the boundary: shorten until the Cholesky factors exist.
     auto stepped = [&](const BlockMatrix& A, const BlockMatrix& dA, double a) {
       BlockMatrix r(nb);
