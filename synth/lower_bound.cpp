@@ -74,31 +74,120 @@ VectorXd TopEigenvector(const MatrixXd& M) {
   return TopEigenvector([&M](const VectorXd& v) { return VectorXd(M * (M.transpose() * v)); }, M.rows());
 }
 
-// Tg^T Tg for the block lower-triangular Toeplitz Tg of h[0..k-1] (each r x p),
-// lower triangle only, in O(k^2 r p^2) instead of a dense product's O(k^3):
-// block (i, j) = sum over l >= max(i, j) of h[l - i]^T h[l - j], so along each
-// diagonal S(i, j) = S(i + 1, j + 1) + h[k - 1 - i]^T h[k - 1 - j], S(k, .) = 0.
-MatrixXd ToeplitzGram(const std::vector<MatrixXd>& h, int k) {
-  const int p = static_cast<int>(h[0].cols()), r = static_cast<int>(h[0].rows());
-  MatrixXd S = MatrixXd::Zero(static_cast<Eigen::Index>(k) * p, static_cast<Eigen::Index>(k) * p);
-  std::vector<double> acc(static_cast<size_t>(p) * p);
-  for (int d = 0; d < k; ++d) {  // block diagonal i - j = d
-    std::fill(acc.begin(), acc.end(), 0.0);
-    for (int i = k - 1; i >= d; --i) {
-      const int j = i - d;
-      const MatrixXd& hi = h[k - 1 - i];
-      const MatrixXd& hj = h[k - 1 - j];
-      for (int a = 0; a < p; ++a)
-        for (int b = 0; b < p; ++b) {
-          double t = acc[a * p + b];
-          for (int q = 0; q < r; ++q) t += hi(q, a) * hj(q, b);
-          acc[a * p + b] = t;
-          S(static_cast<Eigen::Index>(i) * p + a, static_cast<Eigen::Index>(j) * p + b) = t;
-        }
+// Top eigenvector of the pencil (A, G), A PSD and G positive definite: the v
+// that maximizes v^T A v / v^T G v, by Lanczos on G^-1 A in the G inner
+// product (full reorthogonalization against the kept G V; the same stopping
+// rule and start as TopEigenvector). G is applied to every new basis vector
+// (taking G w as A v - (G V) c instead loses G-orthogonality within 16 steps
+// on a slowly converging problem); the result is G-normalized.
+template <class OpA, class OpG, class SolveG>
+VectorXd TopGeneralizedEigenvector(const OpA& apply_a, const OpG& apply_g, const SolveG& solve_g, Eigen::Index n,
+                                   const VectorXd& start) {
+  const int steps = static_cast<int>(std::min<Eigen::Index>(kLanczosSteps, n));
+  MatrixXd V(n, steps), GV(n, steps);
+  VectorXd alpha(steps), beta(steps);
+  VectorXd v = start.size() == n && start.norm() > 0.0 ? start : VectorXd::LinSpaced(n, 1.0, static_cast<double>(n));
+  VectorXd gv = apply_g(v);
+  const double nv = std::sqrt(std::max(0.0, v.dot(gv)));
+  if (!(nv > 0.0)) return VectorXd::Zero(n);
+  v /= nv;
+  gv /= nv;
+  double ritz = 0.0;
+  VectorXd best = v;
+  for (int j = 0; j < steps; ++j) {
+    V.col(j) = v;
+    GV.col(j) = gv;
+    const VectorXd av = apply_a(v);
+    alpha[j] = v.dot(av);
+    VectorXd w = solve_g(av);
+    for (int pass = 0; pass < 2; ++pass) w.noalias() -= V.leftCols(j + 1) * (GV.leftCols(j + 1).transpose() * w);
+    const VectorXd gw = apply_g(w);
+    beta[j] = std::sqrt(std::max(0.0, w.dot(gw)));
+    MatrixXd T = MatrixXd::Zero(j + 1, j + 1);
+    for (int i = 0; i <= j; ++i) {
+      T(i, i) = alpha[i];
+      if (i < j) T(i, i + 1) = T(i + 1, i) = beta[i];
+    }
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> es(T);
+    if (es.info() != Eigen::Success) break;  // keep the last Ritz vector; the bound is re-verified by simulation
+    const double top = es.eigenvalues()[j];
+    best = V.leftCols(j + 1) * es.eigenvectors().col(j);
+    const bool settled = j > 0 && std::abs(top - ritz) <= kLanczosTol * top;
+    ritz = top;
+    if (settled || beta[j] <= kLanczosTol * std::max(top, 1e-300)) break;
+    v = w / beta[j];
+    gv = gw / beta[j];
+  }
+  return best;
+}
+
+// (I + Tg^T Tg)^-1 for the Toeplitz map Tg of the system x+ = A x + B v,
+// g = C x + D v (x_0 = 0; v has p channels) on k samples, without the k x k
+// matrix: y = (I + Tg^T Tg)^-1 b minimizes 1/2 sum_t (|y_t|^2 + |g_t|^2) - b^T y,
+// a finite-horizon LQ problem. Its Riccati recursion (once, O(k n^3); R_t >= I,
+// so it is well posed) gives y_t = -K_t x_t - R_t^-1 r_t, where the affine
+// term r_t = B^T q_(t+1) - b_t comes from a backward pass: a solve costs
+// O(k n (n + p)) instead of the dense factor's O(k^2) (and k^3 / 3 to factor).
+class GramSolver {
+ public:
+  GramSolver(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D, int k)
+      : A_(A), B_(B), C_(C), D_(D), k_(k), p_(static_cast<int>(B.cols())), K_(k), Rinv_(k) {
+    const Eigen::Index n = A.rows();
+    MatrixXd P = MatrixXd::Zero(n, n);
+    const MatrixXd DtD = D.transpose() * D, DtC = D.transpose() * C, CtC = C.transpose() * C;
+    for (int t = k - 1; t >= 0; --t) {
+      const MatrixXd PB = P * B;
+      MatrixXd R = DtD + B.transpose() * PB;
+      R.diagonal().array() += 1.0;
+      const MatrixXd S = DtC + PB.transpose() * A;
+      const Eigen::LLT<MatrixXd> llt(R);
+      K_[t] = llt.solve(S);
+      Rinv_[t] = llt.solve(MatrixXd::Identity(p_, p_));
+      P = CtC + A.transpose() * P * A - S.transpose() * K_[t];
+      P = 0.5 * (P + P.transpose()).eval();
     }
   }
-  return S;
-}
+  VectorXd Solve(const VectorXd& b) const {
+    const Eigen::Index n = A_.rows();
+    VectorXd r(static_cast<Eigen::Index>(k_) * p_), q = VectorXd::Zero(n), y(r.size()), x = VectorXd::Zero(n);
+    for (int t = k_ - 1; t >= 0; --t) {
+      auto rt = r.segment(static_cast<Eigen::Index>(t) * p_, p_);
+      rt.noalias() = B_.transpose() * q - b.segment(static_cast<Eigen::Index>(t) * p_, p_);
+      q = A_.transpose() * q - K_[t].transpose() * rt;
+    }
+    for (int t = 0; t < k_; ++t) {
+      auto yt = y.segment(static_cast<Eigen::Index>(t) * p_, p_);
+      yt.noalias() = -(K_[t] * x) - Rinv_[t] * r.segment(static_cast<Eigen::Index>(t) * p_, p_);
+      x = A_ * x + B_ * yt;
+    }
+    return y;
+  }
+  /// (I + Tg^T Tg) v: Tg by stepping the system, Tg^T by stepping its adjoint backwards.
+  VectorXd Apply(const VectorXd& v) const {
+    const Eigen::Index n = A_.rows(), r = C_.rows();
+    VectorXd g(static_cast<Eigen::Index>(k_) * r), x = VectorXd::Zero(n), out(v.size()), mu = VectorXd::Zero(n);
+    for (int t = 0; t < k_; ++t) {
+      const auto vt = v.segment(static_cast<Eigen::Index>(t) * p_, p_);
+      g.segment(static_cast<Eigen::Index>(t) * r, r).noalias() = C_ * x + D_ * vt;
+      x = A_ * x + B_ * vt;
+    }
+    for (int t = k_ - 1; t >= 0; --t) {  // mu_t = sum over l > t of (A^T)^(l-t-1) C^T g_l
+      const auto gt = g.segment(static_cast<Eigen::Index>(t) * r, r);
+      out.segment(static_cast<Eigen::Index>(t) * p_, p_).noalias() =
+          v.segment(static_cast<Eigen::Index>(t) * p_, p_) + D_.transpose() * gt + B_.transpose() * mu;
+      mu = A_.transpose() * mu + C_.transpose() * gt;
+    }
+    return out;
+  }
+
+ private:
+  const MatrixXd& A_;
+  const MatrixXd& B_;
+  const MatrixXd& C_;
+  const MatrixXd& D_;
+  int k_, p_;
+  std::vector<MatrixXd> K_, Rinv_;
+};
 
 // Markov parameters of (A, B, C, D) on k >= 1 samples: h[0] = D, h[j] = C A^(j-1) B.
 std::vector<MatrixXd> MarkovParameters(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D,
@@ -153,12 +242,13 @@ Eigen::VectorXd HouseholderDirection(const lft::StateSpace& P, int nw, int nz, c
 //   x+ = (A - B_j Cy / Dy_j) x + (B_v - B_j Dy_v / Dy_j) v,
 // and w_j = Tg v, z = Th v with lower-triangular Toeplitz Tg, Th of that
 // system's Markov parameters. The best certificate maximizes ||Th v|| / ||N v||,
-// ||N v||^2 = v^T (I + Tg^T Tg) v = ||L^T v||^2: the top eigenvector u of
-// L^-1 Th^T Th L^-T, v = L^-T u. Tg^T Tg comes from its Toeplitz recurrence and
-// the operator is applied through two triangular solves, so the only O(k^3)
-// step is the Cholesky factor (k^3 / 3 for one free channel). `start` (the
-// previous horizon's certificate, zero-padded at the front: the same ratio on
-// this horizon, since P rests until it begins) starts the Lanczos iteration.
+// ||N v||^2 = v^T (I + Tg^T Tg) v: the top eigenvector of the pencil
+// (Th^T Th, I + Tg^T Tg). Nothing of size k x k is formed: Th, Th^T and Tg are
+// applied by stepping the system and its adjoint, (I + Tg^T Tg)^-1 by the
+// Riccati recursion of GramSolver, so a window costs O(k n^3) once and
+// O(k n^2) per Lanczos step. `start` (the previous horizon's certificate,
+// zero-padded at the front: the same ratio on this horizon, since P rests
+// until it begins) starts the Lanczos iteration.
 // Empty (no *why) when it does not apply: no usable pivot, or zero dynamics
 // whose response grows past kZeroDynamicsGrowth on the horizon (then the
 // Householder route decides).
@@ -190,12 +280,7 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
   for (const MatrixXd& h : hg)
     if (!(h.norm() <= kZeroDynamicsGrowth * g0)) return {};
   const Eigen::Index n = static_cast<Eigen::Index>(k) * p;
-  MatrixXd G = ToeplitzGram(hg, k);
-  G.diagonal().array() += 1.0;
-  const Eigen::LLT<Eigen::Ref<MatrixXd>> llt(G);  // in place: G holds its factor
-  if (llt.info() != Eigen::Success) return {};
-  const auto L = llt.matrixL();
-  const auto U = llt.matrixU();
+  const GramSolver gram(Az, Bz, Cg, Dg, k);
   // Th v by stepping the zero-dynamics system, Th^T y by stepping its adjoint
   // backwards (O(k n^2) each, no k x k matrix).
   auto th = [&](const VectorXd& v) {
@@ -216,27 +301,21 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
     }
     return v;
   };
-  VectorXd u0;
+  VectorXd v0;
   if (start && start->cols() == nw && start->rows() <= k && start->rows() > 0) {
-    // v of the previous certificate at the window's end, u0 = L^T v
-    VectorXd v0 = VectorXd::Zero(n);
+    // v of the previous certificate at the window's end
+    v0 = VectorXd::Zero(n);
     const Eigen::Index shift = k - start->rows();
     for (Eigen::Index i = 0; i < start->rows(); ++i)
       for (int c = 0; c < p; ++c) v0[(shift + i) * p + c] = (*start)(i, free[c]);
-    u0 = U * v0;
   }
-  const VectorXd u = TopEigenvector(
-      [&](const VectorXd& x) {
-        VectorXd y = th_adjoint(th(U.solve(x)));
-        L.solveInPlace(y);
-        return y;
-      },
-      n, u0);
-  if (!(u.norm() > 0.0) || !(th(U.solve(u)).norm() > 0.0)) {
+  const VectorXd v = TopGeneralizedEigenvector([&](const VectorXd& y) { return th_adjoint(th(y)); },
+                                               [&](const VectorXd& y) { return gram.Apply(y); },
+                                               [&](const VectorXd& y) { return gram.Solve(y); }, n, v0);
+  if (!v.allFinite() || !(v.norm() > 0.0) || !(th(v).norm() > 0.0)) {
     *why = "z does not respond to any zero-output disturbance on the horizon";
     return {};
   }
-  const VectorXd v = U.solve(u);  // L^-T u
   // w_j = Tg v, by stepping the zero-dynamics system
   VectorXd g(static_cast<Eigen::Index>(k) * nw);
   VectorXd x = VectorXd::Zero(Az.rows());
