@@ -6,8 +6,6 @@
 
 extern "C" {
 void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info);
-void dgesvd_(const char* jobu, const char* jobvt, const int* m, const int* n, double* a, const int* lda, double* s,
-             double* u, const int* ldu, double* vt, const int* ldvt, double* work, const int* lwork, int* info);
 void dsyevr_(const char* jobz, const char* range, const char* uplo, const int* n, double* a, const int* lda,
              const double* vl, const double* vu, const int* il, const int* iu, const double* abstol, int* m, double* w,
              double* z, const int* ldz, int* isuppz, double* work, const int* lwork, int* iwork, const int* liwork,
@@ -29,20 +27,6 @@ Eigen::VectorXd CholeskySolve(const Eigen::MatrixXd& L, const Eigen::VectorXd& v
   T.solveInPlace(y);
   T.transpose().solveInPlace(y);
   return y;
-}
-
-bool LeftSingularVectors(const Eigen::MatrixXd& K, Eigen::MatrixXd* U, Eigen::VectorXd* s) {
-  const int n = static_cast<int>(K.rows());
-  *U = K;  // overwritten by the left singular vectors (jobu = 'O')
-  s->resize(n);
-  if (n == 0) return true;
-  int info = 0, lwork = -1, one = 1;
-  double query = 0.0, vt = 0.0;
-  dgesvd_("O", "N", &n, &n, U->data(), &n, s->data(), &vt, &one, &vt, &one, &query, &lwork, &info);
-  lwork = std::max(1, static_cast<int>(query));
-  std::vector<double> work(static_cast<size_t>(lwork));
-  dgesvd_("O", "N", &n, &n, U->data(), &n, s->data(), &vt, &one, &vt, &one, work.data(), &lwork, &info);
-  return info == 0;
 }
 
 double SmallestEigenvalue(const Eigen::MatrixXd& S) {

@@ -1,8 +1,7 @@
 // Internal: LAPACK's dense kernels (OpenBLAS) for the solver's small and
 // medium dense matrices, where they beat Eigen's (docs/benchmarks.md): the
-// blocked Cholesky of the Newton matrices (2x Eigen's LLT at m ~ 1000), the SVD
-// of the Nesterov-Todd scaling (dgesvd: 2-3x Eigen's BDCSVD at n = 14-91) and
-// the smallest eigenvalue of a step-length test (dsyevr for one eigenvalue:
+// blocked Cholesky of the Newton matrices (2x Eigen's LLT at m ~ 1000) and the
+// smallest eigenvalue of a step-length test (dsyevr for one eigenvalue:
 // 1.4-2.4x Eigen's full tridiagonal QR).
 #pragma once
 
@@ -16,10 +15,6 @@ bool CholeskyInPlace(Eigen::MatrixXd& A);
 
 /// Solves L L^T y = v with the factor of CholeskyInPlace.
 Eigen::VectorXd CholeskySolve(const Eigen::MatrixXd& L, const Eigen::VectorXd& v);
-
-/// K = U diag(s) V^T for a square K: its singular values (descending) and left
-/// singular vectors. Returns false when LAPACK reports no convergence.
-bool LeftSingularVectors(const Eigen::MatrixXd& K, Eigen::MatrixXd* U, Eigen::VectorXd* s);
 
 /// The smallest eigenvalue of the symmetric S (its lower triangle is read).
 /// NaN when LAPACK reports a failure.

@@ -70,10 +70,13 @@ bool Scale(const MatrixXd& X, const MatrixXd& Z, bool diagonal, NtBlock* out) {
   if (lx.info() != Eigen::Success || lz.info() != Eigen::Success) return false;
   const MatrixXd Lz = lz.matrixL();
   const MatrixXd K = Lz.transpose() * lx.matrixL();  // = U D W^T
-  MatrixXd U;
-  if (!LeftSingularVectors(K, &U, &out->d)) return false;
+  // Eigen's SVD (Jacobi sweeps on small blocks) rather than LAPACK's faster
+  // dgesvd: with dgesvd's rounding the phase's best pair on SDPLIB's control3
+  // misses the DIMACS tolerance of "optimal" (docs/benchmarks.md).
+  Eigen::BDCSVD<MatrixXd> svd(K, Eigen::ComputeFullU);
+  out->d = svd.singularValues();
   if (!(out->d.minCoeff() > 0) || !out->d.allFinite()) return false;
-  out->G = Lz * U * out->d.cwiseInverse().cwiseSqrt().asDiagonal();
+  out->G = Lz * svd.matrixU() * out->d.cwiseInverse().cwiseSqrt().asDiagonal();
   out->V = out->G * out->G.transpose();
   return out->G.allFinite();
 }

@@ -35,6 +35,16 @@ ObserverPlant EstimatorPlant(const std::string& name, SynthesisOptions* options 
   return ObserverPlantOf(sc.gp, Formulation::kEstimator);
 }
 
+// The certified zero-output lower bound of the spec's DOB problem, on the
+// same scaled plant as the LMI (as SynthesizeDob computes it).
+double CertifiedBound(const std::string& name) {
+  using Ch = PlantChannels;
+  const io::Spec spec = io::ParseSpec(SpecJson(name));
+  const ScaledPlant sc = ScaleSignals(BuildGeneralizedPlant(spec.Models()));
+  const ZeroOutputBound b = ZeroOutputLowerBound(sc.gp.P, kDobChannels, {Ch::kYm - Ch::nz});
+  return b.ok ? b.gamma : 0.0;
+}
+
 // Sorted eigenvalues of X^1/2 Z X^1/2 (those of X Z) of one block.
 VectorXd ComplementarityEigenvalues(const MatrixXd& X, const MatrixXd& Z, bool diagonal) {
   if (diagonal) {
@@ -133,9 +143,19 @@ TEST(GammaPath, PrimalDualAndBarrierPathsAgree) {
     ASSERT_TRUE(bp.has_pair) << name;
     EXPECT_LT(bp.gap, 2e-7) << name;
     EXPECT_NEAR(pd.primal_objective, bp.primal_objective, 2e-7 * bp.primal_objective) << name;
-    // gamma_min above both pairs' certified lower bounds (to the pairs' gaps)
-    EXPECT_GT(pd.primal_objective, bp.dual_objective - 1e-9) << name;
-    EXPECT_GT(bp.primal_objective, pd.dual_objective - 1e-9) << name;
+    // gamma_min above the certified zero-output bound (exact: any causal DOB
+    // is above it), and above the other pair's dual objective, which bounds
+    // the optimum only to that pair's own accuracy (its dual residual and gap,
+    // DIMACS err1 and err5, relative).
+    const double bound = CertifiedBound(name);
+    ASSERT_GT(bound, 0.0) << name;
+    EXPECT_GE(pd.primal_objective, bound * (1 - 1e-12)) << name;
+    EXPECT_GE(bp.primal_objective, bound * (1 - 1e-12)) << name;
+    auto accuracy = [](const lmi::SdpResult& r) {
+      return std::max(1e-9, (std::abs(r.dimacs[0]) + std::abs(r.dimacs[4])) * (1 + std::abs(r.dual_objective)));
+    };
+    EXPECT_GT(pd.primal_objective, bp.dual_objective - accuracy(bp)) << name;
+    EXPECT_GT(bp.primal_objective, pd.dual_objective - accuracy(pd)) << name;
     EXPECT_EQ(pd.phase1_iterations, 0) << name;
     EXPECT_EQ(pd.stages, 0) << name;
     EXPECT_LT(pd.iterations, bp.iterations) << name;
