@@ -84,7 +84,10 @@ template <class OpA, class OpG, class SolveG>
 VectorXd TopGeneralizedEigenvector(const OpA& apply_a, const OpG& apply_g, const SolveG& solve_g, Eigen::Index n,
                                    const VectorXd& start) {
   const int steps = static_cast<int>(std::min<Eigen::Index>(kLanczosSteps, n));
-  MatrixXd V(n, steps), GV(n, steps);
+  // The basis grows by kBasisChunk columns: most windows settle in 8-13 steps,
+  // so the full n x kLanczosSteps pair is rarely touched.
+  constexpr int kBasisChunk = 16;
+  MatrixXd V(n, std::min(steps, kBasisChunk)), GV(n, V.cols());
   VectorXd alpha(steps), beta(steps);
   VectorXd v = start.size() == n && start.norm() > 0.0 ? start : VectorXd::LinSpaced(n, 1.0, static_cast<double>(n));
   VectorXd gv = apply_g(v);
@@ -95,6 +98,11 @@ VectorXd TopGeneralizedEigenvector(const OpA& apply_a, const OpG& apply_g, const
   double ritz = 0.0;
   VectorXd best = v;
   for (int j = 0; j < steps; ++j) {
+    if (j == V.cols()) {
+      const Eigen::Index cols = std::min<Eigen::Index>(steps, V.cols() + kBasisChunk);
+      V.conservativeResize(Eigen::NoChange, cols);
+      GV.conservativeResize(Eigen::NoChange, cols);
+    }
     V.col(j) = v;
     GV.col(j) = gv;
     const VectorXd av = apply_a(v);
@@ -149,33 +157,48 @@ class GramSolver {
   }
   VectorXd Solve(const VectorXd& b) const {
     const Eigen::Index n = A_.rows();
-    VectorXd r(static_cast<Eigen::Index>(k_) * p_), q = VectorXd::Zero(n), y(r.size()), x = VectorXd::Zero(n);
+    // (no allocation per sample: each recursion steps through a second buffer)
+    VectorXd r(static_cast<Eigen::Index>(k_) * p_), q = VectorXd::Zero(n), qn(n), y(r.size()), x = VectorXd::Zero(n), xn(n);
     for (int t = k_ - 1; t >= 0; --t) {
       auto rt = r.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      rt.noalias() = B_.transpose() * q - b.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      q = A_.transpose() * q - K_[t].transpose() * rt;
+      rt.noalias() = B_.transpose() * q;
+      rt -= b.segment(static_cast<Eigen::Index>(t) * p_, p_);
+      qn.noalias() = A_.transpose() * q;
+      qn.noalias() -= K_[t].transpose() * rt;
+      q = qn;
     }
     for (int t = 0; t < k_; ++t) {
       auto yt = y.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      yt.noalias() = -(K_[t] * x) - Rinv_[t] * r.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      x = A_ * x + B_ * yt;
+      yt.noalias() = -(K_[t] * x);
+      yt.noalias() -= Rinv_[t] * r.segment(static_cast<Eigen::Index>(t) * p_, p_);
+      xn.noalias() = A_ * x;
+      xn.noalias() += B_ * yt;
+      x = xn;  // same size: no allocation
     }
     return y;
   }
   /// (I + Tg^T Tg) v: Tg by stepping the system, Tg^T by stepping its adjoint backwards.
   VectorXd Apply(const VectorXd& v) const {
     const Eigen::Index n = A_.rows(), r = C_.rows();
-    VectorXd g(static_cast<Eigen::Index>(k_) * r), x = VectorXd::Zero(n), out(v.size()), mu = VectorXd::Zero(n);
+    VectorXd g(static_cast<Eigen::Index>(k_) * r), x = VectorXd::Zero(n), xn(n), out(v.size()), mu = VectorXd::Zero(n);
     for (int t = 0; t < k_; ++t) {
       const auto vt = v.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      g.segment(static_cast<Eigen::Index>(t) * r, r).noalias() = C_ * x + D_ * vt;
-      x = A_ * x + B_ * vt;
+      auto gt = g.segment(static_cast<Eigen::Index>(t) * r, r);
+      gt.noalias() = C_ * x;
+      gt.noalias() += D_ * vt;
+      xn.noalias() = A_ * x;
+      xn.noalias() += B_ * vt;
+      x = xn;  // same size: no allocation
     }
     for (int t = k_ - 1; t >= 0; --t) {  // mu_t = sum over l > t of (A^T)^(l-t-1) C^T g_l
       const auto gt = g.segment(static_cast<Eigen::Index>(t) * r, r);
-      out.segment(static_cast<Eigen::Index>(t) * p_, p_).noalias() =
-          v.segment(static_cast<Eigen::Index>(t) * p_, p_) + D_.transpose() * gt + B_.transpose() * mu;
-      mu = A_.transpose() * mu + C_.transpose() * gt;
+      auto ot = out.segment(static_cast<Eigen::Index>(t) * p_, p_);
+      ot = v.segment(static_cast<Eigen::Index>(t) * p_, p_);
+      ot.noalias() += D_.transpose() * gt;
+      ot.noalias() += B_.transpose() * mu;
+      xn.noalias() = A_.transpose() * mu;
+      xn.noalias() += C_.transpose() * gt;
+      mu = xn;
     }
     return out;
   }
@@ -284,20 +307,29 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
   // Th v by stepping the zero-dynamics system, Th^T y by stepping its adjoint
   // backwards (O(k n^2) each, no k x k matrix).
   auto th = [&](const VectorXd& v) {
-    VectorXd z(static_cast<Eigen::Index>(k) * nz), x = VectorXd::Zero(Az.rows());
+    VectorXd z(static_cast<Eigen::Index>(k) * nz), x = VectorXd::Zero(Az.rows()), xn(Az.rows());
     for (int i = 0; i < k; ++i) {
       const auto vi = v.segment(static_cast<Eigen::Index>(i) * p, p);
-      z.segment(static_cast<Eigen::Index>(i) * nz, nz).noalias() = Cq * x + Dq * vi;
-      x = Az * x + Bz * vi;
+      auto zi = z.segment(static_cast<Eigen::Index>(i) * nz, nz);
+      zi.noalias() = Cq * x;
+      zi.noalias() += Dq * vi;
+      xn.noalias() = Az * x;
+      xn.noalias() += Bz * vi;
+      x = xn;  // same size: no allocation
     }
     return z;
   };
   auto th_adjoint = [&](const VectorXd& z) {
-    VectorXd v(n), mu = VectorXd::Zero(Az.rows());  // mu_i = sum over l > i of (Az^T)^(l-i-1) Cq^T z_l
+    // mu_i = sum over l > i of (Az^T)^(l-i-1) Cq^T z_l
+    VectorXd v(n), mu = VectorXd::Zero(Az.rows()), mn(Az.rows());
     for (int i = k - 1; i >= 0; --i) {
       const auto zi = z.segment(static_cast<Eigen::Index>(i) * nz, nz);
-      v.segment(static_cast<Eigen::Index>(i) * p, p).noalias() = Dq.transpose() * zi + Bz.transpose() * mu;
-      mu = Az.transpose() * mu + Cq.transpose() * zi;
+      auto vi = v.segment(static_cast<Eigen::Index>(i) * p, p);
+      vi.noalias() = Dq.transpose() * zi;
+      vi.noalias() += Bz.transpose() * mu;
+      mn.noalias() = Az.transpose() * mu;
+      mn.noalias() += Cq.transpose() * zi;
+      mu = mn;
     }
     return v;
   };

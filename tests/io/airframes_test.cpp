@@ -369,7 +369,8 @@ TEST(AirframeSweep, AWholeWeightIsScaledAndTheSummaryCounts) {
 // A sweep killed with SIGKILL leaves no worker behind holding the lock.
 TEST(AirframeSweep, WorkersDieWithTheirParent) {
   const std::string grid = ::testing::TempDir() + "/kill_grid_" + std::to_string(::getpid()) + ".json";
-  std::ofstream(grid) << R"({"parameters": [{"path": "weights.noise.scale", "log_range": [0.5, 2, 40]}]})";
+  // more points than the workers finish in the wait below (a point takes ~0.05-0.1 s)
+  std::ofstream(grid) << R"({"parameters": [{"path": "weights.noise.scale", "log_range": [0.5, 2, 400]}]})";
   const std::string out = Dir("sweep_kill");
   const std::string pidfile = out + ".pid";
   ExecCommand("( " + std::string(HINFDOB_BINARY) + " sweep " + Airframe("quad_vz") + " --grid " + grid + " --out " + out +
