@@ -27,59 +27,21 @@ MatrixXd Toeplitz(const std::vector<MatrixXd>& h, int k) {
   return T;
 }
 
-// Top eigenvector of a PSD operator `op` on R^n, by Lanczos with full
-// reorthogonalization (a full eigendecomposition cost 0.4 s at k = 768, 2/3 of
-// the bound). Any unit vector gives a valid certificate (its Rayleigh quotient
-// is below the top one), so the iteration needs no exactness proof; it stops
-// when the Ritz value has settled to kLanczosTol or after kLanczosSteps. The
-// start is `start` when given (the previous horizon's certificate), else a
-// deterministic ramp towards the window's end, where transient worst cases live.
+// Top eigenvectors by Lanczos with full reorthogonalization (a full
+// eigendecomposition cost 0.4 s at k = 768, 2/3 of the bound). Any unit vector
+// gives a valid certificate (its Rayleigh quotient is below the top one), so
+// the iteration needs no exactness proof; it stops when the Ritz value has
+// settled to kLanczosTol or after kLanczosSteps. The start is `start` when
+// given (the previous horizon's certificate), else a deterministic ramp
+// towards the window's end, where transient worst cases live.
 constexpr int kLanczosSteps = 120;
 constexpr double kLanczosTol = 1e-15;
 
-template <class Op>
-VectorXd TopEigenvector(const Op& op, Eigen::Index n, const VectorXd& start = VectorXd()) {
-  const int steps = static_cast<int>(std::min<Eigen::Index>(kLanczosSteps, n));
-  MatrixXd V(n, steps);
-  VectorXd alpha(steps), beta(steps);
-  VectorXd v = start.size() == n && start.norm() > 0.0 ? start : VectorXd::LinSpaced(n, 1.0, static_cast<double>(n));
-  v.normalize();
-  double ritz = 0.0;
-  VectorXd best = v;
-  for (int j = 0; j < steps; ++j) {
-    V.col(j) = v;
-    VectorXd w = op(v);
-    alpha[j] = v.dot(w);
-    for (int pass = 0; pass < 2; ++pass) w -= V.leftCols(j + 1) * (V.leftCols(j + 1).transpose() * w);
-    beta[j] = w.norm();
-    MatrixXd T = MatrixXd::Zero(j + 1, j + 1);
-    for (int i = 0; i <= j; ++i) {
-      T(i, i) = alpha[i];
-      if (i < j) T(i, i + 1) = T(i + 1, i) = beta[i];
-    }
-    const Eigen::SelfAdjointEigenSolver<MatrixXd> es(T);
-    if (es.info() != Eigen::Success) break;  // keep the last Ritz vector; the bound is re-verified by simulation
-    const double top = es.eigenvalues()[j];
-    best = V.leftCols(j + 1) * es.eigenvectors().col(j);
-    const bool settled = j > 0 && std::abs(top - ritz) <= kLanczosTol * top;
-    ritz = top;
-    if (settled || beta[j] <= kLanczosTol * std::max(top, 1e-300)) break;
-    v = w / beta[j];
-  }
-  return best;
-}
-
-// The top eigenvector of M M^T.
-VectorXd TopEigenvector(const MatrixXd& M) {
-  return TopEigenvector([&M](const VectorXd& v) { return VectorXd(M * (M.transpose() * v)); }, M.rows());
-}
-
 // Top eigenvector of the pencil (A, G), A PSD and G positive definite: the v
 // that maximizes v^T A v / v^T G v, by Lanczos on G^-1 A in the G inner
-// product (full reorthogonalization against the kept G V; the same stopping
-// rule and start as TopEigenvector). G is applied to every new basis vector
-// (taking G w as A v - (G V) c instead loses G-orthogonality within 16 steps
-// on a slowly converging problem); the result is G-normalized.
+// product (full reorthogonalization against the kept G V). G is applied to
+// every new basis vector: taking G w as A v - (G V) c instead loses
+// G-orthogonality on slowly converging problems. The result is G-normalized.
 template <class OpA, class OpG, class SolveG>
 VectorXd TopGeneralizedEigenvector(const OpA& apply_a, const OpG& apply_g, const SolveG& solve_g, Eigen::Index n,
                                    const VectorXd& start) {
@@ -127,6 +89,50 @@ VectorXd TopGeneralizedEigenvector(const OpA& apply_a, const OpG& apply_g, const
     gv = gw / beta[j];
   }
   return best;
+}
+
+// The top eigenvector of M M^T (the pencil with G = I).
+VectorXd TopEigenvector(const MatrixXd& M) {
+  const auto identity = [](const VectorXd& v) { return v; };
+  return TopGeneralizedEigenvector([&M](const VectorXd& v) { return VectorXd(M * (M.transpose() * v)); }, identity,
+                                   identity, M.rows(), VectorXd());
+}
+
+// T v for the block lower-triangular Toeplitz map T of x+ = A x + B v,
+// y = C x + D v (x_0 = 0) on k samples, by stepping the system: O(k n^2), no
+// k x k matrix, no allocation per sample.
+VectorXd StepToeplitz(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D, int k,
+                      const VectorXd& v) {
+  const Eigen::Index n = A.rows(), p = B.cols(), r = C.rows();
+  VectorXd y(k * r), x = VectorXd::Zero(n), xn(n);
+  for (Eigen::Index t = 0; t < k; ++t) {
+    const auto vt = v.segment(t * p, p);
+    auto yt = y.segment(t * r, r);
+    yt.noalias() = C * x;
+    yt.noalias() += D * vt;
+    xn.noalias() = A * x;
+    xn.noalias() += B * vt;
+    x = xn;  // same size: no allocation
+  }
+  return y;
+}
+
+// T^T y for the same map, by stepping the adjoint backwards:
+// (T^T y)_t = D^T y_t + B^T mu_t, mu_t = sum over l > t of (A^T)^(l-t-1) C^T y_l.
+VectorXd StepToeplitzAdjoint(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D, int k,
+                             const VectorXd& y) {
+  const Eigen::Index n = A.rows(), p = B.cols(), r = C.rows();
+  VectorXd v(k * p), mu = VectorXd::Zero(n), mn(n);
+  for (Eigen::Index t = k - 1; t >= 0; --t) {
+    const auto yt = y.segment(t * r, r);
+    auto vt = v.segment(t * p, p);
+    vt.noalias() = D.transpose() * yt;
+    vt.noalias() += B.transpose() * mu;
+    mn.noalias() = A.transpose() * mu;
+    mn.noalias() += C.transpose() * yt;
+    mu = mn;
+  }
+  return v;
 }
 
 // (I + Tg^T Tg)^-1 for the Toeplitz map Tg of the system x+ = A x + B v,
@@ -179,28 +185,7 @@ class GramSolver {
   }
   /// (I + Tg^T Tg) v: Tg by stepping the system, Tg^T by stepping its adjoint backwards.
   VectorXd Apply(const VectorXd& v) const {
-    const Eigen::Index n = A_.rows(), r = C_.rows();
-    VectorXd g(static_cast<Eigen::Index>(k_) * r), x = VectorXd::Zero(n), xn(n), out(v.size()), mu = VectorXd::Zero(n);
-    for (int t = 0; t < k_; ++t) {
-      const auto vt = v.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      auto gt = g.segment(static_cast<Eigen::Index>(t) * r, r);
-      gt.noalias() = C_ * x;
-      gt.noalias() += D_ * vt;
-      xn.noalias() = A_ * x;
-      xn.noalias() += B_ * vt;
-      x = xn;  // same size: no allocation
-    }
-    for (int t = k_ - 1; t >= 0; --t) {  // mu_t = sum over l > t of (A^T)^(l-t-1) C^T g_l
-      const auto gt = g.segment(static_cast<Eigen::Index>(t) * r, r);
-      auto ot = out.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      ot = v.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      ot.noalias() += D_.transpose() * gt;
-      ot.noalias() += B_.transpose() * mu;
-      xn.noalias() = A_.transpose() * mu;
-      xn.noalias() += C_.transpose() * gt;
-      mu = xn;
-    }
-    return out;
+    return v + StepToeplitzAdjoint(A_, B_, C_, D_, k_, StepToeplitz(A_, B_, C_, D_, k_, v));
   }
 
  private:
@@ -304,35 +289,9 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
     if (!(h.norm() <= kZeroDynamicsGrowth * g0)) return {};
   const Eigen::Index n = static_cast<Eigen::Index>(k) * p;
   const GramSolver gram(Az, Bz, Cg, Dg, k);
-  // Th v by stepping the zero-dynamics system, Th^T y by stepping its adjoint
-  // backwards (O(k n^2) each, no k x k matrix).
-  auto th = [&](const VectorXd& v) {
-    VectorXd z(static_cast<Eigen::Index>(k) * nz), x = VectorXd::Zero(Az.rows()), xn(Az.rows());
-    for (int i = 0; i < k; ++i) {
-      const auto vi = v.segment(static_cast<Eigen::Index>(i) * p, p);
-      auto zi = z.segment(static_cast<Eigen::Index>(i) * nz, nz);
-      zi.noalias() = Cq * x;
-      zi.noalias() += Dq * vi;
-      xn.noalias() = Az * x;
-      xn.noalias() += Bz * vi;
-      x = xn;  // same size: no allocation
-    }
-    return z;
-  };
-  auto th_adjoint = [&](const VectorXd& z) {
-    // mu_i = sum over l > i of (Az^T)^(l-i-1) Cq^T z_l
-    VectorXd v(n), mu = VectorXd::Zero(Az.rows()), mn(Az.rows());
-    for (int i = k - 1; i >= 0; --i) {
-      const auto zi = z.segment(static_cast<Eigen::Index>(i) * nz, nz);
-      auto vi = v.segment(static_cast<Eigen::Index>(i) * p, p);
-      vi.noalias() = Dq.transpose() * zi;
-      vi.noalias() += Bz.transpose() * mu;
-      mn.noalias() = Az.transpose() * mu;
-      mn.noalias() += Cq.transpose() * zi;
-      mu = mn;
-    }
-    return v;
-  };
+  // Th v by stepping the zero-dynamics system, Th^T y by stepping its adjoint.
+  auto th = [&](const VectorXd& v) { return StepToeplitz(Az, Bz, Cq, Dq, k, v); };
+  auto th_adjoint = [&](const VectorXd& z) { return StepToeplitzAdjoint(Az, Bz, Cq, Dq, k, z); };
   VectorXd v0;
   if (start && start->cols() == nw && start->rows() <= k && start->rows() > 0) {
     // v of the previous certificate at the window's end
@@ -348,14 +307,12 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
     *why = "z does not respond to any zero-output disturbance on the horizon";
     return {};
   }
-  // w_j = Tg v, by stepping the zero-dynamics system
+  const VectorXd wj = StepToeplitz(Az, Bz, Cg, Dg, k, v);  // the pivot channel, Tg v
   VectorXd g(static_cast<Eigen::Index>(k) * nw);
-  VectorXd x = VectorXd::Zero(Az.rows());
   for (int i = 0; i < k; ++i) {
-    const VectorXd vi = v.segment(static_cast<Eigen::Index>(i) * p, p);
-    g[static_cast<Eigen::Index>(i) * nw + j] = (Cg * x + Dg * vi)(0);
-    x = Az * x + Bz * vi;
-    for (int c = 0; c < p; ++c) g[static_cast<Eigen::Index>(i) * nw + free[c]] = vi[c];
+    g[static_cast<Eigen::Index>(i) * nw + j] = wj[i];
+    for (int c = 0; c < p; ++c)
+      g[static_cast<Eigen::Index>(i) * nw + free[c]] = v[static_cast<Eigen::Index>(i) * p + c];
   }
   return g / g.norm();
 }
