@@ -33,10 +33,10 @@ PathOutcome RunBarrierPath(const SdpProblem& orig, const SdpProblem& p, BarrierO
   // function at ever smaller mu.
   const bool feasibility = p.c.isZero();
   int stalled = 0;
-  // A centering at mu. The analytic center (c = 0) is one damped Newton
-  // iteration away from Ipopt's (the same barrier), at the cost of one Cholesky
-  // of H per iteration instead of Ipopt's factorization and line search; Ipopt
-  // takes over where it does not center in kNewtonCenteringIterations.
+  // A centering at mu. The analytic center (c = 0) is the minimizer of the
+  // same barrier whichever method finds it: damped Newton costs one Cholesky
+  // of H per iteration instead of Ipopt's factorization and line search, and
+  // Ipopt takes over where it does not center in kNewtonCenteringIterations.
   auto center = [&](const Eigen::VectorXd& from, double delta) {
     if (feasibility) {
       const NewtonCentering nc = CenterByNewton(oracle, p.c, mu, from, delta,

@@ -93,33 +93,29 @@ MatrixXd Unscaled(const NtBlock& s, const MatrixXd& E) {
   return 0.5 * (u + u.transpose());
 }
 
-// Largest alpha with D + alpha A positive semidefinite (infinity if all alpha).
-double MaxStep(const NtBlock& s, const MatrixXd& A) {
-  const VectorXd r = s.d.cwiseInverse().cwiseSqrt();
+// min(cap, the largest alpha with D + alpha A positive semidefinite), with
+// cap = infinity allowed. Dense blocks: on Ts = D^-1/2 A D^-1/2 (symmetrized),
+// where the step reaches cap a Cholesky factor of I + cap Ts settles it (a
+// quarter of the flops of the tridiagonalization an eigenvalue needs; near
+// the optimum most steps do), else the step is -1 / lambda_min(Ts).
+double MaxStepUpTo(const NtBlock& s, const MatrixXd& A, double cap) {
   double lmin;
   if (s.diagonal) {
     lmin = (A.array() / s.d.array()).minCoeff();
   } else {
+    const VectorXd r = s.d.cwiseInverse().cwiseSqrt();
     const MatrixXd T = r.asDiagonal() * A * r.asDiagonal();
     const MatrixXd Ts = 0.5 * (T + T.transpose());
+    if (std::isfinite(cap) && cap > 0) {
+      MatrixXd I_cap = cap * Ts;
+      I_cap.diagonal().array() += 1.0;
+      if (Eigen::LLT<MatrixXd>(I_cap).info() == Eigen::Success) return cap;
+    }
     lmin = SmallestEigenvalue(Ts);
     if (!std::isfinite(lmin))
       lmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(Ts, Eigen::EigenvaluesOnly).eigenvalues()(0);
   }
-  return lmin < 0 ? -1.0 / lmin : std::numeric_limits<double>::infinity();
-}
-
-// min(cap, MaxStep(s, A)). Where the step reaches cap, a Cholesky factor of
-// I + cap D^-1/2 A D^-1/2 settles it (a quarter of the flops of the
-// tridiagonalization an eigenvalue needs); near the optimum most steps do.
-double MaxStepUpTo(const NtBlock& s, const MatrixXd& A, double cap) {
-  if (!s.diagonal && std::isfinite(cap) && cap > 0) {
-    const VectorXd r = s.d.cwiseInverse().cwiseSqrt();
-    MatrixXd T = (0.5 * cap) * (r.asDiagonal() * (A + A.transpose()) * r.asDiagonal());
-    T.diagonal().array() += 1.0;
-    if (Eigen::LLT<MatrixXd>(T).info() == Eigen::Success) return cap;
-  }
-  return std::min(cap, MaxStep(s, A));
+  return std::min(cap, lmin < 0 ? -1.0 / lmin : std::numeric_limits<double>::infinity());
 }
 
 // The Schur complement M, Jacobi-scaled and factored once per iteration (LAPACK's
