@@ -1,6 +1,7 @@
 #include "lmi/lmi_model.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -239,7 +240,33 @@ struct Trip {
   int i, j;
   double v;
   bool lower = false;  // came from below the diagonal (set when folding)
+  // (var, i, j) in one integer, ordered as the tuple is, where var < 2^22 and
+  // i, j < 2^21 (kPackedKey checks that).
+  std::uint64_t Key() const {
+    return (static_cast<std::uint64_t>(var) << 42) | (static_cast<std::uint64_t>(i) << 21) | static_cast<std::uint64_t>(j);
+  }
 };
+
+// How many triplets Expand appends for e (its storage is reserved once).
+size_t ExpandedSize(const Expr& e) {
+  auto nnz = [](const auto& v) { return static_cast<size_t>((v.array() != 0.0).count()); };
+  size_t n = 0;
+  for (const auto& t : e.terms()) {
+    const Variable& v = t.var;
+    std::vector<size_t> lc(t.L.cols()), rr(t.R.rows());
+    for (Eigen::Index a = 0; a < t.L.cols(); ++a) lc[a] = nnz(t.L.col(a));
+    for (Eigen::Index b = 0; b < t.R.rows(); ++b) rr[b] = nnz(t.R.row(b));
+    if (v.symmetric) {
+      for (int p = 0; p < v.rows; ++p)
+        for (int q = p; q < v.rows; ++q) n += lc[p] * rr[q] + (p != q ? lc[q] * rr[p] : 0);
+    } else {
+      for (int p = 0; p < v.rows; ++p)
+        for (int q = 0; q < v.cols; ++q) n += t.transposed ? lc[q] * rr[p] : lc[p] * rr[q];
+    }
+  }
+  for (const auto& s : e.scalar_terms()) n += nnz(s.M);
+  return n;
+}
 
 // Appends the coefficient matrices of every scalar of `e` (in its own
 // coordinates) as triplets; the constant is returned separately.
@@ -356,10 +383,22 @@ SdpProblem LmiProblem::ToSdp() const {
     if (lmis_[k].e.rows() == 1) diag_index[k] = next_diag++;
 
   p.structure.assign(p.block_sizes.size(), BlockStructure{});
+  struct Acc {
+    int var, i, j;
+    double up = 0, lo = 0;
+  };
+  std::vector<Trip> trips;  // one LMI's at a time (the storage is reused)
+  std::vector<Acc> acc;
+  size_t most = 0;
+  int rows = 0;
+  for (const auto& l : lmis_) most = std::max(most, ExpandedSize(l.e)), rows = std::max(rows, static_cast<int>(l.e.rows()));
+  const bool packed = num_scalars_ < (1 << 22) && rows < (1 << 21);  // Trip::Key orders as (var, i, j)
+  trips.reserve(most);
   for (size_t k = 0; k < lmis_.size(); ++k) {
     const Expr& e = lmis_[k].e;
     if (dense_block[k] >= 0) p.structure[dense_block[k]] = Structure(e);
-    std::vector<Trip> trips;
+    trips.clear();
+    acc.clear();
     Expand(e, trips);
     const MatrixXd& C = e.constant();
     const double scale = std::max(1.0, C.cwiseAbs().maxCoeff());
@@ -371,13 +410,9 @@ SdpProblem LmiProblem::ToSdp() const {
         t.lower = true;
       }
     }
-    std::sort(trips.begin(), trips.end(),
-              [](const Trip& a, const Trip& b) { return std::tie(a.var, a.i, a.j) < std::tie(b.var, b.i, b.j); });
-    struct Acc {
-      int var, i, j;
-      double up = 0, lo = 0;
-    };
-    std::vector<Acc> acc;
+    std::sort(trips.begin(), trips.end(), [packed](const Trip& a, const Trip& b) {
+      return packed ? a.Key() < b.Key() : std::tie(a.var, a.i, a.j) < std::tie(b.var, b.i, b.j);
+    });
     for (const auto& t : trips) {
       if (acc.empty() || acc.back().var != t.var || acc.back().i != t.i || acc.back().j != t.j)
         acc.push_back({t.var, t.i, t.j});

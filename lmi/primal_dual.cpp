@@ -230,6 +230,7 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
   MatrixXd M;
   SchurSolver schur;
   int since_progress = 0, short_steps = 0;
+  PrimalDualBestPair best_pair;  // what stop_at sees of out.best_*
   double mu_ref = 0.0, infeasibility_ref = 0.0;  // the last values that counted as progress
   for (;;) {
     // The primal residual R = X(x) - S (zero once a primal step of 1 is taken).
@@ -252,6 +253,13 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     out.final_x = x;
     out.final_X = S;
     out.final_Z = Z;
+    // The caller's pause comes before the iterate's Newton system: the phase
+    // that goes on from here forms it (in the caller's new coordinates).
+    if (primal_feasible && s.stop_at && s.stop_at(x, best_pair)) {
+      out.stop = "stopped by the caller";
+      out.paused = true;
+      break;
+    }
     bool progress = false;
     if (out.iterations == 0) mu_ref = mu, infeasibility_ref = std::numeric_limits<double>::infinity();
     bool scaled = true;
@@ -295,6 +303,7 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
         if (merit < out.best_merit) {
           if (merit < kProgressFactor * out.best_merit) progress = true;
           out.best_merit = merit;
+          best_pair = {true, merit, pobj, dobj};
           out.best_x = x;
           out.best_Z = Zc;
           out.has_pair = true;
@@ -328,11 +337,6 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     }
     if (out.iterations >= s.max_iterations) {
       out.stop = "iteration limit";
-      break;
-    }
-    if (primal_feasible && s.stop_at && s.stop_at(x)) {
-      out.stop = "stopped by the caller";
-      out.paused = true;
       break;
     }
     if (s.remaining && s.remaining() <= 0) {

@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "lmi/barrier_oracle.h"
+#include "lmi/sdp_options.h"
 #include "lmi/sdp_problem.h"
 #include "lmi/sdp_trace.h"
 
@@ -27,9 +28,11 @@ struct PrimalDualSettings {
   /// Seconds left for this phase (the solve's time limit minus what is spent).
   std::function<double()> remaining;
   const SdpTrace* trace = nullptr;  ///< verbose lines (none when null)
-  /// Called with every iterate whose X(x) is positive definite; true ends the
-  /// phase there (stop "stopped by the caller").
-  std::function<bool(const Eigen::VectorXd&)> stop_at;
+  /// Called with every iterate x whose X(x) is positive definite, before its
+  /// Newton system is formed, and the best certified pair so far (gap: its
+  /// merit; x itself is not yet certified); true ends the phase there (stop
+  /// "stopped by the caller").
+  std::function<bool(const Eigen::VectorXd& x, const PrimalDualBestPair& best)> stop_at;
 };
 
 struct PrimalDualOutcome {

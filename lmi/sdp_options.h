@@ -28,6 +28,15 @@ enum class SdpAlgorithm { kPrimalDual, kBarrierPredictor, kBarrierLongStep };
 /// "primal-dual", "barrier-predictor", "barrier-long-step".
 std::string ToString(SdpAlgorithm a);
 
+/// The best certified pair of a primal-dual phase so far, as
+/// SdpSolverOptions::primal_dual_stop sees it: the values a result ended there
+/// reports (SdpResult::gap, primal_objective, dual_objective).
+struct PrimalDualBestPair {
+  bool has_pair = false;
+  double gap = std::numeric_limits<double>::infinity();
+  double primal_objective = 0.0, dual_objective = 0.0;
+};
+
 /// SdpSolverOptions::variable_bound for "no box block".
 inline constexpr double kNoVariableBound = std::numeric_limits<double>::infinity();
 
@@ -64,10 +73,13 @@ struct SdpSolverOptions {
   /// as "feasible"), with SdpResult::iterate to continue from. The phase needs
   /// a strictly feasible start for that (x0, else status "failed").
   bool primal_dual_fallback = true;
-  /// kPrimalDual: called with every iterate x whose X(x) is positive definite
-  /// (before its step); true ends the phase there, as its iteration limit would
+  /// kPrimalDual: called with every iterate x whose X(x) is positive definite,
+  /// before its Newton system is formed (a pause costs no Schur complement),
+  /// and the phase's best certified pair so far (x itself is not yet
+  /// certified: a phase continued from x certifies it in its first
+  /// iteration); true ends the phase there, as its iteration limit would
   /// (Ipopt's intermediate callback). Empty: never.
-  std::function<bool(const Eigen::VectorXd& x)> primal_dual_stop;
+  std::function<bool(const Eigen::VectorXd& x, const PrimalDualBestPair& best)> primal_dual_stop;
   /// >= 0: stop after this many phase-II stages (0: return the strictly
   /// feasible point of phase I, status "not run"); -1: no limit. The result's
   /// next_mu is where the path would go on.

@@ -201,22 +201,44 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
         }
       }
     }
-    const bool last = k == kMaxPrimalDualPieces || !mapped_ok || (r.has_pair && r.gap < kRecoordinateGap);
+    bool last = k == kMaxPrimalDualPieces || !mapped_ok || (r.has_pair && r.gap < kRecoordinateGap);
     lmi::SdpSolverOptions so1 = piece_options();
-    if (!last) {
-      // On until P's conditioning in these coordinates passes kRecoordinateCond
-      // (estimated from its Cholesky factor's diagonal).
-      so1.primal_dual_stop = [&L](const Eigen::VectorXd& x) {
-        Eigen::LLT<MatrixXd> f(L.problem.Value(L.P, x));
-        if (f.info() != Eigen::Success) return true;
-        const Eigen::VectorXd d = f.matrixLLT().diagonal().cwiseAbs();
-        const double ratio = d.maxCoeff() / d.minCoeff();
-        return ratio * ratio > kRecoordinateCond;
-      };
-    }
-    if (last) last_start = it.x, before_last = r;
+    // A piece pauses before the paused iterate is certified, so a later
+    // piece's start (the pause point before, strictly feasible) is certified
+    // by its first iteration and the rule's second call sees that pair
+    // (start_pair): where its gap is below kRecoordinateGap the piece is the
+    // last, as if the pause had certified it. Until then, and in every piece
+    // but the last, the rule pauses once P's conditioning in these coordinates
+    // passes kRecoordinateCond (estimated from its Cholesky factor's diagonal).
+    lmi::PrimalDualBestPair start_pair;
+    so1.primal_dual_stop = [&L, &last, &start_pair, calls = 0, later = k > 0](const Eigen::VectorXd& x,
+                                                                             const lmi::PrimalDualBestPair& best) mutable {
+      if (later && ++calls == 2) {
+        start_pair = best;
+        last = last || best.gap < kRecoordinateGap;
+      }
+      if (last) return false;
+      Eigen::LLT<MatrixXd> f(L.problem.Value(L.P, x));
+      if (f.info() != Eigen::Success) return true;
+      const Eigen::VectorXd d = f.matrixLLT().diagonal().cwiseAbs();
+      const double ratio = d.maxCoeff() / d.minCoeff();
+      return ratio * ratio > kRecoordinateCond;
+    };
+    const Eigen::VectorXd start_x = it.x;
+    const lmi::SdpResult before = r;
     r = solver.Solve(sdp, so1, it);
     AddSolveCounts(&total, r);
+    if (last) {
+      // The best pair up to this piece's start, its start included.
+      last_start = start_x;
+      before_last = before;
+      if (start_pair.has_pair && (!before.has_pair || start_pair.gap < before.gap)) {
+        before_last.has_pair = true;
+        before_last.gap = start_pair.gap;
+        before_last.primal_objective = start_pair.primal_objective;
+        before_last.dual_objective = start_pair.dual_objective;
+      }
+    }
     // The path goes on from a pause (the piece's stop rule); any other end of
     // the phase (its gap reached, or its own stop rules) ends it.
     path_ended = last || !r.primal_dual_paused;

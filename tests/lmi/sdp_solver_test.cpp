@@ -338,7 +338,7 @@ TEST(SdpSolver, PrimalDualPhaseContinuesFromItsIterate) {
     SdpResult r;
     for (; pieces < 50; ++pieces) {
       int seen = 0;  // pause at the third strictly feasible iterate of each piece
-      o.primal_dual_stop = [&seen](const Eigen::VectorXd&) { return ++seen == 3; };
+      o.primal_dual_stop = [&seen](const Eigen::VectorXd&, const PrimalDualBestPair&) { return ++seen == 3; };
       r = kSolver.Solve(p, o, it);
       total += r.iterations;
       if (!r.primal_dual_paused) break;
@@ -353,6 +353,35 @@ TEST(SdpSolver, PrimalDualPhaseContinuesFromItsIterate) {
     EXPECT_NEAR(r.primal_objective, whole.primal_objective, 1e-10 * (1 + std::abs(whole.primal_objective))) << name;
     EXPECT_NEAR(r.dual_objective, whole.dual_objective, 1e-10 * (1 + std::abs(whole.dual_objective))) << name;
   }
+}
+
+// The pause rule sees the phase's best certified pair so far: none (gap
+// infinity) before the first, its gap never rising, and at the pause the pair
+// the paused result reports (the paused iterate itself is not certified).
+TEST(SdpSolver, PrimalDualStopSeesTheBestCertifiedGap) {
+  const SdpProblem p = testing::SdplibProblem("control1");
+  SdpSolverOptions o;
+  o.variable_bound = kNoVariableBound;
+  o.primal_dual_fallback = false;
+  std::vector<double> seen;
+  PrimalDualBestPair last;
+  o.primal_dual_stop = [&seen, &last](const Eigen::VectorXd&, const PrimalDualBestPair& best) {
+    EXPECT_EQ(best.has_pair, std::isfinite(best.gap));
+    seen.push_back(best.gap);
+    last = best;
+    return best.gap < 1e-4;
+  };
+  const SdpResult r = kSolver.Solve(p, o);
+  ASSERT_TRUE(r.primal_dual_paused) << r.message;
+  ASSERT_GE(seen.size(), 3u);
+  EXPECT_TRUE(std::isinf(seen.front()));
+  for (size_t k = 1; k < seen.size(); ++k) EXPECT_LE(seen[k], seen[k - 1]) << k;
+  ASSERT_TRUE(r.has_pair) << r.message;
+  EXPECT_EQ(r.gap, seen.back());
+  EXPECT_EQ(r.primal_objective, last.primal_objective);
+  EXPECT_EQ(r.dual_objective, last.dual_objective);
+  EXPECT_LT(r.gap, 1e-4);
+  EXPECT_GE(seen[seen.size() - 2], 1e-4);
 }
 
 // Without the fallback a phase cut short reports its own result: the best

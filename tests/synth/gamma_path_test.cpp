@@ -70,7 +70,7 @@ TEST(GammaPath, MappedIterateIsTheSamePoint) {
   o.primal_dual_fallback = false;
   o.variable_bound = lmi::kNoVariableBound;
   int seen = 0;  // a point well into the path: the 8th strictly feasible iterate
-  o.primal_dual_stop = [&seen](const VectorXd&) { return ++seen == 8; };
+  o.primal_dual_stop = [&seen](const VectorXd&, const lmi::PrimalDualBestPair&) { return ++seen == 8; };
   const lmi::SdpResult r = lmi::IpoptSdpSolver().Solve(sdp, o);
   ASSERT_TRUE(r.primal_dual_paused) << r.message;
   const lmi::SdpIterate& it = r.iterate;
