@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "lmi/dense_lapack.h"
 
@@ -43,6 +45,63 @@ NewtonInfo Newton(BarrierOracle& o, const Eigen::VectorXd& c, double mu) {
   return n;
 }
 
+namespace {
+
+// The minimizer over t of f(x + t dx) = t c.dx / mu - sum_b log det(X_b + t dX_b)
+// (the centering function along the Newton direction), from the eigenvalues
+// lambda of X_b^-1/2 dX_b X_b^-1/2: f'(t) = c.dx / mu - sum lambda / (1 + t lambda),
+// increasing in t; safeguarded Newton on f' over [0, t_max). 0 when the
+// eigenvalues are not at hand or f does not decrease along dx.
+constexpr int kLineSearchIterations = 50;
+constexpr double kLineSearchTol = 1e-10;  // relative change of t that ends the scalar Newton iteration
+double ExactStep(const BarrierOracle& o, const Eigen::VectorXd& c, double mu, const Eigen::VectorXd& dx) {
+  const SdpProblem& p = o.problem();
+  const BlockMatrix dX = LinearPart(p, dx);
+  std::vector<double> lam;
+  for (int b = 0; b < p.num_blocks(); ++b) {
+    const Eigen::MatrixXd& X = o.X()[b];
+    if (p.IsDiagonal(b)) {
+      for (Eigen::Index i = 0; i < X.rows(); ++i) lam.push_back(dX[b](i, 0) / X(i, 0));
+      continue;
+    }
+    const Eigen::LLT<Eigen::MatrixXd> L(X);
+    if (L.info() != Eigen::Success) return 0.0;
+    Eigen::MatrixXd T = L.matrixL().solve(dX[b]);
+    T = L.matrixL().solve(T.transpose().eval());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (T + T.transpose()), Eigen::EigenvaluesOnly);
+    if (es.info() != Eigen::Success) return 0.0;
+    for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) lam.push_back(es.eigenvalues()(i));
+  }
+  const double s = c.dot(dx) / mu;
+  double lmin = 0.0;
+  for (double l : lam) lmin = std::min(lmin, l);
+  const double tmax = lmin < 0.0 ? -1.0 / lmin : std::numeric_limits<double>::infinity();
+  auto d1 = [&](double t) {
+    double v = s;
+    for (double l : lam) v -= l / (1.0 + t * l);
+    return v;
+  };
+  auto d2 = [&](double t) {
+    double v = 0.0;
+    for (double l : lam) v += (l / (1.0 + t * l)) * (l / (1.0 + t * l));
+    return v;
+  };
+  if (!(d1(0.0) < 0.0) || !std::isfinite(tmax)) return 0.0;  // no descent, or no boundary along dx
+  double lo = 0.0, hi = tmax, t = std::min(1.0, 0.5 * tmax);
+  for (int k = 0; k < kLineSearchIterations; ++k) {
+    const double g = d1(t);
+    (g < 0.0 ? lo : hi) = t;
+    double tn = t - g / d2(t);
+    if (!(tn > lo && tn < hi)) tn = 0.5 * (lo + hi);
+    const bool done = std::abs(tn - t) <= kLineSearchTol * t;
+    t = tn;
+    if (done) break;
+  }
+  return t;
+}
+
+}  // namespace
+
 NewtonCentering CenterByNewton(BarrierOracle& o, const Eigen::VectorXd& c, double mu, const Eigen::VectorXd& x0,
                                double delta_stop, int max_iterations, double divergence_bound) {
   // Halvings of a step that rounding takes out of the cone (the damped step
@@ -56,11 +115,30 @@ NewtonCentering CenterByNewton(BarrierOracle& o, const Eigen::VectorXd& c, doubl
     if (!ni.ok) return out;
     out.delta = ni.delta;
     if (ni.delta <= delta_stop) {
+      // One full step more: the decrement falls to about delta^2, so the
+      // point is pinned to the center well inside delta_stop along the
+      // barrier's flat directions (where delta_stop alone leaves it to where
+      // the iteration came from). Kept where rounding lets the decrement fall.
+      const Eigen::VectorXd xn = out.x + ni.dx;
+      bool kept = false;
+      if (o.Evaluate(xn)) {
+        const NewtonInfo n2 = Newton(o, c, mu);
+        if (n2.ok && n2.delta < ni.delta) {
+          out.x = xn;
+          out.delta = n2.delta;
+          ++out.iterations;
+          kept = true;
+        }
+      }
+      if (!kept) o.Evaluate(out.x);
       out.centered = true;
       return out;
     }
     if (out.iterations >= max_iterations) return out;
     double t = ni.delta > kDampedNewtonDelta ? 1.0 / (1.0 + ni.delta) : 1.0;
+    // Damped: the exact minimizer along dx where it is longer (it decreases
+    // the function at least as much as the damped step does).
+    if (ni.delta > kDampedNewtonDelta) t = std::max(t, ExactStep(o, c, mu, ni.dx));
     bool moved = false;
     for (int h = 0; h < kMaxHalvings && !moved; ++h, t *= 0.5) {
       const Eigen::VectorXd xn = out.x + t * ni.dx;

@@ -31,9 +31,13 @@ NewtonInfo Newton(BarrierOracle& o, const Eigen::VectorXd& c, double mu);
 
 /// Damped Newton centering of c^T x / mu - log det X (self-concordant: the
 /// step 1 / (1 + delta) keeps X positive definite and decreases the function
-/// while delta > kDampedNewtonDelta; below it full steps converge
-/// quadratically), from a strictly feasible x0 until the Newton decrement is at
-/// most delta_stop. Not centered (centered = false) after max_iterations, when
+/// while delta > kDampedNewtonDelta, and the exact minimizer along the Newton
+/// direction, found from the blocks' eigenvalues of X^-1/2 dX X^-1/2, is taken
+/// where it is longer; below it full steps converge quadratically), from a
+/// strictly feasible x0 until the Newton decrement is at most delta_stop, and
+/// then one full step more where it lowers the decrement (the point ends at
+/// about delta_stop^2, pinned along the barrier's flat directions). Not
+/// centered (centered = false) after max_iterations, when
 /// |x| passes divergence_bound (no center: the set is unbounded along c = 0
 /// directions) or when the Hessian solve fails; x is then the last iterate.
 /// The oracle is left at x.

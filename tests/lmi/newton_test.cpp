@@ -49,6 +49,38 @@ TEST(CenterByNewton, ReachesTheAnalyticCenterFromFarAway) {
   EXPECT_NEAR(r.x[1], 1.5, 1e-7);
 }
 
+// On an interval the Newton direction points at the center, so the exact
+// minimizer along it (the damped phase's step) is the center itself: one
+// step where Nesterov's damped 1 / (1 + delta) creeps away from the face by
+// about 1.5x per step (about 30 steps from 1e-6).
+TEST(CenterByNewton, TakesTheExactMinimizerAlongTheNewtonDirection) {
+  SdpProblem p;  // {x : 0 <= x <= 1}, center 1/2
+  p.block_sizes = {-2};
+  p.c = Eigen::VectorXd::Zero(1);
+  p.F = {{{0, 1, 1, -1.0}}, {{0, 0, 0, 1.0}, {0, 1, 1, -1.0}}};
+  p.Validate();
+  internal::BarrierOracle o(p);
+  const internal::NewtonCentering nc =
+      internal::CenterByNewton(o, p.c, 1.0, Eigen::VectorXd::Constant(1, 1e-6), 1e-8, 100, 1e6);
+  ASSERT_TRUE(nc.centered);
+  EXPECT_NEAR(nc.x[0], 0.5, 1e-12);
+  EXPECT_LE(nc.iterations, 3);
+}
+
+// Once the decrement is within delta_stop, one full step more: the point ends
+// at about delta_stop^2 (quadratic convergence), not anywhere within delta_stop.
+TEST(CenterByNewton, EndsWellInsideItsTolerance) {
+  const SdpProblem p = DiskAndInterval();
+  internal::BarrierOracle o(p);
+  Eigen::VectorXd x0(2);
+  x0 << 0.3, 1.0;
+  const internal::NewtonCentering nc = internal::CenterByNewton(o, p.c, 1.0, x0, 1e-2, 100, 1e6);
+  ASSERT_TRUE(nc.centered);
+  EXPECT_LE(nc.delta, 1e-4);
+  EXPECT_NEAR(nc.x[0], 0.0, 1e-4);
+  EXPECT_NEAR(nc.x[1], 1.5, 1e-4);
+}
+
 TEST(CenterByNewton, ReportsNoCenterOnAnUnboundedSetOrAtTheIterationLimit) {
   // {x : x >= 0}: -log x has no minimizer; each Newton step doubles x.
   SdpProblem p;
