@@ -241,7 +241,7 @@ struct Trip {
   double v;
   bool lower = false;  // came from below the diagonal (set when folding)
   // (var, i, j) in one integer, ordered as the tuple is, where var < 2^22 and
-  // i, j < 2^21 (kPackedKey checks that).
+  // i, j < 2^21 (ToSdp checks that before it sorts by the key).
   std::uint64_t Key() const {
     return (static_cast<std::uint64_t>(var) << 42) | (static_cast<std::uint64_t>(i) << 21) | static_cast<std::uint64_t>(j);
   }

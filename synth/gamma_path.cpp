@@ -165,8 +165,8 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
   lmi::SdpIterate it;
   bool path_ended = false;
   bool mapped_ok = true;  // false: the last change of coordinates was refused (the rest runs where it is)
-  Eigen::VectorXd last_start;  // where the last piece started, and the result before it
-  lmi::SdpResult before_last;
+  Eigen::VectorXd last_start;  // where the last piece started
+  lmi::PrimalDualBestPair before_last;  // the best certified pair up to the last piece's start
   // A piece: the primal-dual phase alone, without the solver's box (the LMI
   // bounds P, W and M itself), to the path's end gap, on what the budget has left.
   const double end_tol = std::min(so.gap_tol, kPathEndGapTol);
@@ -225,19 +225,13 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
       return ratio * ratio > kRecoordinateCond;
     };
     const Eigen::VectorXd start_x = it.x;
-    const lmi::SdpResult before = r;
+    const lmi::PrimalDualBestPair before{r.has_pair, r.gap, r.primal_objective, r.dual_objective};
     r = solver.Solve(sdp, so1, it);
     AddSolveCounts(&total, r);
     if (last) {
       // The best pair up to this piece's start, its start included.
       last_start = start_x;
-      before_last = before;
-      if (start_pair.has_pair && (!before.has_pair || start_pair.gap < before.gap)) {
-        before_last.has_pair = true;
-        before_last.gap = start_pair.gap;
-        before_last.primal_objective = start_pair.primal_objective;
-        before_last.dual_objective = start_pair.dual_objective;
-      }
+      before_last = start_pair.has_pair && (!before.has_pair || start_pair.gap < before.gap) ? start_pair : before;
     }
     // The path goes on from a pause (the piece's stop rule); any other end of
     // the phase (its gap reached, or its own stop rules) ends it.
