@@ -111,8 +111,9 @@ PathOutcome RunBarrierPath(const SdpProblem& orig, const SdpProblem& p, BarrierO
         out.certified = out.centered_feasible = true;
         out.centered_delta = ni.delta;
         // Center tightly once (the point is what the caller wants; delta < 1/2
-        // can leave it far along flat directions of an ill-conditioned barrier).
-        const Polished po = polish();
+        // can leave it far along flat directions of an ill-conditioned barrier),
+        // unless the stage already centered that tightly.
+        const Polished po = ni.delta > kPolishDelta ? polish() : Polished{};
         if (po.ok) {
           out.bestx = po.x;
           if (po.newton.ok) {
