@@ -46,6 +46,10 @@ constexpr int kShortStepsInARow = 3;
 // to the boundary the next Schur complement loses digits.
 constexpr double kMinStepFraction = 0.9;
 constexpr double kMaxStepFraction = 0.99;
+// The dual step's residual correction is kept while the dual step it allows is
+// at least this fraction of the uncorrected one (a shorter step costs more
+// than the residual it removes; docs/benchmarks.md).
+constexpr double kDualCorrectionKeep = 0.9;
 
 // The Nesterov-Todd scaling of one block: X = G^-T D G^-1, Z = G D G^T with D
 // diagonal, so that G^T X G = G^-1 Z G^-T = D and V = G G^T satisfies V X V = Z.
@@ -411,12 +415,33 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     const double full = 1.0 / fraction;
     double sp = full, sd = full;
     BlockMatrix dZ(nb);
+    std::vector<MatrixXd> tZ(nb);
     for (int b = 0; b < nb; ++b) {
       const MatrixXd tX = ScaledPrimal(nt[b], dX[b]);
-      const MatrixXd tZ = E[b] - tX;
+      tZ[b] = E[b] - tX;
       sp = MaxStepUpTo(nt[b], tX, sp);
-      sd = MaxStepUpTo(nt[b], tZ, sd);
-      dZ[b] = Unscaled(nt[b], tZ);
+      dZ[b] = Unscaled(nt[b], tZ[b]);
+    }
+    // The dual step's own equation A(dZ) = r_d, which makes the dual residual
+    // shrink by 1 - alpha_d: near the optimum the Schur complement's rounding
+    // leaves A(dZ) - r_d far above r_d, and the residual then grows with every
+    // step until the end stalls. One correction along V dX(w) V (scaled: G^T
+    // dX(w) G), M w = r_d - A(dZ), removes what M resolves. It is kept unless it
+    // shortens the dual step below kDualCorrectionKeep of the uncorrected
+    // step's (at the conditioning's floor w is rounding and would cut the step
+    // short); the uncorrected step, at most `full`, is needed only below that.
+    const BlockMatrix dW = LinearPart(p, schur.Solve(rd - ApplyAdjoint(p, dZ)));
+    std::vector<MatrixXd> tZc(nb);
+    double sdc = full;
+    for (int b = 0; b < nb; ++b) {
+      tZc[b] = tZ[b] + ScaledPrimal(nt[b], dW[b]);
+      sdc = MaxStepUpTo(nt[b], tZc[b], sdc);
+    }
+    if (sdc < kDualCorrectionKeep * full)
+      for (int b = 0; b < nb; ++b) sd = MaxStepUpTo(nt[b], tZ[b], sd);
+    if (sdc >= kDualCorrectionKeep * sd) {
+      sd = sdc;
+      for (int b = 0; b < nb; ++b) dZ[b] = Unscaled(nt[b], tZc[b]);
     }
     double alpha_p = sp >= full ? 1.0 : std::min(1.0, fraction * sp);
     double alpha_d = sd >= full ? 1.0 : std::min(1.0, fraction * sd);

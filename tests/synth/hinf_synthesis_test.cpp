@@ -242,6 +242,29 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
   }
 }
 
+// Two random specs (seed 777, the 23rd and 30th) whose gamma solve used to
+// stall at its end: the dual residual of the primal-dual iterates grew from
+// 3e-9 to 4e-7 in one step once the Schur complement's rounding left the dual
+// step's own equation A(dZ) = r_d unmet, the best pair stopped at a merit of
+// 1.2e-7, and the recentering and the barrier path took over 100 Newton
+// iterations (the 23rd ending "inaccurate"). With the dual step's residual
+// correction both end on the primal-dual path.
+TEST(HinfSynthesis, DualStepKeepsTheEndFromStalling) {
+  std::mt19937 rng(777);
+  for (int i = 0; i <= 29; ++i) {
+    const json doc = testing::RandomSpec(rng, 1 + i % 8);
+    if (i != 22 && i != 29) continue;
+    ASSERT_FALSE(doc.is_null());
+    const io::Spec spec = io::ParseSpec(doc);
+    const SynthesisResult r = SynthesizeDob(BuildGeneralizedPlant(spec.Models()), spec.synthesis);
+    ASSERT_TRUE(r.ok()) << i << ": " << r.message;
+    EXPECT_EQ(r.gamma_solve.status, lmi::SdpStatus::kOptimal) << i << ": " << r.gamma_solve.message;
+    EXPECT_LE(r.gamma_solve.iterations, 45) << i << ": " << r.gamma_solve.message;
+    EXPECT_LE(r.gamma_lower_bound.value(), r.gamma_min_lmi * (1 + 1e-9)) << i;
+    EXPECT_LE(r.gamma_min_lmi - r.gamma_lower_bound.value(), 1e-6 * r.gamma_min_lmi) << i;
+  }
+}
+
 TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
   const json doc = ExampleJson();
   const io::Spec spec = io::ParseSpec(doc);
