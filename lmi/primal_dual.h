@@ -70,9 +70,11 @@ bool PositiveDefinite(const SdpProblem& p, const BlockMatrix& A);
 /// Infeasible-start Nesterov-Todd steps with Mehrotra's corrector on
 ///   X(x) = sum x_i F_i - F_0 = X,  F_i . Z = c_i,  X Z = sigma mu I,
 /// for p = oracle.problem() (the Schur complement M_ij = tr(V F_i V F_j) is the
-/// oracle's assembly with the scaling V, V X V = Z). Wherever X(x) itself is
-/// positive definite, the dual residual is removed along V dX(u) V (M u = the
-/// residual) and the pair, if Z stays positive definite, is certified.
+/// oracle's assembly with the scaling V, V X V = Z; each dual step is corrected
+/// once along V dX(w) V so that A(dZ) = r_d holds to what M resolves). Wherever
+/// X(x) itself is positive definite, the dual residual is removed along
+/// V dX(u) V (M u = the residual) and the pair, if Z stays positive definite,
+/// is certified.
 /// orig is p without the solver's box block (the merit is measured on it).
 PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& orig, const PrimalDualStart& start,
                                 const PrimalDualSettings& s);
