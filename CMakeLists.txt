@@ -67,6 +67,7 @@ add_library(hinfdob_lmi STATIC
   lmi/sdpa_io.cpp
   lmi/barrier_oracle.cpp
   lmi/primal_dual.cpp
+  lmi/primal_dual_system.cpp
   lmi/newton.cpp
   lmi/dense_lapack.cpp
   lmi/ipopt_stage.cpp

@@ -10,6 +10,10 @@ void dsyevr_(const char* jobz, const char* range, const char* uplo, const int* n
              const double* vl, const double* vu, const int* il, const int* iu, const double* abstol, int* m, double* w,
              double* z, const int* ldz, int* isuppz, double* work, const int* lwork, int* iwork, const int* liwork,
              int* info);
+void dgeqrf_(const int* m, const int* n, double* a, const int* lda, double* tau, double* work, const int* lwork,
+             int* info);
+void dormqr_(const char* side, const char* trans, const int* m, const int* n, const int* k, const double* a,
+             const int* lda, const double* tau, double* c, const int* ldc, double* work, const int* lwork, int* info);
 }
 
 namespace hinfdob::lmi::internal {
@@ -27,6 +31,31 @@ Eigen::VectorXd CholeskySolve(const Eigen::MatrixXd& L, const Eigen::VectorXd& v
   T.solveInPlace(y);
   T.transpose().solveInPlace(y);
   return y;
+}
+
+bool QrInPlace(Eigen::MatrixXd& A, Eigen::VectorXd& tau) {
+  const int m = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
+  tau.resize(std::min(m, n));
+  if (m == 0 || n == 0) return true;
+  int info = 0, lwork = -1;
+  double query = 0.0;
+  dgeqrf_(&m, &n, A.data(), &m, tau.data(), &query, &lwork, &info);
+  lwork = std::max(1, static_cast<int>(query));
+  std::vector<double> work(static_cast<size_t>(lwork));
+  dgeqrf_(&m, &n, A.data(), &m, tau.data(), work.data(), &lwork, &info);
+  return info == 0;
+}
+
+void ApplyQ(const Eigen::MatrixXd& QR, const Eigen::VectorXd& tau, bool transpose, Eigen::VectorXd& v) {
+  const int m = static_cast<int>(QR.rows()), k = static_cast<int>(tau.size()), one = 1;
+  if (m == 0 || k == 0) return;
+  int info = 0, lwork = -1;
+  double query = 0.0;
+  const char* trans = transpose ? "T" : "N";
+  dormqr_("L", trans, &m, &one, &k, QR.data(), &m, tau.data(), v.data(), &m, &query, &lwork, &info);
+  lwork = std::max(1, static_cast<int>(query));
+  std::vector<double> work(static_cast<size_t>(lwork));
+  dormqr_("L", trans, &m, &one, &k, QR.data(), &m, tau.data(), v.data(), &m, work.data(), &lwork, &info);
 }
 
 double SmallestEigenvalue(const Eigen::MatrixXd& S) {

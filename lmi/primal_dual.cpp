@@ -4,8 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
-#include "lmi/dense_lapack.h"
+#include "lmi/primal_dual_system.h"
 
 namespace hinfdob::lmi::internal {
 
@@ -28,15 +29,6 @@ using Eigen::VectorXd;
 // down by kProgressFactor.
 constexpr int kNoProgressIterations = 3;
 constexpr double kProgressFactor = 0.9;
-// The Schur complement's Jacobi-scaled matrix (unit diagonal) gets this shift,
-// raised by 100x up to kMaxShift, when its Cholesky factorization fails
-// (linearly dependent F_i, as in SDPLIB's qap problems, make M singular near
-// the optimum). Iterative refinement against the unshifted M removes most of
-// the shift's effect on the step.
-constexpr double kFirstShift = 1e-14;
-// Diagonal entries of M below this times its largest are rounding (see SchurSolver::Factor).
-constexpr double kDiagonalFloor = 1e-16;
-constexpr double kMaxShift = 1e-6;
 // A step this short in both spaces, kShortStepsInARow times in a row, means the
 // iterate lost the neighbourhood of the central path.
 constexpr double kShortStep = 1e-3;
@@ -50,116 +42,34 @@ constexpr double kMaxStepFraction = 0.99;
 // at least this fraction of the uncorrected one (a shorter step costs more
 // than the residual it removes; docs/benchmarks.md).
 constexpr double kDualCorrectionKeep = 0.9;
+// The normal equations M dx = ... stop resolving the dual step when cond(M)
+// nears 1/eps: their dual step's equation A(dZ) = r_d then holds to less than
+// this fraction of |r_d| even after its correction, and the phase switches to
+// the least-squares form of the same Newton system (ScaledLeastSquares), whose
+// conditioning is sqrt(cond(M)). The fraction is the point where the dual
+// residual stops shrinking by 1 - alpha_d (docs/benchmarks.md).
+constexpr double kLeastSquaresSwitch = 1e-4;
+// A miss of the dual step's equation matters where it can spoil a certified
+// pair at the tolerance: through the dual residual, miss / (1 + |c|), or the
+// gap it leaves, |x| miss / (1 + |c^T x|) (SDPLIB's hinf problems: |x| ~ 1e6).
+// Below this fraction of gap_tol in both, the normal equations stay.
+constexpr double kMissThatMatters = 0.1;
+// Nor does a miss within this many times the rounding of A(Z) itself,
+// eps |(sum |F_i| |Z|)_i| entrywise: no form of the system meets the equation
+// closer.
+constexpr double kAdjointRounding = 1e3;
 
-// The Nesterov-Todd scaling of one block: X = G^-T D G^-1, Z = G D G^T with D
-// diagonal, so that G^T X G = G^-1 Z G^-T = D and V = G G^T satisfies V X V = Z.
-// Diagonal blocks: G = (Z/X)^(1/4) and D = sqrt(X Z) elementwise.
-struct NtBlock {
-  bool diagonal = false;
-  MatrixXd G;  // dense: n x n; diagonal: n x 1
-  VectorXd d;
-  MatrixXd V;  // G G^T (diagonal: G^2)
-};
-
-bool Scale(const MatrixXd& X, const MatrixXd& Z, bool diagonal, NtBlock* out) {
-  out->diagonal = diagonal;
-  if (diagonal) {
-    if ((X.array() <= 0).any() || (Z.array() <= 0).any()) return false;
-    out->V = (Z.array() / X.array()).sqrt().matrix();
-    out->G = out->V.array().sqrt().matrix();
-    out->d = (X.array() * Z.array()).sqrt().matrix();
-    return out->d.allFinite() && out->V.allFinite();
-  }
-  Eigen::LLT<MatrixXd> lx(X), lz(Z);
-  if (lx.info() != Eigen::Success || lz.info() != Eigen::Success) return false;
-  const MatrixXd Lz = lz.matrixL();
-  const MatrixXd K = Lz.transpose() * lx.matrixL();  // = U D W^T
-  // Eigen's SVD (Jacobi sweeps on small blocks) rather than LAPACK's faster
-  // dgesvd: with dgesvd's rounding the phase's best pair on SDPLIB's control3
-  // misses the DIMACS tolerance of "optimal" (docs/benchmarks.md).
-  Eigen::BDCSVD<MatrixXd> svd(K, Eigen::ComputeFullU);
-  out->d = svd.singularValues();
-  if (!(out->d.minCoeff() > 0) || !out->d.allFinite()) return false;
-  out->G = Lz * svd.matrixU() * out->d.cwiseInverse().cwiseSqrt().asDiagonal();
-  out->V = out->G * out->G.transpose();
-  return out->G.allFinite();
-}
-
-// G^T A G (the scaled primal direction).
-MatrixXd ScaledPrimal(const NtBlock& s, const MatrixXd& A) {
-  if (s.diagonal) return s.V.cwiseProduct(A);
-  return s.G.transpose() * A * s.G;
-}
-// G E G^T (back from the scaled dual space).
-MatrixXd Unscaled(const NtBlock& s, const MatrixXd& E) {
-  if (s.diagonal) return s.V.cwiseProduct(E);
-  MatrixXd u = s.G * E * s.G.transpose();
-  return 0.5 * (u + u.transpose());
-}
-
-// min(cap, the largest alpha with D + alpha A positive semidefinite), with
-// cap = infinity allowed. Dense blocks: on Ts = D^-1/2 A D^-1/2 (symmetrized),
-// where the step reaches cap a Cholesky factor of I + cap Ts settles it (a
-// quarter of the flops of the tridiagonalization an eigenvalue needs; near
-// the optimum most steps do), else the step is -1 / lambda_min(Ts).
-double MaxStepUpTo(const NtBlock& s, const MatrixXd& A, double cap) {
-  double lmin;
-  if (s.diagonal) {
-    lmin = (A.array() / s.d.array()).minCoeff();
-  } else {
-    const VectorXd r = s.d.cwiseInverse().cwiseSqrt();
-    const MatrixXd T = r.asDiagonal() * A * r.asDiagonal();
-    const MatrixXd Ts = 0.5 * (T + T.transpose());
-    if (std::isfinite(cap) && cap > 0) {
-      MatrixXd I_cap = cap * Ts;
-      I_cap.diagonal().array() += 1.0;
-      if (Eigen::LLT<MatrixXd>(I_cap).info() == Eigen::Success) return cap;
+// (sum_kl |F_i,kl| |Z_kl|)_i: what the rounding of A(Z) is relative to.
+VectorXd AbsoluteAdjoint(const SdpProblem& p, const BlockMatrix& Z) {
+  VectorXd a = VectorXd::Zero(p.num_vars());
+  for (int i = 1; i <= p.num_vars(); ++i)
+    for (const SdpEntry& e : p.F[i]) {
+      const bool diag = p.IsDiagonal(e.block);
+      const double z = diag ? Z[e.block](e.row, 0) : Z[e.block](e.row, e.col);
+      a[i - 1] += (e.row == e.col || diag ? 1.0 : 2.0) * std::abs(e.value * z);
     }
-    lmin = SmallestEigenvalue(Ts);
-    if (!std::isfinite(lmin))
-      lmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(Ts, Eigen::EigenvaluesOnly).eigenvalues()(0);
-  }
-  return std::min(cap, lmin < 0 ? -1.0 / lmin : std::numeric_limits<double>::infinity());
+  return a;
 }
-
-// The Schur complement M, Jacobi-scaled and factored once per iteration (LAPACK's
-// blocked Cholesky), with two steps of iterative refinement per solve (M
-// inherits the barrier Hessian's conditioning, 1e12 and more on control LMIs).
-class SchurSolver {
- public:
-  bool Factor(const MatrixXd& M) {
-    M_ = &M;
-    // A variable that M hardly sees (M_ii at rounding level, even negative:
-    // the exact M_ii = tr(F_i V F_i V) is positive) is scaled from the floor
-    // and gets a unit diagonal after scaling, like every other variable.
-    const double floor = kDiagonalFloor * std::max(M.diagonal().maxCoeff(), 1e-300);
-    d_ = M.diagonal().cwiseMax(floor).cwiseSqrt().cwiseInverse();
-    Ms_.noalias() = d_.asDiagonal() * M * d_.asDiagonal();
-    for (Eigen::Index i = 0; i < Ms_.rows(); ++i)
-      if (!(M(i, i) > floor)) Ms_(i, i) = 1.0;
-    L_ = Ms_;
-    ok_ = CholeskyInPlace(L_);
-    for (double shift = kFirstShift; !ok_ && shift <= kMaxShift; shift *= 100.0) {
-      L_ = Ms_;
-      L_.diagonal().array() += shift;
-      ok_ = CholeskyInPlace(L_);
-    }
-    return ok_;
-  }
-  VectorXd Solve(const VectorXd& v) const {
-    auto once = [&](const VectorXd& r) -> VectorXd { return d_.cwiseProduct(CholeskySolve(L_, d_.cwiseProduct(r))); };
-    VectorXd y = once(v);
-    for (int k = 0; k < 2; ++k) y += once(v - (*M_) * y);
-    return y;
-  }
-
- private:
-  const MatrixXd* M_ = nullptr;
-  VectorXd d_;
-  MatrixXd Ms_;  // the scaled M, kept between iterations (no 8 MB allocation each)
-  MatrixXd L_;   // its Cholesky factor in the lower triangle
-  bool ok_ = false;
-};
 
 }  // namespace
 
@@ -236,6 +146,22 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
   int since_progress = 0, short_steps = 0;
   PrimalDualBestPair best_pair;  // what stop_at sees of out.best_*
   double mu_ref = 0.0, infeasibility_ref = 0.0;  // the last values that counted as progress
+  // The least-squares form of the Newton system, built when the normal
+  // equations stop resolving the dual step and B (Rows x m doubles) fits in
+  // what EstimateSolverBytes counts for the Newton matrix's copies this phase
+  // does not hold (48 of its 80 bytes per entry) and the blocks' copies.
+  std::optional<ScaledLeastSquares> lsq;
+  bool least_squares = false, least_squares_refused = false;
+  auto least_squares_fits = [&] {
+    double rows = 0.0, blocks = 0.0;
+    for (int b = 0; b < nb; ++b) {
+      const double d = p.BlockDim(b);
+      rows += p.IsDiagonal(b) ? d : d * (d + 1) / 2;
+      blocks += p.IsDiagonal(b) ? d : d * d;
+    }
+    const double m = p.num_vars();
+    return 8.0 * rows * m <= 48.0 * m * m + 80.0 * blocks;
+  };
   for (;;) {
     // The primal residual R = X(x) - S (zero once a primal step of 1 is taken).
     const BlockMatrix Xx = EvaluateSlack(p, x);
@@ -275,44 +201,60 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
       out.stop = "no Nesterov-Todd scaling (X or Z numerically singular)";
       break;
     }
-    oracle.ScaledHessian(V, &M);
-    if (!M.allFinite() || !schur.Factor(M)) {
-      out.stop = "the Schur complement could not be factored";
-      break;
+    if (least_squares && !lsq->Factor(nt)) {
+      least_squares = false, least_squares_refused = true;
+      if (s.trace) s.trace->PrimalDualLeastSquares(out.iterations, 0, 0, "rank deficient: normal equations from here");
+    }
+    if (!least_squares) {
+      oracle.ScaledHessian(V, &M);
+      if (!M.allFinite() || !schur.Factor(M)) {
+        out.stop = "the Schur complement could not be factored";
+        break;
+      }
     }
     // Certify: where X(x) is positive definite, remove the dual residual
     // r = c - A(Z) along V dX(u) V, M u = r (A(V dX(u) V) = M u), and keep
     // the pair if Z stays positive definite.
     const VectorXd rd = p.c - ApplyAdjoint(p, Z);
     if (primal_feasible) {
-      const BlockMatrix dU = LinearPart(p, schur.Solve(rd));
-      BlockMatrix Zc(nb);
+      BlockMatrix Zc(nb), dU;
+      std::vector<MatrixXd> tW;  // least squares: the scaled correction itself
+      if (least_squares)
+        tW = lsq->Unsvec(lsq->MinimalDual(rd));
+      else
+        dU = LinearPart(p, schur.Solve(rd));
       for (int b = 0; b < nb; ++b) {
-        if (p.IsDiagonal(b)) {
+        if (least_squares) {
+          Zc[b] = Z[b] + Unscaled(nt[b], tW[b]);
+        } else if (p.IsDiagonal(b)) {
           Zc[b] = Z[b] + V[b].cwiseAbs2().cwiseProduct(dU[b]);
         } else {
           const MatrixXd z = Z[b] + V[b] * dU[b] * V[b];
           Zc[b] = 0.5 * (z + z.transpose());
         }
       }
-      const bool certified = PositiveDefinite(p, Zc);
-      if (certified) {
+      // Two candidates: the corrected Zc, and Z itself, whose dual residual
+      // the merit counts (where r_d is at rounding, or the correction is not:
+      // with nearly dependent F_i, R^-T r_d amplifies what is rounding in r_d).
+      auto consider = [&](const BlockMatrix& Zk) {
         // The merit with complementarity on top (DIMACS err6 on orig): with the
         // box's duals a pair can have a tiny gap and a dual residual within
         // rounding, yet X . Z far from zero on orig's blocks (SDPLIB hinf1).
-        const BlockMatrix Xo(Xx.begin(), Xx.begin() + orig.num_blocks()), Zo(Zc.begin(), Zc.begin() + orig.num_blocks());
+        const BlockMatrix Xo(Xx.begin(), Xx.begin() + orig.num_blocks()), Zo(Zk.begin(), Zk.begin() + orig.num_blocks());
         const double pobj = orig.c.dot(x), dobj = InnerWithF(orig, 0, Zo);
         const double merit =
-            std::max(Merit(orig, x, Zc), Inner(orig, Xo, Zo) / (1.0 + std::abs(pobj) + std::abs(dobj)));
+            std::max(Merit(orig, x, Zk), Inner(orig, Xo, Zo) / (1.0 + std::abs(pobj) + std::abs(dobj)));
         if (merit < out.best_merit) {
           if (merit < kProgressFactor * out.best_merit) progress = true;
           out.best_merit = merit;
           best_pair = {true, merit, pobj, dobj};
           out.best_x = x;
-          out.best_Z = Zc;
+          out.best_Z = Zk;
           out.has_pair = true;
         }
-      }
+      };
+      if (PositiveDefinite(p, Zc)) consider(Zc);
+      consider(Z);
     }
     if (s.trace && s.trace->on())
       s.trace->PrimalDualIteration(out.iterations, p.c.dot(x), InnerWithF(p, 0, Z), mu, rp, rd.norm(), out.best_merit);
@@ -360,18 +302,39 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
       for (int b = 0; b < nb; ++b) d[b] += R[b];
       return d;
     };
+    // Least squares: the scaled primal residual G^T R G, subtracted from each target.
+    VectorXd rt;
+    if (least_squares) {
+      std::vector<MatrixXd> sR(nb);
+      for (int b = 0; b < nb; ++b) sR[b] = ScaledPrimal(nt[b], R[b]);
+      rt = lsq->Svec(sR);
+    }
     // Predictor (affine scaling): sigma = 0, E = -D, G E G^T = -Z.
-    const VectorXd dxa = schur.Solve(-ApplyAdjoint(p, Z) + base);
+    VectorXd dxa, tza;
+    std::vector<MatrixXd> tzab;
+    if (least_squares) {
+      std::vector<MatrixXd> mD(nb);
+      for (int b = 0; b < nb; ++b)
+        mD[b] = nt[b].diagonal ? MatrixXd(-nt[b].d) : MatrixXd(-nt[b].d.asDiagonal().toDenseMatrix());
+      lsq->Solve(lsq->Svec(mD) - rt, rd, &dxa, &tza);
+      tzab = lsq->Unsvec(tza);
+    } else {
+      dxa = schur.Solve(-ApplyAdjoint(p, Z) + base);
+    }
     const BlockMatrix dXa = primal_step(dxa);
     std::vector<MatrixXd> sX(nb), sZ(nb);  // scaled predictor directions
     double ap = 1.0, ad = 1.0;
     for (int b = 0; b < nb; ++b) {
       sX[b] = ScaledPrimal(nt[b], dXa[b]);
-      sZ[b] = -sX[b];
-      if (nt[b].diagonal)
-        sZ[b] -= nt[b].d;
-      else
-        sZ[b].diagonal() -= nt[b].d;
+      if (least_squares) {
+        sZ[b] = std::move(tzab[b]);
+      } else {
+        sZ[b] = -sX[b];
+        if (nt[b].diagonal)
+          sZ[b] -= nt[b].d;
+        else
+          sZ[b].diagonal() -= nt[b].d;
+      }
       ap = MaxStepUpTo(nt[b], sX[b], ap);
       ad = MaxStepUpTo(nt[b], sZ[b], ad);
     }
@@ -409,7 +372,14 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
       }
       GEG[b] = Unscaled(nt[b], E[b]);
     }
-    const VectorXd dx = schur.Solve(ApplyAdjoint(p, GEG) + base);
+    VectorXd dx, tzc;
+    std::vector<MatrixXd> tzcb;
+    if (least_squares) {
+      lsq->Solve(lsq->Svec(E) - rt, rd, &dx, &tzc);
+      tzcb = lsq->Unsvec(tzc);
+    } else {
+      dx = schur.Solve(ApplyAdjoint(p, GEG) + base);
+    }
     const BlockMatrix dX = primal_step(dx);
     // Steps beyond 1 / fraction are cut to 1 below: that is as far as they need resolving.
     const double full = 1.0 / fraction;
@@ -418,7 +388,7 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     std::vector<MatrixXd> tZ(nb);
     for (int b = 0; b < nb; ++b) {
       const MatrixXd tX = ScaledPrimal(nt[b], dX[b]);
-      tZ[b] = E[b] - tX;
+      tZ[b] = least_squares ? std::move(tzcb[b]) : MatrixXd(E[b] - tX);
       sp = MaxStepUpTo(nt[b], tX, sp);
       dZ[b] = Unscaled(nt[b], tZ[b]);
     }
@@ -430,18 +400,40 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     // shortens the dual step below kDualCorrectionKeep of the uncorrected
     // step's (at the conditioning's floor w is rounding and would cut the step
     // short); the uncorrected step, at most `full`, is needed only below that.
-    const BlockMatrix dW = LinearPart(p, schur.Solve(rd - ApplyAdjoint(p, dZ)));
-    std::vector<MatrixXd> tZc(nb);
-    double sdc = full;
-    for (int b = 0; b < nb; ++b) {
-      tZc[b] = tZ[b] + ScaledPrimal(nt[b], dW[b]);
-      sdc = MaxStepUpTo(nt[b], tZc[b], sdc);
-    }
-    if (sdc < kDualCorrectionKeep * full)
+    // (The least-squares form needs no correction: its A(dZ) = r_d holds.)
+    if (least_squares) {
       for (int b = 0; b < nb; ++b) sd = MaxStepUpTo(nt[b], tZ[b], sd);
-    if (sdc >= kDualCorrectionKeep * sd) {
-      sd = sdc;
-      for (int b = 0; b < nb; ++b) dZ[b] = Unscaled(nt[b], tZc[b]);
+    } else {
+      const BlockMatrix dW = LinearPart(p, schur.Solve(rd - ApplyAdjoint(p, dZ)));
+      std::vector<MatrixXd> tZc(nb);
+      double sdc = full;
+      for (int b = 0; b < nb; ++b) {
+        tZc[b] = tZ[b] + ScaledPrimal(nt[b], dW[b]);
+        sdc = MaxStepUpTo(nt[b], tZc[b], sdc);
+      }
+      if (sdc < kDualCorrectionKeep * full)
+        for (int b = 0; b < nb; ++b) sd = MaxStepUpTo(nt[b], tZ[b], sd);
+      if (sdc >= kDualCorrectionKeep * sd) {
+        sd = sdc;
+        for (int b = 0; b < nb; ++b) dZ[b] = Unscaled(nt[b], tZc[b]);
+      }
+      // Where the corrected step's equation still misses r_d by more than
+      // kLeastSquaresSwitch of it, the normal equations have run out of digits:
+      // the least-squares form takes over from the next iteration.
+      const double miss = (rd - ApplyAdjoint(p, dZ)).norm();
+      const double spoils = miss * std::max(1.0 / (1.0 + p.c.lpNorm<Eigen::Infinity>()),
+                                            x.norm() / (1.0 + std::abs(p.c.dot(x))));
+      if (!least_squares_refused && miss > kLeastSquaresSwitch * rd.norm() && spoils > kMissThatMatters * s.gap_tol &&
+          miss > kAdjointRounding * std::numeric_limits<double>::epsilon() * AbsoluteAdjoint(p, Z).norm()) {
+        if (least_squares_fits()) {
+          if (!lsq) lsq.emplace(p);
+          least_squares = true;
+          if (s.trace) s.trace->PrimalDualLeastSquares(out.iterations, miss, rd.norm(), nullptr);
+        } else {
+          least_squares_refused = true;
+          if (s.trace) s.trace->PrimalDualLeastSquares(out.iterations, miss, rd.norm(), "its matrix does not fit the memory estimate");
+        }
+      }
     }
     double alpha_p = sp >= full ? 1.0 : std::min(1.0, fraction * sp);
     double alpha_d = sd >= full ? 1.0 : std::min(1.0, fraction * sd);

@@ -265,7 +265,10 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
   if (run_path) path = internal::RunBarrierPath(orig, p, oracle, runner, opt, trace, x, r.next_mu, r);
   if (pd_only && !pd.converged) path.stop_reason = pd.stop;
   if (path.stop_reason.empty() && r.iterations >= opt.max_iterations) path.stop_reason = "iteration limit";
-  if (pd.has_pair && pd.best_merit < path.best_gap) {
+  // The phase's pair replaces the path's where it is better, unless it is no
+  // answer at all (above inaccurate_gap_tol) and the path has certified one:
+  // then the path's x says more (an unbounded problem's path runs to the box).
+  if (pd.has_pair && pd.best_merit < path.best_gap && (pd.best_merit <= opt.inaccurate_gap_tol || !path.certified)) {
     path.best_gap = pd.best_merit;
     path.bestZ = pd.best_Z;
     path.bestx = pd.best_x;

@@ -22,6 +22,15 @@ void SdpTrace::PrimalDualStopped(const std::string& why) const {
   if (on_) std::fprintf(stderr, "primal-dual phase stopped: %s\n", why.c_str());
 }
 
+void SdpTrace::PrimalDualLeastSquares(int k, double miss, double dual_res, const char* refused) const {
+  if (!on_) return;
+  if (refused)
+    std::fprintf(stderr, "     least-squares Newton system refused at iteration %d (%s)\n", k, refused);
+  else
+    std::fprintf(stderr, "     least-squares Newton system from iteration %d: the dual step missed |r_d| = %.3e by %.3e\n",
+                 k + 1, dual_res, miss);
+}
+
 void SdpTrace::Stage(int stage, int iterations, double obj, double mu, double delta, double gap, double dual_res,
                      double cond_h, double x_max, double lambda_min_z) const {
   if (!on_) return;

@@ -15,6 +15,9 @@ class SdpTrace {
                            double best_merit) const;
   void PrimalDualStep(double sigma, double alpha_p, double alpha_d, double alpha_p_pred, double alpha_d_pred) const;
   void PrimalDualStopped(const std::string& why) const;
+  /// The switch to (or refusal of) the least-squares Newton system: how far
+  /// the normal equations' dual step missed its equation, and why not if not.
+  void PrimalDualLeastSquares(int k, double miss, double dual_res, const char* refused) const;
   void Stage(int stage, int iterations, double obj, double mu, double delta, double gap, double dual_res,
              double cond_h, double x_max, double lambda_min_z) const;
   void StageNotCentered(int stage, int iterations, double obj, double mu, double delta) const;

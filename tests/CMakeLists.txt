@@ -33,7 +33,7 @@ hinfdob_test(io_tests hinfdob::io io/spec_test.cpp io/cli_test.cpp io/airframes_
 add_dependencies(io_tests hinfdob)
 target_compile_definitions(io_tests PRIVATE HINFDOB_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/tests")
 hinfdob_test(lmi_tests "hinfdob::lmi;hinfdob::lft" lmi/sdpa_io_test.cpp lmi/sdp_solver_test.cpp lmi/lmi_model_test.cpp lmi/barrier_oracle_test.cpp
-             lmi/newton_test.cpp)
+             lmi/newton_test.cpp lmi/primal_dual_system_test.cpp)
 hinfdob_test(synth_tests hinfdob::io synth/generalized_plant_test.cpp synth/hinf_synthesis_test.cpp synth/dob_analysis_test.cpp synth/simulation_test.cpp
   synth/high_order_test.cpp synth/lower_bound_test.cpp synth/design_test.cpp
   synth/robustness_test.cpp synth/gamma_path_test.cpp)

@@ -142,28 +142,29 @@ TEST(Cli, ExportSdpaSolvesToTheSameGamma) {
   std::remove(file.c_str());
 }
 
-// hinf7 has no dual interior (an unbounded optimal face): `sdp` answers
-// "inaccurate" with its objective, gap and reason (exit 1), in text and JSON.
+// hinf3 has no dual interior (an unbounded optimal face, cut by the box
+// |x_i| <= 1e6 at a relative gap of ~1e-7): `sdp` answers "inaccurate" with its
+// objective, gap and reason (exit 1), in text and JSON.
 TEST(Cli, SdpReportsAnInaccurateAnswerWithItsObjective) {
-  const std::string file = std::string(HINFDOB_SOURCE_DIR) + "/tests/data/sdplib/hinf7.dat-s";
+  const std::string file = std::string(HINFDOB_SOURCE_DIR) + "/tests/data/sdplib/hinf3.dat-s";
   const CmdResult j = Exec("sdp --json " + file);
   EXPECT_EQ(j.status, 1) << j.err;
   const auto doc = nlohmann::json::parse(j.out);
   EXPECT_EQ(doc.at("status"), "inaccurate");
-  EXPECT_NEAR(doc.at("objective").get<double>(), 391.0, 1e-3 * 391.0);
+  EXPECT_NEAR(doc.at("objective").get<double>(), 56.9, 8.8e-4 * 56.9);
   EXPECT_LE(doc.at("gap").get<double>(), 1e-4);
   EXPECT_NE(doc.at("reason").get<std::string>().find("optimal face looks unbounded"), std::string::npos)
       << doc.at("reason");
   const CmdResult t = Exec("sdp " + file);
   EXPECT_EQ(t.status, 1);
   EXPECT_NE(t.out.find("status     inaccurate"), std::string::npos) << t.out;
-  EXPECT_NE(t.out.find("objective  390."), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("objective  56.9"), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("reason     variable bound active"), std::string::npos) << t.out;
 }
 
 // A problem the primal-dual phase solves: its iterations are reported in text
 // and JSON, with no phase I and no barrier stage; one it hands to the barrier
-// path (hinf7, above) says why in its message.
+// path (hinf3, above) says why in its message.
 TEST(Cli, SdpReportsThePrimalDualIterations) {
   const std::string file = std::string(HINFDOB_SOURCE_DIR) + "/tests/data/sdplib/truss1.dat-s";
   const CmdResult j = Exec("sdp --json " + file);
@@ -179,7 +180,7 @@ TEST(Cli, SdpReportsThePrimalDualIterations) {
   EXPECT_NE(t.out.find("(primal-dual " + std::to_string(doc.at("iterations").get<int>()) + ", phase I 0)"),
             std::string::npos)
       << t.out;
-  const CmdResult h = Exec("sdp --json " + std::string(HINFDOB_SOURCE_DIR) + "/tests/data/sdplib/hinf7.dat-s");
+  const CmdResult h = Exec("sdp --json " + std::string(HINFDOB_SOURCE_DIR) + "/tests/data/sdplib/hinf3.dat-s");
   const auto hd = nlohmann::json::parse(h.out);
   EXPECT_GT(hd.at("primal_dual_iterations").get<int>(), 0);
   EXPECT_GT(hd.at("stages").get<int>(), 0);

@@ -237,19 +237,54 @@ TEST(SdpSolver, PrimalDualPhaseAgreesWithTheBarrierPath) {
   }
 }
 
-// Where the phase stops short (hinf4 has no dual interior: its pair stalls at a
-// relative gap of ~7e-7, CSDP's answer too), phase I and the barrier path run
-// afresh and reach DIMACS 1e-7.
+// Where the phase stops short (hinf3: the box |x_i| <= 1e6 leaves its pair at
+// a relative gap of ~1.3e-7, above DIMACS 1e-7), phase I and the barrier path
+// run afresh and the better of the two pairs is the answer.
 TEST(SdpSolver, PrimalDualPhaseFallsBackToTheBarrierPath) {
-  const SdpProblem p = testing::SdplibProblem("hinf4");
-  const SdpResult r = kSolver.Solve(p);
-  ASSERT_EQ(r.status, SdpStatus::kOptimal) << r.message;
+  const SdpProblem p = testing::SdplibProblem("hinf3");
+  SdpSolverOptions phase_only, barrier;
+  phase_only.primal_dual_fallback = false;
+  barrier.algorithm = SdpAlgorithm::kBarrierPredictor;
+  const SdpResult r = kSolver.Solve(p), a = kSolver.Solve(p, phase_only), b = kSolver.Solve(p, barrier);
+  ASSERT_EQ(r.status, SdpStatus::kInaccurate) << r.message;
   EXPECT_GT(r.primal_dual_iterations, 0);
   EXPECT_GT(r.phase1_iterations, 0);
   EXPECT_GT(r.stages, 0);
   EXPECT_GT(r.iterations, r.primal_dual_iterations + r.phase1_iterations);
-  for (double e : r.dimacs) EXPECT_LE(std::abs(e), 1e-7);
-  EXPECT_NEAR(r.primal_objective, 274.764, 1.9e-6 * 274.764);
+  ASSERT_TRUE(a.has_pair) << a.message;
+  ASSERT_TRUE(b.has_pair) << b.message;
+  EXPECT_LE(r.gap, std::min(a.gap, b.gap)) << "phase " << a.gap << ", barrier path " << b.gap;
+  EXPECT_LE(r.gap, 1e-6);
+  EXPECT_NEAR(r.primal_objective, 56.9, 8.8e-4 * 56.9);
+}
+
+// SDPLIB's H-infinity problems have no dual interior: their optimal x runs to
+// |x| ~ 1e5..1e6, cond(M) passes 1/eps there, and the normal equations' dual
+// step misses its own equation by as much as the residual it removes (the
+// phase used to stop at CSDP's accuracy, a relative gap of 3e-7..2e-5, and fall
+// back to the barrier path: 80-326 iterations). The least-squares form of the
+// Newton system keeps A(dZ) = r_d: the phase alone ends optimal, and agrees
+// with the barrier path where that is optimal too.
+TEST(SdpSolver, PrimalDualPhaseSolvesProblemsWithoutDualInterior) {
+  SdpSolverOptions barrier;
+  barrier.algorithm = SdpAlgorithm::kBarrierPredictor;
+  const struct {
+    const char* name;
+    double optimum, published_rel;  // half a unit of the last published digit, relative
+  } cases[] = {{"hinf1", 2.0326, 2.5e-5}, {"hinf2", 10.967, 4.6e-5}, {"hinf4", 274.764, 1.9e-6}, {"hinf7", 391.0, 1.3e-3}};
+  for (const auto& k : cases) {
+    const SdpProblem p = testing::SdplibProblem(k.name);
+    const SdpResult a = kSolver.Solve(p), b = kSolver.Solve(p, barrier);
+    ASSERT_EQ(a.status, SdpStatus::kOptimal) << k.name << ": " << a.message;
+    EXPECT_EQ(a.stages, 0) << k.name;
+    EXPECT_EQ(a.phase1_iterations, 0) << k.name;
+    EXPECT_LE(a.iterations, 50) << k.name;  // CSDP: 17-21 (docs/benchmarks.md)
+    ASSERT_EQ(a.dimacs.size(), 6u) << k.name;
+    for (int e = 0; e < 6; ++e) EXPECT_LE(std::abs(a.dimacs[e]), 1e-7) << k.name << " err" << e + 1;
+    EXPECT_LE(std::abs(a.primal_objective - k.optimum), k.published_rel * k.optimum) << k.name;
+    if (b.status == SdpStatus::kOptimal)
+      EXPECT_NEAR(a.primal_objective, b.primal_objective, 2e-7 * std::abs(b.primal_objective)) << k.name;
+  }
 }
 
 // A strictly feasible x0 starts the phase there, with the most central dual

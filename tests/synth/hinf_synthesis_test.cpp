@@ -242,26 +242,29 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
   }
 }
 
-// Two random specs (seed 777, the 23rd and 30th) whose gamma solve used to
-// stall at its end: the dual residual of the primal-dual iterates grew from
-// 3e-9 to 4e-7 in one step once the Schur complement's rounding left the dual
-// step's own equation A(dZ) = r_d unmet, the best pair stopped at a merit of
-// 1.2e-7, and the recentering and the barrier path took over 100 Newton
-// iterations (the 23rd ending "inaccurate"). With the dual step's residual
-// correction both end on the primal-dual path.
-TEST(HinfSynthesis, DualStepKeepsTheEndFromStalling) {
+// Random specs (seed 777) whose gamma solve used to stall at its end. The 23rd
+// and 30th: the dual residual of the primal-dual iterates grew from 3e-9 to
+// 4e-7 in one step once the Schur complement's rounding left the dual step's
+// own equation A(dZ) = r_d unmet (fixed by the dual step's residual
+// correction). The 47th and 76th: past cond(M) ~ 1/eps the correction has no
+// digits left either, and the recentering and the barrier path took 118-130
+// Newton iterations (the 47th ending "inaccurate"); the least-squares Newton
+// system keeps the equation there. All four end on the primal-dual path.
+TEST(HinfSynthesis, TheGammaSolveEndDoesNotStall) {
   std::mt19937 rng(777);
-  for (int i = 0; i <= 29; ++i) {
+  for (int i = 0; i <= 75; ++i) {
     const json doc = testing::RandomSpec(rng, 1 + i % 8);
-    if (i != 22 && i != 29) continue;
+    if (i != 22 && i != 29 && i != 46 && i != 75) continue;
     ASSERT_FALSE(doc.is_null());
     const io::Spec spec = io::ParseSpec(doc);
     const SynthesisResult r = SynthesizeDob(BuildGeneralizedPlant(spec.Models()), spec.synthesis);
     ASSERT_TRUE(r.ok()) << i << ": " << r.message;
     EXPECT_EQ(r.gamma_solve.status, lmi::SdpStatus::kOptimal) << i << ": " << r.gamma_solve.message;
-    EXPECT_LE(r.gamma_solve.iterations, 45) << i << ": " << r.gamma_solve.message;
+    EXPECT_LE(r.gamma_solve.iterations, 35) << i << ": " << r.gamma_solve.message;
     EXPECT_LE(r.gamma_lower_bound.value(), r.gamma_min_lmi * (1 + 1e-9)) << i;
-    EXPECT_LE(r.gamma_min_lmi - r.gamma_lower_bound.value(), 1e-6 * r.gamma_min_lmi) << i;
+    // The 47th's lower bound is the loose side (6.4e-6 below gamma_min, as before).
+    const double tight = i == 46 ? 1e-5 : 1e-6;
+    EXPECT_LE(r.gamma_min_lmi - r.gamma_lower_bound.value(), tight * r.gamma_min_lmi) << i;
   }
 }
 
