@@ -53,13 +53,16 @@ bool Scale(const MatrixXd& X, const MatrixXd& Z, bool diagonal, NtBlock* out) {
   if (lx.info() != Eigen::Success || lz.info() != Eigen::Success) return false;
   const MatrixXd Lz = lz.matrixL();
   const MatrixXd K = Lz.transpose() * lx.matrixL();  // = U D W^T
-  // Eigen's SVD (Jacobi sweeps on small blocks) rather than LAPACK's faster
-  // dgesvd: with dgesvd's rounding the phase's best pair on SDPLIB's control3
-  // misses the DIMACS tolerance of "optimal" (docs/benchmarks.md).
-  Eigen::BDCSVD<MatrixXd> svd(K, Eigen::ComputeFullU);
-  out->d = svd.singularValues();
-  if (!(out->d.minCoeff() > 0) || !out->d.allFinite()) return false;
-  out->G = Lz * svd.matrixU() * out->d.cwiseInverse().cwiseSqrt().asDiagonal();
+  // U and D from the eigenvectors of K K^T = U D^2 U^T, a symmetric
+  // eigenproblem cheaper than K's SVD. D^2 carries an absolute error of
+  // eps |K|^2, so the smallest d lose digits; near the optimum, where they do,
+  // the least-squares system keeps the dual equation (docs/benchmarks.md
+  // compares the phase's ends with the SVD's).
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(K * K.transpose());
+  if (es.info() != Eigen::Success || !(es.eigenvalues().minCoeff() > 0)) return false;
+  out->d = es.eigenvalues().cwiseSqrt();
+  if (!out->d.allFinite()) return false;
+  out->G = Lz * es.eigenvectors() * out->d.cwiseInverse().cwiseSqrt().asDiagonal();
   out->V = out->G * out->G.transpose();
   return out->G.allFinite();
 }
