@@ -293,10 +293,14 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
     // With dX = sum dx_i F_i + R (primal residual removed by a full step) and
     // dZ = G E G^T - V dX V, the dual equation A(dZ) = r_d gives
     //   M dx = A(G E G^T) - A(V R V) - r_d.
-    BlockMatrix VRV(nb);
-    for (int b = 0; b < nb; ++b)
-      VRV[b] = p.IsDiagonal(b) ? MatrixXd(V[b].cwiseAbs2().cwiseProduct(R[b])) : MatrixXd(V[b] * R[b] * V[b]);
-    const VectorXd base = -ApplyAdjoint(p, VRV) - rd;
+    // (The normal equations' right-hand side; the least-squares form carries R in its targets.)
+    VectorXd base;
+    if (!least_squares) {
+      BlockMatrix VRV(nb);
+      for (int b = 0; b < nb; ++b)
+        VRV[b] = p.IsDiagonal(b) ? MatrixXd(V[b].cwiseAbs2().cwiseProduct(R[b])) : MatrixXd(V[b] * R[b] * V[b]);
+      base = -ApplyAdjoint(p, VRV) - rd;
+    }
     auto primal_step = [&](const VectorXd& dx) {
       BlockMatrix d = LinearPart(p, dx);
       for (int b = 0; b < nb; ++b) d[b] += R[b];
@@ -370,7 +374,7 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
         for (int l = 0; l < C.cols(); ++l)
           for (int k = 0; k < C.rows(); ++k) E[b](k, l) = 2.0 * C(k, l) / (d[k] + d[l]);
       }
-      GEG[b] = Unscaled(nt[b], E[b]);
+      if (!least_squares) GEG[b] = Unscaled(nt[b], E[b]);
     }
     VectorXd dx, tzc;
     std::vector<MatrixXd> tzcb;
