@@ -43,11 +43,11 @@ constexpr double kMaxStepFraction = 0.99;
 // than the residual it removes; docs/benchmarks.md).
 constexpr double kDualCorrectionKeep = 0.9;
 // The normal equations M dx = ... stop resolving the dual step when cond(M)
-// nears 1/eps: their dual step's equation A(dZ) = r_d then holds to less than
-// this fraction of |r_d| even after its correction, and the phase switches to
-// the least-squares form of the same Newton system (ScaledLeastSquares), whose
-// conditioning is sqrt(cond(M)). The fraction is the point where the dual
-// residual stops shrinking by 1 - alpha_d (docs/benchmarks.md).
+// nears 1/eps: where their dual step's equation A(dZ) = r_d, after its
+// correction, misses by more than this fraction of |r_d|, the phase switches
+// to the least-squares form of the same Newton system (ScaledLeastSquares),
+// whose conditioning is sqrt(cond(M)). The switch has to come before the miss
+// reaches r_d itself: by then the iterates have left the path (docs/benchmarks.md).
 constexpr double kLeastSquaresSwitch = 1e-4;
 // A miss of the dual step's equation matters where it can spoil a certified
 // pair at the tolerance: through the dual residual, miss / (1 + |c|), or the
