@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "lmi/primal_dual_system.h"
+#include "lmi/sizing.h"
 
 namespace hinfdob::lmi::internal {
 
@@ -147,21 +148,10 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
   PrimalDualBestPair best_pair;  // what stop_at sees of out.best_*
   double mu_ref = 0.0, infeasibility_ref = 0.0;  // the last values that counted as progress
   // The least-squares form of the Newton system, built when the normal
-  // equations stop resolving the dual step and B (Rows x m doubles) fits in
-  // what EstimateSolverBytes counts for the Newton matrix's copies this phase
-  // does not hold (48 of its 80 bytes per entry) and the blocks' copies.
+  // equations stop resolving the dual step and its matrix fits the memory
+  // estimate (LeastSquaresFitsEstimate).
   std::optional<ScaledLeastSquares> lsq;
   bool least_squares = false, least_squares_refused = false;
-  auto least_squares_fits = [&] {
-    double rows = 0.0, blocks = 0.0;
-    for (int b = 0; b < nb; ++b) {
-      const double d = p.BlockDim(b);
-      rows += p.IsDiagonal(b) ? d : d * (d + 1) / 2;
-      blocks += p.IsDiagonal(b) ? d : d * d;
-    }
-    const double m = p.num_vars();
-    return 8.0 * rows * m <= 48.0 * m * m + 80.0 * blocks;
-  };
   for (;;) {
     // The primal residual R = X(x) - S (zero once a primal step of 1 is taken).
     const BlockMatrix Xx = EvaluateSlack(p, x);
@@ -429,7 +419,7 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
                                             x.norm() / (1.0 + std::abs(p.c.dot(x))));
       if (!least_squares_refused && miss > kLeastSquaresSwitch * rd.norm() && spoils > kMissThatMatters * s.gap_tol &&
           miss > kAdjointRounding * std::numeric_limits<double>::epsilon() * AbsoluteAdjoint(p, Z).norm()) {
-        if (least_squares_fits()) {
+        if (LeastSquaresFitsEstimate(p)) {
           if (!lsq) lsq.emplace(p);
           least_squares = true;
           if (s.trace) s.trace->PrimalDualLeastSquares(out.iterations, miss, rd.norm(), nullptr);

@@ -15,21 +15,45 @@ double EstimateSolverBytes(const SdpProblem& p) {
   return EstimateSolverBytes(p.num_vars(), p.block_sizes, entries) + 8 * structure;
 }
 
-double EstimateSolverBytes(double num_vars, const std::vector<int>& block_sizes, double entries) {
-  // Per entry of the m x m Newton matrix: 4 dense copies of 8 bytes (ours, the
-  // scaled one, the two factorizations), Ipopt's triplets and KKT copies and
-  // MUMPS's dense factor with its workspace: 80 bytes, the measured peak per
-  // entry rounded up (docs/benchmarks.md, "Memory estimate").
-  constexpr double kNewtonBytesPerEntry = 80;
-  constexpr double kBlockCopies = 10;
-  constexpr double kBytesPerSparseEntry = 2 * sizeof(SdpEntry);  // the problem and its boxed copy
-  const double m = num_vars + 1.0;  // + phase I's t
+namespace {
+
+// Per entry of the m x m Newton matrix: 4 dense copies of 8 bytes (ours, the
+// scaled one, the two factorizations), Ipopt's triplets and KKT copies and
+// MUMPS's dense factor with its workspace: 80 bytes, the measured peak per
+// entry rounded up (docs/benchmarks.md, "Memory estimate").
+constexpr double kNewtonBytesPerEntry = 80;
+// Of those, the primal-dual phase holds its dense copies (M, the scaled M, its
+// factor and the oracle's work): 32 bytes.
+constexpr double kPrimalDualBytesPerEntry = 32;
+constexpr double kBlockCopies = 10;
+constexpr double kBytesPerSparseEntry = 2 * sizeof(SdpEntry);  // the problem and its boxed copy
+
+// Sum over blocks of n^2 (dense) or n (diagonal): the doubles of one block-diagonal matrix.
+double BlockEntries(const std::vector<int>& block_sizes) {
   double blocks = 0;
   for (int b : block_sizes) {
     const double n = std::abs(static_cast<double>(b));
     blocks += b < 0 ? n : n * n;
   }
-  return kNewtonBytesPerEntry * m * m + kBlockCopies * 8 * blocks + kBytesPerSparseEntry * entries;
+  return blocks;
+}
+
+}  // namespace
+
+double EstimateSolverBytes(double num_vars, const std::vector<int>& block_sizes, double entries) {
+  const double m = num_vars + 1.0;  // + phase I's t
+  return kNewtonBytesPerEntry * m * m + kBlockCopies * 8 * BlockEntries(block_sizes) + kBytesPerSparseEntry * entries;
+}
+
+bool LeastSquaresFitsEstimate(const SdpProblem& p) {
+  double rows = 0;
+  for (int b = 0; b < p.num_blocks(); ++b) {
+    const double d = p.BlockDim(b);
+    rows += p.IsDiagonal(b) ? d : d * (d + 1) / 2;
+  }
+  const double m = p.num_vars();
+  return 8.0 * rows * m <= (kNewtonBytesPerEntry - kPrimalDualBytesPerEntry) * m * m +
+                               kBlockCopies * 8 * BlockEntries(p.block_sizes);
 }
 
 std::string FormatBytes(double bytes) {

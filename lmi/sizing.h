@@ -18,6 +18,11 @@ double EstimateSolverBytes(const SdpProblem& p);
 /// The same for a problem known by its shape only: m variables, the block
 /// sizes (SDPA's sign convention) and the number of sparse entries.
 double EstimateSolverBytes(double m, const std::vector<int>& block_sizes, double entries);
+/// Whether the primal-dual phase's least-squares Newton system (B: Rows x m
+/// doubles, Rows the dimension of p's symmetric blocks) fits in what
+/// EstimateSolverBytes charges for the Newton matrix's copies that phase does
+/// not hold (48 of the 80 bytes per entry) and for the blocks' copies.
+bool LeastSquaresFitsEstimate(const SdpProblem& p);
 /// "1.3 GiB", "96.5 MiB": for messages.
 std::string FormatBytes(double bytes);
 

@@ -10,6 +10,7 @@
 #include "lmi/barrier_oracle.h"
 #include "lmi/primal_dual.h"
 #include "lmi/sdp_solver.h"
+#include "lmi/sizing.h"
 #include "tests/lmi/sdp_examples.h"
 
 namespace hinfdob::lmi::internal {
@@ -133,6 +134,22 @@ TEST(PrimalDualSystem, LeastSquaresKeepsTheDualEquationWhereMHasNoDigitsLeft) {
   EXPECT_LE(miss_ls, 1e-4);
   EXPECT_GE(miss_ne, 0.1);
   EXPECT_GE(miss_ne, 1e3 * miss_ls);
+}
+
+// The least-squares matrix B (Rows x m doubles) is allowed where it fits the
+// memory estimate's allowance: 48 m^2 + 80 sum(n^2) bytes against 8 Rows m.
+TEST(PrimalDualSystem, LeastSquaresMatrixFitsTheMemoryEstimate) {
+  auto shape = [](int m, int n) {
+    SdpProblem p;
+    p.block_sizes = {n};
+    p.c = VectorXd::Ones(m);
+    p.F.assign(m + 1, {});
+    return p;
+  };
+  // n = 100: Rows = 5050. m = 20: 0.81 MB against 0.82 MB; m = 21: 0.85 against 0.82.
+  EXPECT_TRUE(LeastSquaresFitsEstimate(shape(20, 100)));
+  EXPECT_FALSE(LeastSquaresFitsEstimate(shape(21, 100)));
+  EXPECT_TRUE(LeastSquaresFitsEstimate(testing::SdplibProblem("hinf1")));
 }
 
 }  // namespace

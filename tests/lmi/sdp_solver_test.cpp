@@ -282,8 +282,9 @@ TEST(SdpSolver, PrimalDualPhaseSolvesProblemsWithoutDualInterior) {
     ASSERT_EQ(a.dimacs.size(), 6u) << k.name;
     for (int e = 0; e < 6; ++e) EXPECT_LE(std::abs(a.dimacs[e]), 1e-7) << k.name << " err" << e + 1;
     EXPECT_LE(std::abs(a.primal_objective - k.optimum), k.published_rel * k.optimum) << k.name;
-    if (b.status == SdpStatus::kOptimal)
+    if (b.status == SdpStatus::kOptimal) {
       EXPECT_NEAR(a.primal_objective, b.primal_objective, 2e-7 * std::abs(b.primal_objective)) << k.name;
+    }
   }
 }
 
