@@ -235,17 +235,28 @@ void LmiProblem::Minimize(const Expr& objective) {
 
 namespace {
 
+// One coefficient of one scalar in 16 bytes (a large LMI has ~1e5-1e6 of them):
+// key = (var, i, j, lower) packed as var << 43 | i << 22 | j << 1 | lower, with
+// i <= j after folding (lower: the entry came from below the diagonal).
 struct Trip {
-  int var;  // scalar index
-  int i, j;
+  std::uint64_t key;
   double v;
-  bool lower = false;  // came from below the diagonal (set when folding)
-  // (var, i, j) in one integer, ordered as the tuple is, where var < 2^22 and
-  // i, j < 2^21 (ToSdp checks that before it sorts by the key).
-  std::uint64_t Key() const {
-    return (static_cast<std::uint64_t>(var) << 42) | (static_cast<std::uint64_t>(i) << 21) | static_cast<std::uint64_t>(j);
+  int Var() const { return static_cast<int>(key >> 43); }
+  std::uint64_t Position() const { return (key >> 1) & ((std::uint64_t{1} << 42) - 1); }  // (i, j)
+  int I() const { return static_cast<int>((key >> 22) & kIndexMask); }
+  int J() const { return static_cast<int>((key >> 1) & kIndexMask); }
+  bool Lower() const { return key & 1; }
+  static constexpr std::uint64_t kIndexMask = (std::uint64_t{1} << 21) - 1;
+  static Trip Of(int var, int i, int j, double v) {
+    const bool lower = i > j;
+    if (lower) std::swap(i, j);
+    return {static_cast<std::uint64_t>(var) << 43 | static_cast<std::uint64_t>(i) << 22 |
+                static_cast<std::uint64_t>(j) << 1 | (lower ? 1u : 0u),
+            v};
   }
 };
+/// The packing's limits: scalars and LMI rows below 2^21.
+constexpr int kMaxPackedIndex = 1 << 21;
 
 // How many triplets Expand appends for e (its storage is reserved once).
 size_t ExpandedSize(const Expr& e) {
@@ -276,7 +287,7 @@ void Expand(const Expr& e, std::vector<Trip>& out) {
     for (Eigen::Index a = 0; a < l.size(); ++a) {
       if (l[a] == 0.0) continue;
       for (Eigen::Index b = 0; b < r.size(); ++b)
-        if (r[b] != 0.0) out.push_back({k, ro + static_cast<int>(a), co + static_cast<int>(b), l[a] * r[b], false});
+        if (r[b] != 0.0) out.push_back(Trip::Of(k, ro + static_cast<int>(a), co + static_cast<int>(b), l[a] * r[b]));
     }
   };
   for (const auto& t : e.terms()) {
@@ -303,8 +314,8 @@ void Expand(const Expr& e, std::vector<Trip>& out) {
     for (Eigen::Index a = 0; a < s.M.rows(); ++a)
       for (Eigen::Index b = 0; b < s.M.cols(); ++b)
         if (s.M(a, b) != 0.0)
-          out.push_back({s.var.offset, s.row_offset + static_cast<int>(a), s.col_offset + static_cast<int>(b),
-                         s.M(a, b), false});
+          out.push_back(Trip::Of(s.var.offset, s.row_offset + static_cast<int>(a), s.col_offset + static_cast<int>(b),
+                                 s.M(a, b)));
 }
 
 // The Kronecker structure of a dense LMI (see BlockStructure): every term as
@@ -362,6 +373,11 @@ BlockStructure Structure(const Expr& e) {
 }  // namespace
 
 SdpProblem LmiProblem::ToSdp() const {
+  int rows = 0;
+  for (const auto& l : lmis_) rows = std::max(rows, static_cast<int>(l.e.rows()));
+  if (num_scalars_ >= kMaxPackedIndex || rows >= kMaxPackedIndex)
+    throw std::length_error("LmiProblem::ToSdp: " + std::to_string(num_scalars_) + " scalars and LMIs of up to " +
+                            std::to_string(rows) + " rows; the SDP form holds fewer than 2^21 of each");
   SdpProblem p;
   p.c = Eigen::VectorXd::Zero(num_scalars_);
   p.F.assign(num_scalars_ + 1, {});
@@ -387,36 +403,46 @@ SdpProblem LmiProblem::ToSdp() const {
     int var, i, j;
     double up = 0, lo = 0;
   };
-  std::vector<Trip> trips;  // one LMI's at a time (the storage is reused)
+  std::vector<Trip> trips, by_var;  // one LMI's at a time (the storage is reused)
   std::vector<Acc> acc;
+  std::vector<int> count(num_scalars_ + 1, 0), touched;  // triplets per scalar; the scalars one LMI touches
   size_t most = 0;
-  int rows = 0;
-  for (const auto& l : lmis_) most = std::max(most, ExpandedSize(l.e)), rows = std::max(rows, static_cast<int>(l.e.rows()));
-  const bool packed = num_scalars_ < (1 << 22) && rows < (1 << 21);  // Trip::Key orders as (var, i, j)
+  for (const auto& l : lmis_) most = std::max(most, ExpandedSize(l.e));
   trips.reserve(most);
+  by_var.resize(most);
   for (size_t k = 0; k < lmis_.size(); ++k) {
     const Expr& e = lmis_[k].e;
     if (dense_block[k] >= 0) p.structure[dense_block[k]] = Structure(e);
     trips.clear();
     acc.clear();
+    touched.clear();
     Expand(e, trips);
     const MatrixXd& C = e.constant();
     const double scale = std::max(1.0, C.cwiseAbs().maxCoeff());
-    // Fold each (i, j) below the diagonal onto (j, i), remembering which side it
-    // came from, then combine: both sides must agree (symmetry check).
-    for (auto& t : trips) {
-      if (t.i > t.j) {
-        std::swap(t.i, t.j);
-        t.lower = true;
+    // Each (i, j) below the diagonal is folded onto (j, i) (Trip::Of), remembering
+    // which side it came from; both sides must agree (symmetry check). The
+    // triplets are grouped by scalar (a counting sort, in the order Expand made
+    // them) and ordered by (i, j) within a scalar by a stable sort: every sum
+    // below adds its terms in Expand's order.
+    for (const auto& t : trips)
+      if (count[t.Var()]++ == 0) touched.push_back(t.Var());
+    std::sort(touched.begin(), touched.end());
+    int start = 0;
+    for (int v : touched) std::swap(start, count[v]), start += count[v];  // count[v]: where v's triplets start
+    for (const auto& t : trips) by_var[count[t.Var()]++] = t;              // count[v]: where they end
+    int begin = 0;
+    for (int v : touched) {
+      const int end = count[v];
+      count[v] = 0;
+      std::stable_sort(by_var.begin() + begin, by_var.begin() + end,
+                       [](const Trip& a, const Trip& b) { return a.Position() < b.Position(); });
+      for (int q = begin; q < end; ++q) {
+        const Trip& t = by_var[q];
+        if (acc.empty() || acc.back().i != t.I() || acc.back().j != t.J() || acc.back().var != v)
+          acc.push_back({v, t.I(), t.J()});
+        (t.Lower() ? acc.back().lo : acc.back().up) += t.v;
       }
-    }
-    std::sort(trips.begin(), trips.end(), [packed](const Trip& a, const Trip& b) {
-      return packed ? a.Key() < b.Key() : std::tie(a.var, a.i, a.j) < std::tie(b.var, b.i, b.j);
-    });
-    for (const auto& t : trips) {
-      if (acc.empty() || acc.back().var != t.var || acc.back().i != t.i || acc.back().j != t.j)
-        acc.push_back({t.var, t.i, t.j});
-      (t.lower ? acc.back().lo : acc.back().up) += t.v;
+      begin = end;
     }
     double maxcoef = 0.0;
     for (const auto& a : acc) maxcoef = std::max({maxcoef, std::abs(a.up), std::abs(a.lo)});
@@ -452,7 +478,7 @@ SdpProblem LmiProblem::ToSdp() const {
   if (!objective_.empty()) {
     std::vector<Trip> trips;
     Expand(objective_, trips);
-    for (const auto& t : trips) p.c[t.var] += t.v;
+    for (const auto& t : trips) p.c[t.Var()] += t.v;
   }
   p.Validate();
   return p;

@@ -113,7 +113,9 @@ class LmiProblem {
   int num_scalars() const { return num_scalars_; }
   /// SDPA-convention problem: LMI k becomes a dense block (or an entry of the
   /// shared diagonal block for 1x1 LMIs). Throws std::logic_error if an LMI is
-  /// not symmetric (relative tolerance kSymmetryRelTol).
+  /// not symmetric (relative tolerance kSymmetryRelTol), std::length_error for
+  /// 2^21 scalars or LMI rows or more. Each coefficient is the sum of its terms
+  /// in the order the expressions hold them (the same bytes on every run).
   SdpProblem ToSdp() const;
 
   Eigen::MatrixXd Value(const Variable& v, const Eigen::VectorXd& x) const;

@@ -96,5 +96,22 @@ TEST(LmiModel, RejectsAsymmetricLmisAndBadShapes) {
   EXPECT_THROW(Expr(X) + Expr(MatrixXd::Zero(3, 3)), std::invalid_argument);
 }
 
+TEST(LmiModel, RefusesProblemsBeyondTheSdpFormsIndexRange) {
+  // 2^21 scalars: ToSdp packs (scalar, row, column) into one 64-bit key.
+  LmiProblem lmi;
+  const Variable g = lmi.Scalar("g");
+  lmi.Full(1, (1 << 21) - 1, "wide");  // g and these: 2^21 scalars
+  lmi.AddLmi(Expr(g), "g");
+  EXPECT_THROW(lmi.ToSdp(), std::length_error);
+  LmiProblem fits;
+  const Variable h = fits.Scalar("h");
+  fits.Full(1, (1 << 21) - 2, "wide");
+  fits.AddLmi(Expr(h) - Expr(MatrixXd::Constant(1, 1, 2.0)), "h");
+  const SdpProblem sdp = fits.ToSdp();
+  ASSERT_EQ(sdp.F[h.offset + 1].size(), 1u);
+  EXPECT_EQ(sdp.F[h.offset + 1][0].value, 1.0);
+  EXPECT_EQ(sdp.F[0][0].value, 2.0);
+}
+
 }  // namespace
 }  // namespace hinfdob::lmi
