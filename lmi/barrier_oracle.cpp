@@ -20,43 +20,11 @@ BarrierOracle::BarrierOracle(const SdpProblem& p) : p_(p), uses_(p.num_blocks())
   H_ = Eigen::MatrixXd::Zero(p.num_vars(), p.num_vars());
   // A block's structure is used only if it covers every variable that has
   // entries in the block (otherwise the generic path, which is always right).
-  structured_.assign(p.num_blocks(), false);
+  structured_ = CompleteStructure(p);
   entry_maps_.assign(p.num_blocks(), {});
-  if (static_cast<int>(p.structure.size()) == p.num_blocks()) {
-    for (int b = 0; b < p.num_blocks(); ++b) {
-      const BlockStructure& bs = p.structure[b];
-      if (bs.empty() || p.IsDiagonal(b)) continue;
-      std::vector<bool> covered(p.num_vars(), false);
-      for (const auto& t : bs.terms)
-        for (int k = 0; k < t.NumScalars(); ++k) covered[t.offset + k] = true;
-      for (const auto& s : bs.scalars) covered[s.var] = true;
-      bool ok = true;
-      for (const auto& u : uses_[b]) ok = ok && covered[u.var];
-      structured_[b] = ok;
-      if (ok)
-        for (const auto& t : bs.terms) entry_maps_[b].push_back(EntryMap(t));
-    }
-  }
-}
-
-std::vector<int> BarrierOracle::EntryMap(const KronTerm& t) {
-  // E is er x ec (er = L.cols()); entry (a, c) of E is entry (a, c) of V, or
-  // (c, a) when E = V^T; symmetric V: scalar of (min, max), upper triangle row-major.
-  const int er = static_cast<int>(t.L.cols()), ec = static_cast<int>(t.R.rows());
-  std::vector<int> map(static_cast<size_t>(er) * ec);
-  for (int a = 0; a < er; ++a)
-    for (int c = 0; c < ec; ++c) {
-      int p = t.transposed ? c : a, q = t.transposed ? a : c;
-      int k;
-      if (t.symmetric) {
-        if (p > q) std::swap(p, q);
-        k = SymIndex(t.rows, p, q);
-      } else {
-        k = p * t.cols + q;
-      }
-      map[static_cast<size_t>(a) * ec + c] = k;
-    }
-  return map;
+  for (int b = 0; b < p.num_blocks(); ++b)
+    if (structured_[b])
+      for (const auto& t : p.structure[b].terms) entry_maps_[b].push_back(KronEntryMap(t));
 }
 
 // H_ij += tr(W F_i W F_j) for the scalars of block b, upper triangle only, from

@@ -51,12 +51,10 @@ class BarrierOracle {
   // The barrier path's Hessian does not: on SDPLIB's hinf1 (cond(H) ~ 1e20) the
   // other rounding leaves its last stages inaccurate (docs/benchmarks.md).
   void Assemble(const BlockMatrix& W, bool entrywise, Eigen::MatrixXd& H) const;
-  // Scalar index (relative to the variable) of entry (a, b) of term t's E matrix.
-  static std::vector<int> EntryMap(const KronTerm& t);
   const SdpProblem& p_;
   std::vector<std::vector<BlockUse>> uses_;  // per block
   std::vector<bool> structured_;             // per block: use p_.structure[b]
-  std::vector<std::vector<std::vector<int>>> entry_maps_;  // per structured block, per term: EntryMap
+  std::vector<std::vector<std::vector<int>>> entry_maps_;  // per structured block, per term: KronEntryMap
   BlockMatrix X_, W_;
   double phi_ = 0.0;
   Eigen::VectorXd grad_;

@@ -142,6 +142,29 @@ ScaledLeastSquares::ScaledLeastSquares(const SdpProblem& p)
       if (u.empty() || u.back().var != i - 1) u.push_back({i - 1, {}});
       u.back().entries.push_back(e);
     }
+  structured_ = CompleteStructure(p);
+  kron_uses_.assign(p.num_blocks(), {});
+  for (int b = 0; b < p.num_blocks(); ++b) {
+    if (!structured_[b]) continue;
+    const BlockStructure& bs = p.structure[b];
+    std::vector<int> slot(p.num_vars(), -1);  // variable -> its KronUse
+    auto use = [&](int var) -> KronUse& {
+      if (slot[var] < 0) {
+        slot[var] = static_cast<int>(kron_uses_[b].size());
+        kron_uses_[b].push_back({var, {}, {}});
+      }
+      return kron_uses_[b][slot[var]];
+    };
+    for (int t = 0; t < static_cast<int>(bs.terms.size()); ++t) {
+      const KronTerm& T = bs.terms[t];
+      const std::vector<int> map = KronEntryMap(T);
+      const int er = static_cast<int>(T.L.cols()), ec = static_cast<int>(T.R.rows());
+      for (int a = 0; a < er; ++a)
+        for (int c = 0; c < ec; ++c) use(T.offset + map[static_cast<size_t>(a) * ec + c]).entries.push_back({t, a, c});
+    }
+    for (int q = 0; q < static_cast<int>(bs.scalars.size()); ++q) use(bs.scalars[q].var).scalars.push_back(q);
+    std::sort(kron_uses_[b].begin(), kron_uses_[b].end(), [](const KronUse& x, const KronUse& y) { return x.var < y.var; });
+  }
 }
 
 bool ScaledLeastSquares::Factor(const std::vector<NtBlock>& nt) {
@@ -150,6 +173,25 @@ bool ScaledLeastSquares::Factor(const std::vector<NtBlock>& nt) {
   MatrixXd A, Fd;
   for (int b = 0; b < p_.num_blocks(); ++b) {
     const int n = p_.BlockDim(b);
+    if (structured_[b]) {
+      // G^T F_i G = sum over (t, a, c) of (G^T L_t) e_a e_c^T (R_t G): rank-one
+      // products of the terms' columns, n^2 per entry of E_t (the sparse F_i
+      // below cost 2 n^2 per nonzero, and the terms' F_i are dense).
+      const BlockStructure& bs = p_.structure[b];
+      const MatrixXd& G = nt[b].G;
+      std::vector<MatrixXd> U(bs.terms.size()), W(bs.terms.size());
+      for (size_t t = 0; t < bs.terms.size(); ++t) {
+        U[t].noalias() = G.transpose() * bs.terms[t].L;
+        W[t].noalias() = bs.terms[t].R * G;
+      }
+      for (const KronUse& u : kron_uses_[b]) {
+        A.setZero(n, n);
+        for (const auto& e : u.entries) A.noalias() += U[e[0]].col(e[1]) * W[e[0]].row(e[2]);
+        for (int q : u.scalars) A.noalias() += G.transpose() * bs.scalars[q].M * G;
+        SvecInto(A, B_.col(u.var).segment(off_[b], off_[b + 1] - off_[b]));
+      }
+      continue;
+    }
     for (const Use& u : uses_[b]) {
       auto col = B_.col(u.var).segment(off_[b], off_[b + 1] - off_[b]);
       if (nt[b].diagonal) {

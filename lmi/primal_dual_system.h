@@ -5,6 +5,7 @@
 // (ScaledLeastSquares), for the iterates where M has run out of digits.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -75,11 +76,21 @@ class ScaledLeastSquares {
   /// Block by block (dense blocks symmetrized; diagonal blocks as n x 1).
   Eigen::VectorXd Svec(const std::vector<Eigen::MatrixXd>& A) const;
   std::vector<Eigen::MatrixXd> Unsvec(const Eigen::VectorXd& v) const;
+  /// Whether block b's columns of B come from its Kronecker structure.
+  bool structured(int b) const { return structured_[b]; }
 
  private:
   struct Use {
     int var;
     std::vector<SdpEntry> entries;
+  };
+  // A variable's part of a block with complete Kronecker structure
+  // (CompleteStructure): F_i = sum over (t, a, c) of L_t e_a e_c^T R_t, plus
+  // the scalar parts M_s it owns.
+  struct KronUse {
+    int var;
+    std::vector<std::array<int, 3>> entries;  // (term, a, c)
+    std::vector<int> scalars;                 // indices into the block's structure.scalars
   };
   Eigen::VectorXd SolveR(const Eigen::VectorXd& v) const;   // R^-1 v
   Eigen::VectorXd SolveRt(const Eigen::VectorXd& v) const;  // R^-T v
@@ -87,6 +98,8 @@ class ScaledLeastSquares {
   const SdpProblem& p_;
   std::vector<int> off_;               // first row of each block in svec
   std::vector<std::vector<Use>> uses_;  // per block: the variables with entries there
+  std::vector<bool> structured_;        // per block: B's columns from the Kronecker terms
+  std::vector<std::vector<KronUse>> kron_uses_;  // per structured block, in variable order
   Eigen::MatrixXd B_;    // B, then its QR factorization in place (QrInPlace)
   Eigen::VectorXd tau_;  // the reflectors' scalars
 };

@@ -149,6 +149,43 @@ double Inner(const SdpProblem& p, const BlockMatrix& A, const BlockMatrix& B) {
   return s;
 }
 
+std::vector<bool> CompleteStructure(const SdpProblem& p) {
+  std::vector<bool> complete(p.num_blocks(), false);
+  if (static_cast<int>(p.structure.size()) != p.num_blocks()) return complete;
+  for (int b = 0; b < p.num_blocks(); ++b) {
+    const BlockStructure& bs = p.structure[b];
+    if (bs.empty() || p.IsDiagonal(b)) continue;
+    std::vector<bool> covered(p.num_vars(), false);
+    for (const auto& t : bs.terms)
+      for (int k = 0; k < t.NumScalars(); ++k) covered[t.offset + k] = true;
+    for (const auto& s : bs.scalars) covered[s.var] = true;
+    bool ok = true;
+    for (int i = 1; ok && i <= p.num_vars(); ++i)
+      for (const auto& e : p.F[i])
+        if (e.block == b && !covered[i - 1]) ok = false;
+    complete[b] = ok;
+  }
+  return complete;
+}
+
+std::vector<int> KronEntryMap(const KronTerm& t) {
+  const int er = static_cast<int>(t.L.cols()), ec = static_cast<int>(t.R.rows());
+  std::vector<int> map(static_cast<size_t>(er) * ec);
+  for (int a = 0; a < er; ++a)
+    for (int c = 0; c < ec; ++c) {
+      int r = t.transposed ? c : a, q = t.transposed ? a : c;
+      int k;
+      if (t.symmetric) {
+        if (r > q) std::swap(r, q);
+        k = SymIndex(t.rows, r, q);
+      } else {
+        k = r * t.cols + q;
+      }
+      map[static_cast<size_t>(a) * ec + c] = k;
+    }
+  return map;
+}
+
 double MaxAbsF0(const SdpProblem& p) {
   double m = 0.0;
   for (const auto& t : p.F[0]) m = std::max(m, std::abs(t.value));

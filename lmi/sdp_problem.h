@@ -77,6 +77,15 @@ struct SdpProblem {
   void Validate();
 };
 
+/// Per block: whether p.structure[b] describes the block completely (a dense
+/// block whose every variable with entries there is one of its terms' or
+/// scalars'): only then may an assembly read the structure instead of the F_i.
+std::vector<bool> CompleteStructure(const SdpProblem& p);
+/// The scalar (relative to t.offset) of each entry (a, c) of term t's E, at
+/// a * ec + c (ec = t.R.rows()): (a, c) of V, or (c, a) when E = V^T; a
+/// symmetric V's (min, max) in SymIndex's layout.
+std::vector<int> KronEntryMap(const KronTerm& t);
+
 /// Block-diagonal symmetric matrix in the layout of a problem (dense blocks as
 /// n x n matrices, diagonal blocks as n x 1 vectors).
 using BlockMatrix = std::vector<Eigen::MatrixXd>;

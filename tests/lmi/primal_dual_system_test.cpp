@@ -8,10 +8,12 @@
 #include <gtest/gtest.h>
 
 #include "lmi/barrier_oracle.h"
+#include "lmi/lmi_model.h"
 #include "lmi/primal_dual.h"
 #include "lmi/sdp_solver.h"
 #include "lmi/sizing.h"
 #include "tests/lmi/sdp_examples.h"
+#include "test_util.h"
 
 namespace hinfdob::lmi::internal {
 namespace {
@@ -134,6 +136,64 @@ TEST(PrimalDualSystem, LeastSquaresKeepsTheDualEquationWhereMHasNoDigitsLeft) {
   EXPECT_LE(miss_ls, 1e-4);
   EXPECT_GE(miss_ne, 0.1);
   EXPECT_GE(miss_ne, 1e3 * miss_ls);
+}
+
+// B's columns from an LMI's Kronecker terms (symmetric, full, transposed and
+// scalar variables, a scalar on an off-diagonal block) against the same problem
+// without its structure (B from the sparse F_i): the same Newton step.
+TEST(PrimalDualSystem, LeastSquaresFromTheKroneckerTermsAgreesWithTheSparseOnes) {
+  std::mt19937 rng(11);
+  auto rand = [&](int r, int c) { return testing::RandomMatrix(r, c, rng); };
+  const int n = 5, nw = 2, ny = 2, nz = 1;
+  const MatrixXd A = 0.5 * rand(n, n), B1 = rand(n, nw), C1 = rand(nz, n), C2 = rand(ny, n);
+  const MatrixXd D11 = rand(nz, nw), D21 = rand(ny, nw);
+  LmiProblem lmi;
+  const Variable P = lmi.Symmetric(n, "P");
+  const Variable Wv = lmi.Full(n, ny, "W");
+  const Variable M = lmi.Full(nz, ny, "M");
+  const Variable g = lmi.Scalar("gamma");
+  const Expr Pe(P), We(Wv), Me(M);
+  lmi.AddLmi(SymBlock({{Pe, Pe * A - We * C2, Pe * B1 - We * D21, Expr(MatrixXd::Zero(n, nz))},
+                       {Expr(), Pe, Expr(MatrixXd::Zero(n, nw)), (Expr(C1) - Me * C2).T()},
+                       {Expr(), Expr(), g * MatrixXd::Identity(nw, nw), (Expr(D11) - Me * D21).T()},
+                       {Expr(), Expr(), Expr(), g * MatrixXd::Identity(nz, nz)}}),
+             "brl");
+  lmi.AddLmi(SymBlock({{Expr(MatrixXd(10.0 * MatrixXd::Identity(ny, ny))), We.T() * MatrixXd(rand(n, 3))},
+                       {Expr(), g * MatrixXd::Identity(3, 3) + Expr(MatrixXd(5.0 * MatrixXd::Identity(3, 3)))}}),
+             "transposed");
+  lmi.AddLmi(Expr(g) - Expr(MatrixXd::Constant(1, 1, 0.1)), "gamma");
+  lmi.Minimize(Expr(g));
+  const SdpProblem p = lmi.ToSdp();
+  SdpProblem sparse = p;
+  sparse.structure.clear();
+  // A random positive definite pair (X, Z): every block scaled.
+  BlockMatrix X(p.num_blocks()), Z(p.num_blocks());
+  for (int b = 0; b < p.num_blocks(); ++b) {
+    const int d = p.BlockDim(b);
+    for (BlockMatrix* Y : {&X, &Z}) {
+      if (p.IsDiagonal(b)) {
+        (*Y)[b] = (rand(d, 1).array().abs() + 0.5).matrix();
+      } else {
+        const MatrixXd R = rand(d, d);
+        (*Y)[b] = R * R.transpose() + MatrixXd::Identity(d, d);
+      }
+    }
+  }
+  const Scaled s = ScaleAll(p, X, Z);
+  ScaledLeastSquares ls(p), ls_sparse(sparse);
+  EXPECT_TRUE(ls.structured(0));
+  EXPECT_TRUE(ls.structured(1));
+  EXPECT_FALSE(ls_sparse.structured(0));
+  ASSERT_TRUE(ls.Factor(s.nt));
+  ASSERT_TRUE(ls_sparse.Factor(s.nt));
+  const VectorXd T = ls.Svec(RandomTarget(p, rng));
+  const VectorXd r = VectorXd::NullaryExpr(p.num_vars(), [&] { return std::normal_distribution<double>()(rng); });
+  VectorXd dx, tz, dx_sparse, tz_sparse;
+  ls.Solve(T, r, &dx, &tz);
+  ls_sparse.Solve(T, r, &dx_sparse, &tz_sparse);
+  EXPECT_LE((dx - dx_sparse).norm(), 1e-10 * dx_sparse.norm());
+  EXPECT_LE((tz - tz_sparse).norm(), 1e-10 * tz_sparse.norm());
+  EXPECT_LE(Miss(p, s, ls.Unsvec(tz), r), 1e-12);
 }
 
 // The least-squares matrix B (Rows x m doubles) is allowed where it fits the
