@@ -33,25 +33,10 @@ void CompareHessians(const SdpProblem& p, const Eigen::VectorXd& x, double* rel_
 
 TEST(BarrierOracle, StructuredHessianEqualsGenericOnABoundedRealLmi) {
   std::mt19937 rng(7);
-  const int n = 5, nw = 2, ny = 2, nz = 1;
-  const MatrixXd A = 0.5 * Rand(n, n, rng), B1 = Rand(n, nw, rng), C1 = Rand(nz, n, rng), C2 = Rand(ny, n, rng);
-  const MatrixXd D11 = Rand(nz, nw, rng), D21 = Rand(ny, nw, rng);
-  LmiProblem lmi;
-  const Variable P = lmi.Symmetric(n, "P");
-  const Variable Wv = lmi.Full(n, ny, "W");
-  const Variable M = lmi.Full(nz, ny, "M");
-  const Variable g = lmi.Scalar("gamma");
-  const Expr Pe(P), We(Wv), Me(M);
-  const Expr brl = SymBlock({{Pe, Pe * A - We * C2, Pe * B1 - We * D21, Expr(MatrixXd::Zero(n, nz))},
-                             {Expr(), Pe, Expr(MatrixXd::Zero(n, nw)), (Expr(C1) - Me * C2).T()},
-                             {Expr(), Expr(), g * MatrixXd::Identity(nw, nw), (Expr(D11) - Me * D21).T()},
-                             {Expr(), Expr(), Expr(), g * MatrixXd::Identity(nz, nz)}});
-  lmi.AddLmi(brl, "brl");
-  // A full variable used transposed and a second LMI with a scalar on an off-diagonal block.
-  lmi.AddLmi(SymBlock({{Expr(MatrixXd(10.0 * MatrixXd::Identity(ny, ny))), We.T() * MatrixXd(Rand(n, 3, rng))},
-                       {Expr(), g * MatrixXd::Identity(3, 3) + Expr(MatrixXd(5.0 * MatrixXd::Identity(3, 3)))}}),
-             "transposed");
-  lmi.Minimize(Expr(g));
+  testing::KroneckerTestLmi t = testing::BoundedRealTestLmi(rng);
+  const int n = t.n;
+  const LmiProblem& lmi = t.lmi;
+  const Variable &P = t.P, &Wv = t.W, &M = t.M, &g = t.gamma;
   const SdpProblem p = lmi.ToSdp();
   ASSERT_EQ(p.structure.size(), p.block_sizes.size());
   ASSERT_FALSE(p.structure[0].empty());

@@ -144,25 +144,9 @@ TEST(PrimalDualSystem, LeastSquaresKeepsTheDualEquationWhereMHasNoDigitsLeft) {
 TEST(PrimalDualSystem, LeastSquaresFromTheKroneckerTermsAgreesWithTheSparseOnes) {
   std::mt19937 rng(11);
   auto rand = [&](int r, int c) { return testing::RandomMatrix(r, c, rng); };
-  const int n = 5, nw = 2, ny = 2, nz = 1;
-  const MatrixXd A = 0.5 * rand(n, n), B1 = rand(n, nw), C1 = rand(nz, n), C2 = rand(ny, n);
-  const MatrixXd D11 = rand(nz, nw), D21 = rand(ny, nw);
-  LmiProblem lmi;
-  const Variable P = lmi.Symmetric(n, "P");
-  const Variable Wv = lmi.Full(n, ny, "W");
-  const Variable M = lmi.Full(nz, ny, "M");
-  const Variable g = lmi.Scalar("gamma");
-  const Expr Pe(P), We(Wv), Me(M);
-  lmi.AddLmi(SymBlock({{Pe, Pe * A - We * C2, Pe * B1 - We * D21, Expr(MatrixXd::Zero(n, nz))},
-                       {Expr(), Pe, Expr(MatrixXd::Zero(n, nw)), (Expr(C1) - Me * C2).T()},
-                       {Expr(), Expr(), g * MatrixXd::Identity(nw, nw), (Expr(D11) - Me * D21).T()},
-                       {Expr(), Expr(), Expr(), g * MatrixXd::Identity(nz, nz)}}),
-             "brl");
-  lmi.AddLmi(SymBlock({{Expr(MatrixXd(10.0 * MatrixXd::Identity(ny, ny))), We.T() * MatrixXd(rand(n, 3))},
-                       {Expr(), g * MatrixXd::Identity(3, 3) + Expr(MatrixXd(5.0 * MatrixXd::Identity(3, 3)))}}),
-             "transposed");
-  lmi.AddLmi(Expr(g) - Expr(MatrixXd::Constant(1, 1, 0.1)), "gamma");
-  lmi.Minimize(Expr(g));
+  testing::KroneckerTestLmi t = testing::BoundedRealTestLmi(rng);
+  LmiProblem& lmi = t.lmi;
+  lmi.AddLmi(Expr(t.gamma) - Expr(MatrixXd::Constant(1, 1, 0.1)), "gamma");  // and a diagonal block
   const SdpProblem p = lmi.ToSdp();
   SdpProblem sparse = p;
   sparse.structure.clear();
