@@ -2,20 +2,30 @@
 // independent cross-checks in tests and benchmarks. Never a runtime dependency.
 #pragma once
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
+#include <cstring>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Dense>
+
+extern char** environ;
 
 namespace hinfdob::testing {
 
@@ -24,7 +34,7 @@ inline bool HaveCsdp() { return std::system("command -v csdp >/dev/null 2>&1") =
 struct CsdpRun {
   int code = -1;        ///< csdp's exit code (0 solved, 3 partial success, 124 timeout)
   std::string status;   ///< "solved", "partial success", "timeout N s", "code N"
-  double seconds = 0.0; ///< wall time of the process, start included
+  double seconds = 0.0; ///< wall time of the csdp process from its spawn to its exit (no shell)
   /// CSDP's "Dual objective value": CSDP reads an SDPA file as max F_0.X s.t.
   /// F_i.X = c_i with dual min c^T y, so its dual is our primal c^T x. NaN if absent.
   double objective = std::nan("");
@@ -36,7 +46,9 @@ struct CsdpRun {
 
 /// Runs csdp on `file`; its output and solution go to the temporary folder
 /// (<name>.csdp.<pid>.txt / .sol, removed afterwards), never beside the data.
-/// timeout_s > 0 wraps it in timeout(1).
+/// csdp is spawned directly (posix_spawnp, its output redirected by the spawn),
+/// so that `seconds` is csdp's own process and not a shell's or timeout(1)'s
+/// too; timeout_s > 0 kills it after that many seconds (status "timeout").
 inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0, bool want_solution = false) {
   const std::string stem = (std::filesystem::temp_directory_path() / std::filesystem::path(file).filename()).string() +
                            ".csdp." + std::to_string(::getpid());
@@ -48,17 +60,53 @@ inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0, bool want_sol
       std::remove(b.c_str());
     }
   } cleanup{out, sol};
-  const std::string cmd = (timeout_s > 0 ? "timeout " + std::to_string(timeout_s) + " " : std::string()) + "csdp " +
-                          file + (want_solution ? " " + sol : std::string()) + " > " + out + " 2>&1";
+  std::vector<std::string> args = {"csdp", file};
+  if (want_solution) args.push_back(sol);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   CsdpRun r;
+  pid_t pid = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  const int rc = std::system(cmd.c_str());
+  const int spawned = posix_spawnp(&pid, "csdp", &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) {
+    r.status = "not started: " + std::string(std::strerror(spawned));
+    return r;
+  }
+  // A watchdog kills csdp at the timeout; the wait itself blocks, so the time
+  // has no polling granularity.
+  std::mutex mu;
+  std::condition_variable cv;
+  bool exited = false, killed = false;
+  std::thread watchdog;
+  if (timeout_s > 0)
+    watchdog = std::thread([&] {
+      std::unique_lock<std::mutex> lock(mu);
+      if (!cv.wait_for(lock, std::chrono::seconds(timeout_s), [&] { return exited; })) {
+        killed = true;
+        ::kill(pid, SIGKILL);
+      }
+    });
+  int wstatus = 0;
+  while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
+  }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    exited = true;
+  }
+  cv.notify_all();
+  if (watchdog.joinable()) watchdog.join();
+  r.code = killed ? 124 : WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
   r.status = r.code == 0   ? "solved"
              : r.code == 3 ? "partial success"
-             : r.code == 124 && timeout_s > 0 ? "timeout " + std::to_string(timeout_s) + " s"
-                                              : "code " + std::to_string(r.code);
+             : killed      ? "timeout " + std::to_string(timeout_s) + " s"
+                           : "code " + std::to_string(r.code);
   std::ifstream in(out);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto pos = text.find("Dual objective value:");
