@@ -136,13 +136,14 @@ ScaledLeastSquares::ScaledLeastSquares(const SdpProblem& p)
     const int d = p.BlockDim(b);
     off_[b + 1] = off_[b] + (p.IsDiagonal(b) ? d : d * (d + 1) / 2);
   }
+  structured_ = CompleteStructure(p);
   for (int i = 1; i <= p.num_vars(); ++i)
     for (const SdpEntry& e : p.F[i]) {
+      if (structured_[e.block]) continue;
       auto& u = uses_[e.block];
       if (u.empty() || u.back().var != i - 1) u.push_back({i - 1, {}});
       u.back().entries.push_back(e);
     }
-  structured_ = CompleteStructure(p);
   kron_uses_.assign(p.num_blocks(), {});
   for (int b = 0; b < p.num_blocks(); ++b) {
     if (!structured_[b]) continue;
@@ -163,7 +164,6 @@ ScaledLeastSquares::ScaledLeastSquares(const SdpProblem& p)
         for (int c = 0; c < ec; ++c) use(T.offset + map[static_cast<size_t>(a) * ec + c]).entries.push_back({t, a, c});
     }
     for (int q = 0; q < static_cast<int>(bs.scalars.size()); ++q) use(bs.scalars[q].var).scalars.push_back(q);
-    std::sort(kron_uses_[b].begin(), kron_uses_[b].end(), [](const KronUse& x, const KronUse& y) { return x.var < y.var; });
   }
 }
 

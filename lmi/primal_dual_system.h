@@ -97,9 +97,9 @@ class ScaledLeastSquares {
 
   const SdpProblem& p_;
   std::vector<int> off_;               // first row of each block in svec
-  std::vector<std::vector<Use>> uses_;  // per block: the variables with entries there
   std::vector<bool> structured_;        // per block: B's columns from the Kronecker terms
-  std::vector<std::vector<KronUse>> kron_uses_;  // per structured block, in variable order
+  std::vector<std::vector<Use>> uses_;  // per other block: the variables with entries there
+  std::vector<std::vector<KronUse>> kron_uses_;  // per structured block: its variables
   Eigen::MatrixXd B_;    // B, then its QR factorization in place (QrInPlace)
   Eigen::VectorXd tau_;  // the reflectors' scalars
 };
