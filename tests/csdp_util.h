@@ -93,7 +93,8 @@ inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0, bool want_sol
       }
     });
   int wstatus = 0;
-  while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
+  pid_t waited = -1;
+  while ((waited = ::waitpid(pid, &wstatus, 0)) < 0 && errno == EINTR) {
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   {
@@ -102,7 +103,7 @@ inline CsdpRun RunCsdp(const std::string& file, int timeout_s = 0, bool want_sol
   }
   cv.notify_all();
   if (watchdog.joinable()) watchdog.join();
-  r.code = killed ? 124 : WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
+  r.code = killed ? 124 : waited == pid && WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
   r.status = r.code == 0   ? "solved"
              : r.code == 3 ? "partial success"
              : killed      ? "timeout " + std::to_string(timeout_s) + " s"
