@@ -132,10 +132,7 @@ VectorXd SchurSolver::Solve(const VectorXd& v) const {
 
 ScaledLeastSquares::ScaledLeastSquares(const SdpProblem& p)
     : p_(p), off_(p.num_blocks() + 1, 0), uses_(p.num_blocks()) {
-  for (int b = 0; b < p.num_blocks(); ++b) {
-    const int d = p.BlockDim(b);
-    off_[b + 1] = off_[b] + (p.IsDiagonal(b) ? d : d * (d + 1) / 2);
-  }
+  for (int b = 0; b < p.num_blocks(); ++b) off_[b + 1] = off_[b] + static_cast<int>(p.SvecDim(b));
   structured_ = CompleteStructure(p);
   for (int i = 1; i <= p.num_vars(); ++i)
     for (const SdpEntry& e : p.F[i]) {

@@ -68,6 +68,11 @@ struct SdpProblem {
   int num_blocks() const { return static_cast<int>(block_sizes.size()); }
   int BlockDim(int b) const { return block_sizes[b] > 0 ? block_sizes[b] : -block_sizes[b]; }
   bool IsDiagonal(int b) const { return block_sizes[b] < 0; }
+  /// Entries of block b's svec: n (n + 1) / 2 for a dense block, n for a diagonal one.
+  long long SvecDim(int b) const {
+    const long long n = BlockDim(b);
+    return IsDiagonal(b) ? n : n * (n + 1) / 2;
+  }
   /// Sum of block dimensions (the "n" of the barrier's n*mu gap).
   int TotalDim() const;
 

@@ -47,10 +47,7 @@ double EstimateSolverBytes(double num_vars, const std::vector<int>& block_sizes,
 
 bool LeastSquaresFitsEstimate(const SdpProblem& p) {
   double rows = 0;
-  for (int b = 0; b < p.num_blocks(); ++b) {
-    const double d = p.BlockDim(b);
-    rows += p.IsDiagonal(b) ? d : d * (d + 1) / 2;
-  }
+  for (int b = 0; b < p.num_blocks(); ++b) rows += static_cast<double>(p.SvecDim(b));
   const double m = p.num_vars();
   return 8.0 * rows * m <= (kNewtonBytesPerEntry - kPrimalDualBytesPerEntry) * m * m +
                                kBlockCopies * 8 * BlockEntries(p.block_sizes);
