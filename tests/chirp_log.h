@@ -15,16 +15,12 @@ namespace hinfdob::testing {
 
 class UlogWriter {
  public:
-  explicit UlogWriter(uint8_t version = 1) {
-    const uint8_t h[8] = {'U', 'L', 'o', 'g', 0x01, 0x12, 0x35, version};
-    b_.insert(b_.end(), h, h + 8);
+  explicit UlogWriter(uint8_t version = 1) : b_{'U', 'L', 'o', 'g', 0x01, 0x12, 0x35, version} {
     Put<uint64_t>(123456);
   }
   template <class T>
   void Put(T v) {
-    uint8_t x[sizeof v];
-    std::memcpy(x, &v, sizeof v);
-    b_.insert(b_.end(), x, x + sizeof v);
+    Append(b_, v);
   }
   void Message(char type, const std::vector<uint8_t>& payload) {
     Put<uint16_t>(static_cast<uint16_t>(payload.size()));
@@ -34,9 +30,9 @@ class UlogWriter {
   static std::vector<uint8_t> Bytes(const std::string& s) { return {s.begin(), s.end()}; }
   template <class T>
   static void Append(std::vector<uint8_t>& p, T v) {
-    uint8_t x[sizeof v];
-    std::memcpy(x, &v, sizeof v);
-    p.insert(p.end(), x, x + sizeof v);
+    const size_t at = p.size();
+    p.resize(at + sizeof v);
+    std::memcpy(p.data() + at, &v, sizeof v);
   }
   std::vector<uint8_t>& bytes() { return b_; }
 

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "scratch.h"
+
 namespace hinfdob::testing {
 
 struct CmdResult {
@@ -18,12 +20,10 @@ struct CmdResult {
   std::string out, err;
 };
 
-/// Runs a shell command; stderr goes through a file named per process and call
-/// (ctest runs the tests of one file in parallel processes).
+/// Runs a shell command; stderr goes through a file of the scratch folder, one per call.
 inline CmdResult ExecCommand(const std::string& command) {
   static int calls = 0;
-  const std::string err_file = ::testing::TempDir() + "/hinfdob_err_" + std::to_string(::getpid()) + "_" +
-                               std::to_string(calls++) + ".txt";
+  const std::string err_file = ScratchRoot() + "/stderr_" + std::to_string(calls++) + ".txt";
   const std::string cmd = "{ " + command + "; } 2>" + err_file;
   CmdResult r;
   FILE* p = popen(cmd.c_str(), "r");
@@ -35,6 +35,7 @@ inline CmdResult ExecCommand(const std::string& command) {
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   std::ifstream e(err_file);
   r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
+  std::remove(err_file.c_str());
   return r;
 }
 

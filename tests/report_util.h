@@ -13,15 +13,10 @@
 #include <nlohmann/json.hpp>
 
 #include "io/report/html.h"
+#include "scratch.h"
 
 namespace hinfdob::testing {
 
-/// A fresh folder (removed if there) under the test's temporary folder, per process.
-inline std::string FreshDir(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/" + name + "_" + std::to_string(::getpid());
-  std::filesystem::remove_all(d);
-  return d;
-}
 inline std::string ExampleSpec() { return std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json"; }
 
 struct PageValue {

@@ -41,9 +41,7 @@ std::string Airframe(const std::string& name) {
 }
 
 std::string Dir(const std::string& tag) {
-  const std::string d = ::testing::TempDir() + "/airframe_" + tag + "_" + std::to_string(::getpid());
-  fs::remove_all(d);
-  return d;
+  return testing::Scratch("airframe_" + tag);
 }
 
 using testing::Upper;
@@ -53,7 +51,7 @@ template <class F>
 std::string Derived(const std::string& airframe, const std::string& tag, F edit) {
   json j = json::parse(Slurp(Airframe(airframe)));
   edit(j);
-  const std::string p = ::testing::TempDir() + "/derived_" + tag + "_" + std::to_string(::getpid()) + ".json";
+  const std::string p = testing::ScratchRoot() + "/derived_" + tag + ".json";
   std::ofstream(p) << j.dump(2);
   return p;
 }
@@ -291,7 +289,7 @@ TEST(AirframeSimulate, AMissingConventionalDobDoesNotFailTheRun) {
 
 // Unstable loops are not simulated: their rows say so, JSON has null.
 TEST(AirframeSimulate, UnstableLoopsSayUnstableAndHoldNoNumbers) {
-  const std::string plant = ::testing::TempDir() + "/unstable_plant_" + std::to_string(::getpid()) + ".json";
+  const std::string plant = testing::ScratchRoot() + "/unstable_plant.json";
   std::ofstream(plant) << R"({"tf": {"num": [1e6], "den": [1, -1.2]}})";
   const std::string out = Dir("unstable");
   ASSERT_EQ(Exec("synth " + Airframe("quad_vz") + " --out " + out + "/s").status, 0);
@@ -339,7 +337,7 @@ TEST(AirframeRobust, ExitOneOnlyWhenTheDobLosesWhatTheBaselineFlies) {
 
 // The sweep scales a whole weight through its "scale", and its summary counts right.
 TEST(AirframeSweep, AWholeWeightIsScaledAndTheSummaryCounts) {
-  const std::string grid = ::testing::TempDir() + "/scale_grid_" + std::to_string(::getpid()) + ".json";
+  const std::string grid = testing::ScratchRoot() + "/scale_grid.json";
   std::ofstream(grid) << R"({"parameters": [{"path": "weights.noise.scale", "values": [0.5, 1, 2]}]})";
   const std::string out = Dir("sweep_scale");
   const CmdResult s = Exec("sweep " + Airframe("quad_vz") + " --grid " + grid + " --out " + out);
@@ -368,7 +366,7 @@ TEST(AirframeSweep, AWholeWeightIsScaledAndTheSummaryCounts) {
 
 // A sweep killed with SIGKILL leaves no worker behind holding the lock.
 TEST(AirframeSweep, WorkersDieWithTheirParent) {
-  const std::string grid = ::testing::TempDir() + "/kill_grid_" + std::to_string(::getpid()) + ".json";
+  const std::string grid = testing::ScratchRoot() + "/kill_grid.json";
   // more points than the workers finish in the wait below (a point takes ~0.05-0.1 s)
   std::ofstream(grid) << R"({"parameters": [{"path": "weights.noise.scale", "log_range": [0.5, 2, 400]}]})";
   const std::string out = Dir("sweep_kill");

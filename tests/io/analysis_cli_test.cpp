@@ -23,9 +23,7 @@ using hinfdob::testing::Exec;
 using hinfdob::testing::Slurp;
 
 std::string Dir(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/" + name + "_" + std::to_string(::getpid());
-  fs::remove_all(d);
-  return d;
+  return hinfdob::testing::Scratch(name);
 }
 
 
@@ -64,7 +62,7 @@ TEST(AnalysisCli, SynthWritesPlotsMarginsAndBodeReproducesThem) {
   // a result without its spec is bad input: exit 2, nothing written
   json broken = j;
   broken.erase("spec");
-  const std::string bad = ::testing::TempDir() + "/an_broken_" + std::to_string(::getpid()) + ".json";
+  const std::string bad = hinfdob::testing::ScratchRoot() + "/an_broken.json";
   std::ofstream(bad) << broken.dump();
   const std::string bdir2 = Dir("an_bode2");
   const CmdResult r2 = Exec("bode " + bad + " --out " + bdir2);
@@ -77,7 +75,7 @@ TEST(AnalysisCli, CheckPassesFailsAndRejectsBadBaselines) {
   const std::string out = Dir("an_ref");
   ASSERT_EQ(Exec("synth " + kExample + " --out " + out).status, 0);
   const std::string result = out + "/result.json";
-  const std::string base = ::testing::TempDir() + "/an_base_" + std::to_string(::getpid()) + ".json";
+  const std::string base = hinfdob::testing::ScratchRoot() + "/an_base.json";
   ASSERT_EQ(Exec("check " + result + " --write-baseline " + base).status, 0);
   const json bj = json::parse(Slurp(base));
   EXPECT_GE(bj.at("metrics").size(), 8u);
@@ -89,7 +87,7 @@ TEST(AnalysisCli, CheckPassesFailsAndRejectsBadBaselines) {
   // rejection with disturbance bandwidth, which the baseline forbids.
   json spec = json::parse(Slurp(kExample));
   for (auto& c : spec["weights"]["noise"]["tf"]["num"]) c = c.get<double>() * 10.0;
-  const std::string heavy = ::testing::TempDir() + "/an_heavy_" + std::to_string(::getpid()) + ".json";
+  const std::string heavy = hinfdob::testing::ScratchRoot() + "/an_heavy.json";
   std::ofstream(heavy) << spec.dump();
   const std::string out2 = Dir("an_heavy");
   ASSERT_EQ(Exec("synth " + heavy + " --out " + out2).status, 0);
@@ -100,7 +98,7 @@ TEST(AnalysisCli, CheckPassesFailsAndRejectsBadBaselines) {
   EXPECT_NE(r.out.substr(pos, r.out.find('\n', pos) - pos).find("FAIL"), std::string::npos) << r.out;
 
   // hand-written bounds: reference +- tolerance, and a bound that fails
-  const std::string hand = ::testing::TempDir() + "/an_hand_" + std::to_string(::getpid()) + ".json";
+  const std::string hand = hinfdob::testing::ScratchRoot() + "/an_hand.json";
   std::ofstream(hand) << json({{"metrics", {{"gamma", {{"reference", 0.9528}, {"rel_tol", 1e-3}}},
                                             {"margins.baseline.phase_margin_deg", {{"min", 76.0}, {"max", 77.0}}}}}})
                              .dump();
@@ -155,7 +153,7 @@ TEST(AnalysisCli, SimulateWritesTablesJsonCsvAndPlots) {
   // a result synthesized for another plant is refused: exit 2, nothing written
   json spec = json::parse(Slurp(kExample));
   spec["plant"]["factors"]["gain"] = 0.006;
-  const std::string other = ::testing::TempDir() + "/an_other_" + std::to_string(::getpid()) + ".json";
+  const std::string other = hinfdob::testing::ScratchRoot() + "/an_other.json";
   std::ofstream(other) << spec.dump();
   const std::string sim3 = Dir("an_sim3");
   const CmdResult r3 = Exec("simulate " + other + " --result " + out + "/result.json --out " + sim3);
@@ -174,7 +172,7 @@ TEST(AnalysisCli, CheckFailsADobThatLostRobustness) {
   const json& rb = res.at("robust").at("hinf");
   EXPECT_TRUE(rb.at("nominal_stable").get<bool>());
   EXPECT_GT(rb.at("multiplicative_margin").get<double>(), 1.0);  // the example's W_m
-  const std::string base = ::testing::TempDir() + "/an_rbase_" + std::to_string(::getpid()) + ".json";
+  const std::string base = hinfdob::testing::ScratchRoot() + "/an_rbase.json";
   ASSERT_EQ(Exec("check " + out + "/result.json --write-baseline " + base).status, 0);
   const json bj = json::parse(Slurp(base));
   for (const char* k : {"gain_range_low", "gain_range_high", "delay_margin_samples", "multiplicative_margin",
@@ -182,7 +180,7 @@ TEST(AnalysisCli, CheckFailsADobThatLostRobustness) {
     EXPECT_TRUE(bj.at("metrics").contains(std::string("robust.hinf.") + k)) << k;
   json spec = json::parse(Slurp(kExample));
   for (auto& c : spec["weights"]["noise"]["tf"]["num"]) c = c.get<double>() * 0.1;
-  const std::string light = ::testing::TempDir() + "/an_light_" + std::to_string(::getpid()) + ".json";
+  const std::string light = hinfdob::testing::ScratchRoot() + "/an_light.json";
   std::ofstream(light) << spec.dump();
   const std::string out2 = Dir("an_light");
   ASSERT_EQ(Exec("synth " + light + " --out " + out2).status, 0);
@@ -205,7 +203,7 @@ TEST(AnalysisCli, SimulateOnATruePlant) {
   json spec = json::parse(Slurp(kExample));
   json plant = spec["plant"];
   plant["factors"]["gain"] = 0.0055547 * 1.6;  // 60 % more gain than designed for
-  const std::string pf = ::testing::TempDir() + "/an_tp_" + std::to_string(::getpid()) + ".json";
+  const std::string pf = hinfdob::testing::ScratchRoot() + "/an_tp.json";
   std::ofstream(pf) << plant.dump();
   const std::string sim = Dir("an_tpsim"), nominal = Dir("an_tpnom");
   const CmdResult r = Exec("simulate " + kExample + " --result " + out + "/result.json --plant " + pf + " --out " + sim);
@@ -219,7 +217,7 @@ TEST(AnalysisCli, SimulateOnATruePlant) {
   EXPECT_NE(a.at("scenarios").at("constant").at("hinf").at("mean_abs_error"),
             n.at("scenarios").at("constant").at("hinf").at("mean_abs_error"));
   spec["simulation"]["true_plant"] = plant;
-  const std::string sf = ::testing::TempDir() + "/an_tpspec_" + std::to_string(::getpid()) + ".json";
+  const std::string sf = hinfdob::testing::ScratchRoot() + "/an_tpspec.json";
   std::ofstream(sf) << spec.dump();
   const std::string sim2 = Dir("an_tpsim2");
   ASSERT_EQ(Exec("simulate " + sf + " --result " + out + "/result.json --out " + sim2).status, 0);

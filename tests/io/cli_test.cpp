@@ -48,7 +48,7 @@ TEST(Cli, PlantJsonReport) {
 }
 
 TEST(Cli, BadSpecExitsTwoWithOneLine) {
-  const std::string bad = ::testing::TempDir() + "/bad_spec.json";
+  const std::string bad = hinfdob::testing::ScratchRoot() + "/bad_spec.json";
   std::ofstream(bad) << R"({"name": "x", "sample_time": -1, "plant": {}, "baseline": {}, "weights": {}})";
   const CmdResult r = Exec("plant " + bad);
   EXPECT_EQ(r.status, 2);
@@ -58,7 +58,7 @@ TEST(Cli, BadSpecExitsTwoWithOneLine) {
 }
 
 TEST(Cli, SynthWritesVerifiedResult) {
-  const std::string out = ::testing::TempDir() + "/synth_out";
+  const std::string out = hinfdob::testing::ScratchRoot() + "/synth_out";
   std::filesystem::remove_all(out);
   const CmdResult r = Exec("synth " + kExample + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.err;
@@ -102,11 +102,11 @@ TEST(Cli, SynthWritesVerifiedResult) {
 }
 
 TEST(Cli, SynthFailureWritesNothing) {
-  const std::string out = ::testing::TempDir() + "/synth_fail";
+  const std::string out = hinfdob::testing::ScratchRoot() + "/synth_fail";
   std::filesystem::remove_all(out);
   auto doc = nlohmann::json::parse(std::ifstream(kExample));
   doc["synthesis"] = {{"max_iterations", 1}};
-  const std::string spec = ::testing::TempDir() + "/starved.json";
+  const std::string spec = hinfdob::testing::ScratchRoot() + "/starved.json";
   std::ofstream(spec) << doc.dump();
   const CmdResult r = Exec("synth " + spec + " --out " + out);
   EXPECT_EQ(r.status, 1) << r.out << r.err;
@@ -121,8 +121,8 @@ TEST(Cli, SynthFailureWritesNothing) {
 
 // The exported LMI, solved by `sdp`, has synth's gamma_min: the same problem.
 TEST(Cli, ExportSdpaSolvesToTheSameGamma) {
-  const std::string file = ::testing::TempDir() + "/ex_" + std::to_string(::getpid()) + ".dat-s";
-  const std::string dir = ::testing::TempDir() + "/ex_sdp_" + std::to_string(::getpid());
+  const std::string file = hinfdob::testing::ScratchRoot() + "/ex.dat-s";
+  const std::string dir = hinfdob::testing::ScratchRoot() + "/ex_sdp";
   ASSERT_EQ(Exec("export-sdpa " + kExample + " --out " + file).status, 0);
   const CmdResult r = Exec("sdp --json " + file);
   // 0 = optimal, 1 = not optimal: then the status must still be "inaccurate" with a point
@@ -190,7 +190,7 @@ TEST(Cli, SdpReportsThePrimalDualIterations) {
 
 // Tracing is the command line's choice (a flag), not something the library reads.
 TEST(Cli, TraceSdpPrintsTheBarrierStagesOnlyWhenAsked) {
-  const std::string dir = ::testing::TempDir() + "/trace_" + std::to_string(::getpid());
+  const std::string dir = hinfdob::testing::ScratchRoot() + "/trace";
   const CmdResult quiet = Exec("synth " + kExample + " --out " + dir + "_q");
   ASSERT_EQ(quiet.status, 0) << quiet.err;
   EXPECT_EQ(quiet.err.find("stage 0"), std::string::npos) << quiet.err;

@@ -28,7 +28,7 @@ const std::string kExample = std::string(HINFDOB_SOURCE_DIR) + "/examples/quadro
 json Quad() { return json::parse(Slurp(kExample)); }
 
 std::string Write(const json& j, const std::string& tag) {
-  const std::string p = ::testing::TempDir() + "/cont_" + tag + "_" + std::to_string(::getpid()) + ".json";
+  const std::string p = testing::ScratchRoot() + "/cont_" + tag + ".json";
   std::ofstream(p) << j.dump(2);
   return p;
 }
@@ -72,7 +72,7 @@ TEST(Continuous, MakeweightWeightsHaveTheirMagnitudes) {
 
 // discrete_models pasted into a spec give the same design (gamma to 1e-9).
 TEST(Continuous, DiscreteModelsRoundTrip) {
-  const std::string out = ::testing::TempDir() + "/cont_rt_" + std::to_string(::getpid());
+  const std::string out = testing::ScratchRoot() + "/cont_rt";
   const CmdResult a = Exec("synth " + kExample + " --out " + out + "_a --json");
   ASSERT_EQ(a.status, 0) << a.err;
   const json r = json::parse(a.out);
@@ -98,8 +98,8 @@ TEST(Continuous, BandwidthTargetIsMetWithinTwoPercent) {
                                      {std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json", 0.6}}) {
     json j = json::parse(Slurp(path));
     j["synthesis"] = {{"target_bandwidth_hz", target}};
-    const CmdResult s = Exec("synth " + Write(j, "bw") + " --out " + ::testing::TempDir() + "/cont_bw_" +
-                             std::to_string(::getpid()) + "_" + std::to_string(target) + " --json");
+    const CmdResult s = Exec("synth " + Write(j, "bw") + " --out " + testing::ScratchRoot() + "/cont_bw_" +
+                             std::to_string(target) + " --json");
     ASSERT_EQ(s.status, 0) << s.err;
     const json r = json::parse(s.out);
     EXPECT_NEAR(r["bandwidth"]["d_to_dhat_3db_hz"].get<double>(), target, 0.02 * target);
@@ -109,7 +109,7 @@ TEST(Continuous, BandwidthTargetIsMetWithinTwoPercent) {
   }
   json j = Quad();
   j["synthesis"] = {{"target_bandwidth_hz", 100.0}};
-  const CmdResult bad = Exec("synth " + Write(j, "bw_bad") + " --out " + ::testing::TempDir() + "/cont_bw_bad");
+  const CmdResult bad = Exec("synth " + Write(j, "bw_bad") + " --out " + testing::ScratchRoot() + "/cont_bw_bad");
   EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.err.find("not reachable"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("Hz"), std::string::npos);
@@ -127,8 +127,7 @@ TEST(Continuous, EveryDiscretizationDesigns) {
     EXPECT_EQ(s.plant.discretization, m);
     EXPECT_LE(s.plant.discretization_mismatch, 1.0) << m;
     if (std::string(m) != "tustin") {  // Tustin of a strictly proper plant has a feedthrough: refused as a plant
-      const CmdResult r = Exec("synth " + Write(j, m) + " --out " + ::testing::TempDir() + "/cont_m_" + m + "_" +
-                               std::to_string(::getpid()));
+      const CmdResult r = Exec("synth " + Write(j, m) + " --out " + testing::ScratchRoot() + "/cont_m_" + m);
       EXPECT_EQ(r.status, 0) << m << ": " << r.err;
     }
   }

@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "flexible_spec.h"
+#include "scratch.h"
 #include "shell_util.h"
 #include "random_spec.h"
 #include "lft/analysis.h"
@@ -55,8 +56,7 @@ Generated Generate(const nlohmann::json& doc, const std::string& tag) {
   x.parts = d.parts;
   x.plan = PlanHeader(x.spec, d.modal, x.dob, x.parts);
   x.f32 = d.float32;
-  // per process: ctest runs these tests in parallel processes
-  x.dir = ::testing::TempDir() + "/hdr_" + tag + "_" + std::to_string(::getpid());
+  x.dir = testing::ScratchRoot() + "/hdr_" + tag;
   std::filesystem::create_directories(x.dir);
   x.header_path = x.dir + "/" + x.spec.name + "_dob.h";
   std::ofstream(x.header_path) << GenerateHeader(x.spec, x.plan, x.gamma, x.f32);
@@ -769,7 +769,7 @@ TEST(HeaderGuard, HealthIdentityAndRate) {
 
 // The SHA macro is result.json's provenance, written by the same run.
 TEST(HeaderGuard, ShaMacroEqualsResultJson) {
-  const std::string out = ::testing::TempDir() + "/sha_" + std::to_string(::getpid());
+  const std::string out = testing::ScratchRoot() + "/sha";
   std::filesystem::remove_all(out);
   ASSERT_EQ(Shell(std::string(HINFDOB_BINARY) + " synth " + HINFDOB_SOURCE_DIR "/examples/tailsitter_xc.json --out " + out), 0);
   std::ifstream rj(out + "/result.json");

@@ -32,10 +32,9 @@ using nlohmann::json;
 const std::string kExample = std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsitter_xc.json";
 const std::string kCorpus = std::string(HINFDOB_SOURCE_DIR) + "/tests/fuzz/corpus";
 
-// A scratch folder of this test (ctest runs tests in parallel processes).
+// An empty scratch folder of this test.
 std::string Scratch(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/hostile_" + std::to_string(::getpid()) + "_" + name;
-  fs::remove_all(d);
+  const std::string d = hinfdob::testing::Scratch("hostile_" + name);
   fs::create_directories(d);
   return d;
 }

@@ -27,8 +27,8 @@ using hinfdob::testing::Exec;
 using hinfdob::testing::ExecCommand;
 using hinfdob::testing::Slurp;
 
-using hinfdob::testing::FreshDir;
-std::string Dir(const std::string& name) { return FreshDir(name); }
+using hinfdob::testing::Scratch;
+std::string Dir(const std::string& name) { return Scratch(name); }
 std::string Example() { return hinfdob::testing::ExampleSpec(); }
 
 /// $HINFDOB_CHROMIUM, else the first of Debian's headless shell and chromium on PATH ("" if none).

@@ -27,8 +27,8 @@ using hinfdob::testing::ExecCommand;
 using hinfdob::testing::Slurp;
 namespace io = hinfdob::io;
 
-using hinfdob::testing::FreshDir;
-std::string Dir(const std::string& name) { return FreshDir(name); }
+using hinfdob::testing::Scratch;
+std::string Dir(const std::string& name) { return Scratch(name); }
 std::string Example() { return hinfdob::testing::ExampleSpec(); }
 
 io::Report SampleReport() {

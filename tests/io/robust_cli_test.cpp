@@ -22,8 +22,7 @@ const std::string kExample = std::string(HINFDOB_SOURCE_DIR) + "/examples/tailsi
 
 std::string ExampleResult() {
   static const std::string dir = [] {
-    const std::string d = ::testing::TempDir() + "/robust_synth_" + std::to_string(::getpid());
-    std::filesystem::remove_all(d);
+    const std::string d = hinfdob::testing::Scratch("robust_synth");
     EXPECT_EQ(Exec("synth " + kExample + " --out " + d).status, 0);
     return d;
   }();
@@ -31,9 +30,7 @@ std::string ExampleResult() {
 }
 
 std::string OutDir(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/robust_" + name + "_" + std::to_string(::getpid());
-  std::filesystem::remove_all(d);
-  return d;
+  return hinfdob::testing::Scratch("robust_" + name);
 }
 
 TEST(RobustCli, DefaultFamilyAgreesWithTheMarginsAndListsWhatFails) {
@@ -88,7 +85,7 @@ TEST(RobustCli, DefaultFamilyAgreesWithTheMarginsAndListsWhatFails) {
 }
 
 TEST(RobustCli, ASmallFamilyIsStableForAllAndExitsZero) {
-  const std::string u = ::testing::TempDir() + "/robust_small_" + std::to_string(::getpid()) + ".json";
+  const std::string u = hinfdob::testing::ScratchRoot() + "/robust_small.json";
   std::ofstream(u) << R"({"gain_scale": [0.9, 1.1], "extra_delay_samples": 1, "flexible_modes": [],
                           "multiplicative": {"tf": {"num": [0.1], "den": [1]}}})";
   const std::string out = OutDir("small");
@@ -105,8 +102,8 @@ TEST(RobustCli, ASmallFamilyIsStableForAllAndExitsZero) {
 // The Monte-Carlo is seeded: the same seed writes the same robust.json, another
 // seed other members (and so other figures).
 TEST(RobustCli, MonteCarloIsReproducibleAndSeeded) {
-  const std::string u1 = ::testing::TempDir() + "/robust_mc1_" + std::to_string(::getpid()) + ".json";
-  const std::string u2 = ::testing::TempDir() + "/robust_mc2_" + std::to_string(::getpid()) + ".json";
+  const std::string u1 = hinfdob::testing::ScratchRoot() + "/robust_mc1.json";
+  const std::string u2 = hinfdob::testing::ScratchRoot() + "/robust_mc2.json";
   std::ofstream(u1) << R"({"flexible_modes": [], "monte_carlo": {"samples": 30, "seed": 7}})";
   std::ofstream(u2) << R"({"flexible_modes": [], "monte_carlo": {"samples": 30, "seed": 8}})";
   const std::string a = OutDir("mca"), b = OutDir("mcb"), c = OutDir("mcc");
@@ -123,7 +120,7 @@ TEST(RobustCli, MonteCarloIsReproducibleAndSeeded) {
 }
 
 TEST(RobustCli, BadUncertaintyNamesItsPath) {
-  const std::string u = ::testing::TempDir() + "/robust_bad_" + std::to_string(::getpid()) + ".json";
+  const std::string u = hinfdob::testing::ScratchRoot() + "/robust_bad.json";
   for (const auto& [text, fragment] :
        {std::pair{R"({"gain_scale": [2, 3]})", "gain_scale: needs 0 < low <= 1 <= high"},
         {R"({"flexible_modes": [{"freq_hz": 100, "damping": 0.1}]})", "flexible_modes[0]: freq_hz must be in (0, Nyquist"},
@@ -145,7 +142,7 @@ TEST(RobustCli, TooManySimulatedSamplesAreRefused) {
   json spec = json::parse(Slurp(kExample));
   spec["simulation"] = {{"settle_s", 600}};
   spec["uncertainty"]["monte_carlo"] = {{"samples", 10000}};
-  const std::string sf = ::testing::TempDir() + "/robust_long_" + std::to_string(::getpid()) + ".json";
+  const std::string sf = hinfdob::testing::ScratchRoot() + "/robust_long.json";
   std::ofstream(sf) << spec.dump();
   const std::string res = OutDir("long_synth");
   ASSERT_EQ(Exec("synth " + sf + " --out " + res).status, 0);

@@ -249,7 +249,7 @@ TEST(Ulog, HostileBytesAreReadOrRefusedCleanly) {
 // ---------------------------------------------------------------- CSV and the command
 
 TEST(Ulog, CsvLogsAndIdentifyList) {
-  const std::string csv = ::testing::TempDir() + "/log_" + std::to_string(::getpid()) + ".csv";
+  const std::string csv = testing::ScratchRoot() + "/log.csv";
   std::ofstream(csv) << "time_s,thrust,vx\n0,0.5,0\n0.004,0.51,0.001\n0.008,,0.002\n";
   const CsvLog c = ReadCsvLog(csv);
   EXPECT_EQ(c.columns, (std::vector<std::string>{"time_s", "thrust", "vx"}));
@@ -316,7 +316,7 @@ void ExpectIdentified(const nlohmann::json& id, double K, double T, double tau, 
 TEST(Identify, ChirpLogsInCsvAndUlogGiveThePlantAndASpecThatSynthesizes) {
   const double K = 15.0, T = 0.05, tau = 0.005;
   const ChirpLog c = SimulateChirp(K, T, tau, 120.0);
-  const std::string dir = ::testing::TempDir() + "/identify_" + std::to_string(::getpid());
+  const std::string dir = testing::ScratchRoot() + "/identify";
   std::filesystem::create_directories(dir);
   // CSV: one row per command sample, the velocity where it was logged (else empty: a gap-free 100 Hz column)
   {

@@ -18,6 +18,7 @@
 #include "synth/dob_parts.h"
 #include "synth/observer_lmi.h"
 #include "csdp_util.h"
+#include "scratch.h"
 #include "test_util.h"
 #include "random_spec.h"
 #include "synth/filtering_sdp.h"
@@ -227,7 +228,7 @@ TEST(HinfSynthesis, RandomSpecsNeverWorseThanNoDob) {
     // at least as good as CSDP on the exported LMI, where CSDP solves it
     std::string which;
     const double csdp = CsdpGamma(
-        gp, ::testing::TempDir() + "/random_" + std::to_string(order) + "_" + std::to_string(::getpid()), &which);
+        gp, testing::ScratchRoot() + "/random_" + std::to_string(order), &which);
     if (std::isnan(csdp)) {
       std::printf("order %d: CSDP solved neither LMI, nothing to compare\n", order);
       continue;
@@ -274,7 +275,7 @@ TEST(HinfSynthesis, AtLeastAsGoodAsCsdpOnTheExportedLmi) {
   const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
   std::string which;
   const double csdp =
-      CsdpGamma(gp, ::testing::TempDir() + "/example_gamma_" + std::to_string(::getpid()), &which);
+      CsdpGamma(gp, testing::ScratchRoot() + "/example_gamma", &which);
   if (std::isnan(csdp))
     GTEST_SKIP() << (testing::HaveCsdp() ? "CSDP solved neither LMI: nothing to compare" : "csdp not installed");
   std::printf("CSDP %.7f (%s)\n", csdp, which.c_str());
@@ -383,7 +384,7 @@ TEST(HinfSynthesis, CsdpsObserverPointVerifiesAtItsGamma) {
   for (const Formulation fm : {Formulation::kObserver, Formulation::kEstimator}) {
     const char* form = ToString(fm);
     const std::string file =
-        ::testing::TempDir() + "/example_" + form + "_" + std::to_string(::getpid()) + ".dat-s";
+        testing::ScratchRoot() + "/example_" + form + ".dat-s";
     lmi::WriteSdpaFile(GammaSdp(gp, fm, nullptr, false), file);
     const testing::CsdpRun run = testing::RunCsdp(file, 120, true);
     ASSERT_EQ(run.code, 0) << form << ": " << run.status;
