@@ -45,9 +45,16 @@ void SdpProblem::Validate() {
                                     std::to_string(t.block + 1));
       if (!std::isfinite(t.value)) throw std::invalid_argument("SdpProblem: non-finite entry in F_" + std::to_string(i));
     }
-    std::sort(e.begin(), e.end(), [](const SdpEntry& a, const SdpEntry& b) {
+    const auto before = [](const SdpEntry& a, const SdpEntry& b) {
       return std::tie(a.block, a.row, a.col) < std::tie(b.block, b.row, b.col);
-    });
+    };
+    // In order, each position once and no zero (as LmiProblem::ToSdp makes
+    // them): nothing to sort or merge.
+    bool canonical = true;
+    for (size_t k = 0; k < e.size() && canonical; ++k)
+      canonical = e[k].value != 0.0 && (k == 0 || before(e[k - 1], e[k]));
+    if (canonical) continue;
+    std::sort(e.begin(), e.end(), before);
     std::vector<SdpEntry> merged;
     for (const auto& t : e) {
       if (!merged.empty() && merged.back().block == t.block && merged.back().row == t.row &&
