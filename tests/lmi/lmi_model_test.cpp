@@ -113,5 +113,37 @@ TEST(LmiModel, RefusesProblemsBeyondTheSdpFormsIndexRange) {
   EXPECT_EQ(sdp.F[0][0].value, 2.0);
 }
 
+// Validate puts each F_i in (block, row, column) order with one entry per
+// position (lower-triangle entries folded on the upper, duplicates summed,
+// zeros dropped) and leaves a matrix already in that form as it is.
+TEST(SdpProblemValidate, SortsMergesAndKeepsCanonicalMatrices) {
+  SdpProblem p;
+  p.block_sizes = {3, -2};
+  p.c = Eigen::VectorXd::Ones(2);
+  p.F.resize(3);
+  p.F[0] = {{0, 0, 0, 1.0}, {0, 1, 1, 1.0}, {0, 2, 2, 1.0}, {1, 0, 0, 1.0}, {1, 1, 1, 1.0}};
+  p.F[1] = {{1, 1, 1, 2.0}, {0, 2, 0, 0.5}, {0, 0, 2, 0.25}, {0, 1, 1, 3.0}, {0, 1, 1, -3.0}, {0, 0, 1, 0.0}};
+  p.F[2] = {{0, 0, 1, 1.0}, {0, 1, 2, -1.0}, {1, 0, 0, 4.0}};
+  const std::vector<SdpEntry> canonical = p.F[2];
+  p.Validate();
+  ASSERT_EQ(p.F[1].size(), 2u);
+  EXPECT_EQ(p.F[1][0].block, 0);
+  EXPECT_EQ(p.F[1][0].row, 0);
+  EXPECT_EQ(p.F[1][0].col, 2);
+  EXPECT_EQ(p.F[1][0].value, 0.75);
+  EXPECT_EQ(p.F[1][1].block, 1);
+  EXPECT_EQ(p.F[1][1].value, 2.0);
+  ASSERT_EQ(p.F[2].size(), canonical.size());
+  for (size_t k = 0; k < canonical.size(); ++k) {
+    EXPECT_EQ(p.F[2][k].row, canonical[k].row);
+    EXPECT_EQ(p.F[2][k].col, canonical[k].col);
+    EXPECT_EQ(p.F[2][k].value, canonical[k].value);
+  }
+  // in order but holding a zero: the zero goes
+  p.F[2].insert(p.F[2].begin() + 1, SdpEntry{0, 1, 1, 0.0});
+  p.Validate();
+  EXPECT_EQ(p.F[2].size(), canonical.size());
+}
+
 }  // namespace
 }  // namespace hinfdob::lmi
