@@ -344,7 +344,7 @@ PrimalDualOutcome RunPrimalDual(const BarrierOracle& oracle, const SdpProblem& o
       }
     }
     mu_aff /= n;
-    const double expon = std::max(1.0, 3.0 * std::min(ap, ad) * std::min(ap, ad));
+    const double expon = std::max(s.sigma_exponent_floor, 3.0 * std::min(ap, ad) * std::min(ap, ad));
     const double sigma = std::min(1.0, std::pow(std::max(0.0, mu_aff) / mu, expon));
     const double fraction = std::min(kMaxStepFraction, kMinStepFraction + 0.09 * std::min(ap, ad));
     // Corrector: the scaled complementarity D dZ~ + dX~ D (symmetrized) =

@@ -25,6 +25,7 @@ struct PrimalDualSettings {
   /// best pair's DIMACS errors are all at most this (what "optimal" requires).
   double dimacs_tol = 1e-7;
   int max_iterations = 100;  ///< Newton iterations (one Schur complement each)
+  double sigma_exponent_floor = 1.0;  ///< SdpSolverOptions::sigma_exponent_floor
   /// Seconds left for this phase (the solve's time limit minus what is spent).
   std::function<double()> remaining;
   const SdpTrace* trace = nullptr;  ///< verbose lines (none when null)

@@ -80,6 +80,11 @@ struct SdpSolverOptions {
   /// iteration); true ends the phase there, as its iteration limit would
   /// (Ipopt's intermediate callback). Empty: never.
   std::function<bool(const Eigen::VectorXd& x, const PrimalDualBestPair& best)> primal_dual_stop;
+  /// kPrimalDual: the corrector's centering is sigma = (mu_aff / mu)^e with
+  /// e = max(sigma_exponent_floor, 3 min(alpha_p, alpha_d)^2) from the
+  /// predictor's steps; 1 is SDPT3's rule. A higher floor centers less after a
+  /// short predictor (synth's gamma path uses 1.8; docs/benchmarks.md). In [1, 3].
+  double sigma_exponent_floor = 1.0;
   /// >= 0: stop after this many phase-II stages (0: return the strictly
   /// feasible point of phase I, status "not run"); -1: no limit. The result's
   /// next_mu is where the path would go on.

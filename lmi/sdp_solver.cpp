@@ -57,6 +57,7 @@ void SdpSolverOptions::Validate() const {
   if (!(initial_mu >= 0 && std::isfinite(initial_mu))) bad("initial_mu", "must be >= 0 and finite");
   if (max_stages < -1) bad("max_stages", "must be >= -1");
   if (!(memory_limit_bytes > 0)) bad("memory_limit_bytes", "must be > 0");
+  if (!(sigma_exponent_floor >= 1 && sigma_exponent_floor <= 3)) bad("sigma_exponent_floor", "must be in [1, 3]");
 }
 
 SdpResult SdpSolver::Solve(const SdpProblem& problem, const SdpSolverOptions& options,
@@ -162,6 +163,7 @@ SdpResult IpoptSdpSolver::DoSolve(const SdpProblem& orig, const SdpSolverOptions
     ps.gap_tol = opt.gap_tol;
     ps.dimacs_tol = opt.dimacs_tol;
     ps.max_iterations = opt.max_iterations;
+    ps.sigma_exponent_floor = opt.sigma_exponent_floor;
     ps.remaining = [&] { return runner.Remaining(); };
     ps.trace = &trace;
     ps.stop_at = opt.primal_dual_stop;

@@ -175,6 +175,7 @@ lmi::SdpResult ObserverPrimalDualPath(const ObserverPlant& plant, const lmi::Ipo
     o.algorithm = lmi::SdpAlgorithm::kPrimalDual;
     o.primal_dual_fallback = false;
     o.variable_bound = lmi::kNoVariableBound;
+    o.sigma_exponent_floor = kSigmaExponentFloor;
     o.gap_tol = end_tol;
     o.max_iterations = so.max_iterations - total.iterations;
     o.time_limit_s = so.time_limit_s - total.time_s;

@@ -57,6 +57,13 @@ inline constexpr double kRecoordinateGap = 1e-3;
 inline constexpr double kRecoordinateCond = 1e2;
 /// At most this many changes of coordinates (pieces of the path) per solve.
 inline constexpr int kMaxPrimalDualPieces = 30;
+/// The pieces' floor on Mehrotra's centering exponent
+/// (SdpSolverOptions::sigma_exponent_floor). On the observer LMIs the predictor
+/// often stops at 0.6-0.8 of the way while the corrector then takes full
+/// steps; SDPT3's floor 1 sets sigma ~ mu_aff / mu ~ 0.45 there, 1.8 about
+/// 0.25. Measured flat between 1.8 and 2 on 120 random specs (8 % fewer
+/// iterations, none stalled), stalls from 2.2 and below 1.6 (docs/benchmarks.md).
+inline constexpr double kSigmaExponentFloor = 1.8;
 /// The barrier path (ObserverBarrierPath, where the primal-dual one ends short)
 /// changes coordinates at most this many times.
 inline constexpr int kMaxRecoordinations = 12;

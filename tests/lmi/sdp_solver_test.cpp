@@ -207,6 +207,29 @@ TEST(SdpSolver, AlgorithmIsValidatedAndNamed) {
   EXPECT_THROW(o.Validate(), std::invalid_argument);
 }
 
+// The centering exponent's floor changes the primal-dual phase's path (its
+// iteration count) and not its end: both floors certify the same optimum.
+// Outside [1, 3] the options are refused.
+TEST(SdpSolver, SigmaExponentFloorChangesThePathNotTheOptimum) {
+  SdpSolverOptions sdpt3, floor;
+  floor.sigma_exponent_floor = 1.8;
+  int differ = 0;
+  for (const char* name : {"control1", "hinf2", "hinf9", "truss1"}) {
+    const SdpProblem p = testing::SdplibProblem(name);
+    const SdpResult a = kSolver.Solve(p, sdpt3), b = kSolver.Solve(p, floor);
+    ASSERT_EQ(a.status, SdpStatus::kOptimal) << name << ": " << a.message;
+    ASSERT_EQ(b.status, SdpStatus::kOptimal) << name << ": " << b.message;
+    EXPECT_NEAR(a.primal_objective, b.primal_objective, 1e-6 * (1 + std::abs(a.primal_objective))) << name;
+    differ += a.iterations != b.iterations;
+  }
+  EXPECT_GT(differ, 0) << "the floor is the one used";
+  for (double bad : {0.5, 3.5, std::nan("")}) {
+    SdpSolverOptions o;
+    o.sigma_exponent_floor = bad;
+    EXPECT_THROW(o.Validate(), std::invalid_argument) << bad;
+  }
+}
+
 // The primal-dual phase (the default) against the barrier path, an
 // independent algorithm on the same problem: where the phase converges it is
 // the whole solve (no phase I, no barrier stage), its pair is certified (Z
