@@ -59,10 +59,10 @@ inline constexpr double kRecoordinateCond = 1e2;
 inline constexpr int kMaxPrimalDualPieces = 30;
 /// The pieces' floor on Mehrotra's centering exponent
 /// (SdpSolverOptions::sigma_exponent_floor). On the observer LMIs the predictor
-/// often stops at 0.6-0.8 of the way while the corrector then takes full
-/// steps; SDPT3's floor 1 sets sigma ~ mu_aff / mu ~ 0.45 there, 1.8 about
-/// 0.25. Measured flat between 1.8 and 2 on 120 random specs (8 % fewer
-/// iterations, none stalled), stalls from 2.2 and below 1.6 (docs/benchmarks.md).
+/// often stops well short of the boundary while the corrector then takes full
+/// steps; with SDPT3's floor 1 sigma stays near mu_aff / mu there and mu falls
+/// slowly. 1.8 lies inside the range of floors where the random specs need the
+/// fewest iterations without stalls (docs/benchmarks.md, "Mehrotra's exponent").
 inline constexpr double kSigmaExponentFloor = 1.8;
 /// The barrier path (ObserverBarrierPath, where the primal-dual one ends short)
 /// changes coordinates at most this many times.
