@@ -1,7 +1,7 @@
 // make bench (second part): end-to-end synthesis on the example (generalized
 // order 9) and on generated specs whose generalized plant has order 14, 24, 34,
 // 44 (HINFDOB_BENCH_ORDERS=14,24 for a quick run), side by side with CSDP on the
-// exported LMIs of the same spec in the same run: medians of kAlternatingRuns
+// exported LMIs of the same spec in the same run: medians of AlternatingRuns
 // runs, ours and CSDP's one after the other, so both see the same load. Each
 // synthesis runs in a forked child (a fresh process, as CSDP's is), so its
 // peak memory (ru_maxrss of that child) is its own.
@@ -84,8 +84,10 @@ Run SynthInChild(const nlohmann::json& doc, double time_limit_s) {
 }
 
 
-// Runs of each side in the table, alternating (the machine is shared).
-constexpr int kAlternatingRuns = 5;
+// Runs of each side in the table, alternating (the machine is shared): more where
+// a run takes tens of milliseconds and a median of five moves by 15 % between
+// sessions (the example, order 14), five where a run takes seconds.
+int AlternatingRuns(double seconds) { return seconds < 0.1 ? 21 : 5; }
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -216,8 +218,8 @@ int main(int argc, char** argv) {
   // success), its point turned into a DOB and verified by our code; (b) the
   // change-of-variables LMI as exported before the observer forms (bounded: the
   // file the CSDP times were measured on).
-  std::printf("\nMedians of %d alternating runs (ours, CSDP on the estimator LMI); the backoff-0 synthesis and CSDP on"
-              " the change-of-variables LMI once.\n", kAlternatingRuns);
+  std::printf("\nMedians of %s alternating runs (ours, CSDP on the estimator LMI); the backoff-0 synthesis and CSDP on"
+              " the change-of-variables LMI once.\n", "5-21 (21 where a synthesis takes under 0.1 s)");
   std::printf("\n| order of P | ours s | status | verified gamma | backoff 0: s | verified gamma | gamma_min |"
               " lower bound | peak MiB | gamma solve s (Newton its) | CSDP s, estimator LMI | CSDP | objective |"
               " CSDP's DOB verified | ours / CSDP | gamma solve / CSDP | CSDP s, change-of-variables LMI | CSDP |"
@@ -243,11 +245,12 @@ int main(int argc, char** argv) {
         if (b == 0) {
           // alternating: ours (a fresh child), then CSDP again
           csdp_s.push_back(run.seconds);
-          for (int i = 0; i < kAlternatingRuns; ++i) {
+          const int runs = AlternatingRuns(ours[k].seconds);
+          for (int i = 0; i < runs; ++i) {
             const Run again = i == 0 ? ours[k] : SynthInChild(doc, 3600.0);
             ours_s.push_back(again.seconds);
             ours_solve_s.push_back(again.gamma_solve_s);
-            if (i + 1 < kAlternatingRuns) csdp_s.push_back(hinfdob::testing::RunCsdp(file, 120).seconds);
+            if (i + 1 < runs) csdp_s.push_back(hinfdob::testing::RunCsdp(file, 120).seconds);
           }
           run.seconds = Median(csdp_s);
           o.seconds = Median(ours_s);
