@@ -120,6 +120,13 @@ void HeaderOnTarget(const nlohmann::json& doc, const std::string& label) {
   const io::HeaderPlan plan = io::PlanHeader(spec, d.modal, r.dob, d.parts);
   const std::string dir = (std::filesystem::temp_directory_path() / ("hinfdob_m4_" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
+  struct RemoveAtExit {
+    std::string d;
+    ~RemoveAtExit() {
+      std::error_code ec;
+      std::filesystem::remove_all(d, ec);
+    }
+  } cleanup{dir};
   const std::string h = dir + "/" + spec.name + "_dob.h", c = dir + "/m4.c", o = dir + "/m4.o";
   std::FILE* f = std::fopen(h.c_str(), "w");
   std::fputs(io::GenerateHeader(spec, plan, r.gamma, d.float32).c_str(), f);
@@ -174,7 +181,6 @@ void HeaderOnTarget(const nlohmann::json& doc, const std::string& label) {
               plan.modal.modal ? "modal" : "dense", plan.macs_per_step, n * n + 3 * n + 2,
               sym_size(spec.name + "_dob_step"), sym_size(spec.name + "_dob_output"), sym_size(spec.name + "_dob_advance"),
               insns, text, rodata);
-  std::filesystem::remove_all(dir);
 }
 
 int main(int argc, char** argv) {
