@@ -2,9 +2,6 @@
 // numbers of result.json as the page prints them.
 #pragma once
 
-#include <unistd.h>
-
-#include <filesystem>
 #include <regex>
 #include <string>
 #include <vector>

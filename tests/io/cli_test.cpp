@@ -58,8 +58,7 @@ TEST(Cli, BadSpecExitsTwoWithOneLine) {
 }
 
 TEST(Cli, SynthWritesVerifiedResult) {
-  const std::string out = hinfdob::testing::ScratchRoot() + "/synth_out";
-  std::filesystem::remove_all(out);
+  const std::string out = hinfdob::testing::Scratch("synth_out");
   const CmdResult r = Exec("synth " + kExample + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("gamma (verified)"), std::string::npos) << r.out;
@@ -102,8 +101,7 @@ TEST(Cli, SynthWritesVerifiedResult) {
 }
 
 TEST(Cli, SynthFailureWritesNothing) {
-  const std::string out = hinfdob::testing::ScratchRoot() + "/synth_fail";
-  std::filesystem::remove_all(out);
+  const std::string out = hinfdob::testing::Scratch("synth_fail");
   auto doc = nlohmann::json::parse(std::ifstream(kExample));
   doc["synthesis"] = {{"max_iterations", 1}};
   const std::string spec = hinfdob::testing::ScratchRoot() + "/starved.json";

@@ -769,8 +769,7 @@ TEST(HeaderGuard, HealthIdentityAndRate) {
 
 // The SHA macro is result.json's provenance, written by the same run.
 TEST(HeaderGuard, ShaMacroEqualsResultJson) {
-  const std::string out = testing::ScratchRoot() + "/sha";
-  std::filesystem::remove_all(out);
+  const std::string out = testing::Scratch("sha");
   ASSERT_EQ(Shell(std::string(HINFDOB_BINARY) + " synth " + HINFDOB_SOURCE_DIR "/examples/tailsitter_xc.json --out " + out), 0);
   std::ifstream rj(out + "/result.json");
   const nlohmann::json r = nlohmann::json::parse(rj);

@@ -90,8 +90,7 @@ std::vector<json> Lines(const std::string& file, bool drop_time = true) {
 
 // Parallel = serial, shards concatenate to the whole, a bad point is a line, not a stop.
 TEST(Sweep, EndToEndParallelShardsAndFailures) {
-  const std::string dir = testing::ScratchRoot() + "/sweep_e2e";
-  std::filesystem::remove_all(dir);
+  const std::string dir = testing::Scratch("sweep_e2e");
   std::filesystem::create_directories(dir);
   const std::string grid = dir + "/grid.json";
   // scale 0 makes the noise weight identically zero: a bad spec at that point
