@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "lft/freq_response.h"
 
@@ -98,42 +99,61 @@ VectorXd TopEigenvector(const MatrixXd& M) {
                                    identity, M.rows(), VectorXd());
 }
 
-// T v for the block lower-triangular Toeplitz map T of x+ = A x + B v,
-// y = C x + D v (x_0 = 0) on k samples, by stepping the system: O(k n^2), no
-// k x k matrix, no allocation per sample.
-VectorXd StepToeplitz(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D, int k,
-                      const VectorXd& v) {
-  const Eigen::Index n = A.rows(), p = B.cols(), r = C.rows();
-  VectorXd y(k * r), x = VectorXd::Zero(n), xn(n);
-  for (Eigen::Index t = 0; t < k; ++t) {
-    const auto vt = v.segment(t * p, p);
-    auto yt = y.segment(t * r, r);
-    yt.noalias() = C * x;
-    yt.noalias() += D * vt;
-    xn.noalias() = A * x;
-    xn.noalias() += B * vt;
-    x = xn;  // same size: no allocation
+// out (+)= M in for a column-major M, column by column: a sum over M's columns
+// in their order, as Eigen's column-major product sums. The systems stepped
+// here have a few states and one or two channels, where a call of Eigen's
+// general product costs three times its arithmetic (docs/benchmarks.md).
+inline void MultiplyAdd(const MatrixXd& M, const double* in, double* out) {
+  const Eigen::Index rows = M.rows(), cols = M.cols();
+  const double* m = M.data();
+  for (Eigen::Index c = 0; c < cols; ++c, m += rows) {
+    const double a = in[c];
+    for (Eigen::Index i = 0; i < rows; ++i) out[i] += m[i] * a;
   }
-  return y;
+}
+inline void Multiply(const MatrixXd& M, const double* in, double* out) {
+  std::fill(out, out + M.rows(), 0.0);
+  MultiplyAdd(M, in, out);
 }
 
-// T^T y for the same map, by stepping the adjoint backwards:
-// (T^T y)_t = D^T y_t + B^T mu_t, mu_t = sum over l > t of (A^T)^(l-t-1) C^T y_l.
-VectorXd StepToeplitzAdjoint(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D, int k,
-                             const VectorXd& y) {
-  const Eigen::Index n = A.rows(), p = B.cols(), r = C.rows();
-  VectorXd v(k * p), mu = VectorXd::Zero(n), mn(n);
-  for (Eigen::Index t = k - 1; t >= 0; --t) {
-    const auto yt = y.segment(t * r, r);
-    auto vt = v.segment(t * p, p);
-    vt.noalias() = D.transpose() * yt;
-    vt.noalias() += B.transpose() * mu;
-    mn.noalias() = A.transpose() * mu;
-    mn.noalias() += C.transpose() * yt;
-    mu = mn;
+// The system x+ = A x + B v, y = C x + D v (x_0 = 0) on k samples as its block
+// lower-triangular Toeplitz map T: T v by stepping the system, T^T y by
+// stepping its adjoint backwards, (T^T y)_t = D^T y_t + B^T mu_t with
+// mu_t = sum over l > t of (A^T)^(l-t-1) C^T y_l. O(k n^2), no k x k matrix, no
+// allocation per sample: one product per sample with [C D; A B] (or its
+// adjoint [B^T D^T; A^T C^T]) on the stacked [x_t; v_t] ([mu_t; y_t]).
+class SteppedSystem {
+ public:
+  SteppedSystem(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D)
+      : n_(A.rows()), p_(B.cols()), r_(C.rows()), S_(r_ + n_, n_ + p_), Sa_(p_ + n_, n_ + r_) {
+    S_ << C, D, A, B;
+    Sa_ << B.transpose(), D.transpose(), A.transpose(), C.transpose();
   }
-  return v;
-}
+  VectorXd Step(int k, const VectorXd& v) const {
+    VectorXd y(k * r_), in = VectorXd::Zero(n_ + p_), out(r_ + n_);
+    for (Eigen::Index t = 0; t < k; ++t) {
+      std::copy_n(v.data() + t * p_, p_, in.data() + n_);
+      Multiply(S_, in.data(), out.data());
+      std::copy_n(out.data(), r_, y.data() + t * r_);
+      std::copy_n(out.data() + r_, n_, in.data());
+    }
+    return y;
+  }
+  VectorXd StepAdjoint(int k, const VectorXd& y) const {
+    VectorXd v(k * p_), in = VectorXd::Zero(n_ + r_), out(p_ + n_);
+    for (Eigen::Index t = k - 1; t >= 0; --t) {
+      std::copy_n(y.data() + t * r_, r_, in.data() + n_);
+      Multiply(Sa_, in.data(), out.data());
+      std::copy_n(out.data(), p_, v.data() + t * p_);
+      std::copy_n(out.data() + p_, n_, in.data());
+    }
+    return v;
+  }
+
+ private:
+  Eigen::Index n_, p_, r_;
+  MatrixXd S_, Sa_;
+};
 
 // (I + Tg^T Tg)^-1 for the Toeplitz map Tg of the system x+ = A x + B v,
 // g = C x + D v (x_0 = 0; v has p channels) on k samples, without the k x k
@@ -142,59 +162,95 @@ VectorXd StepToeplitzAdjoint(const MatrixXd& A, const MatrixXd& B, const MatrixX
 // so it is well posed) gives y_t = -K_t x_t - R_t^-1 r_t, where the affine
 // term r_t = B^T q_(t+1) - b_t comes from a backward pass: a solve costs
 // O(k n (n + p)) instead of the dense factor's O(k^2) (and k^3 / 3 to factor).
-class GramSolver {
+//
+// The recursion runs backwards from the horizon's end with P = 0 and the
+// system is time-invariant, so its t-th gain depends on k - t alone: one
+// RiccatiSequence, extended as the schedule's horizons grow, serves every
+// horizon (the same numbers as a recursion per horizon).
+class RiccatiSequence {
  public:
-  GramSolver(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D, int k)
-      : A_(A), B_(B), C_(C), D_(D), k_(k), p_(static_cast<int>(B.cols())), K_(k), Rinv_(k) {
-    const Eigen::Index n = A.rows();
-    MatrixXd P = MatrixXd::Zero(n, n);
-    const MatrixXd DtD = D.transpose() * D, DtC = D.transpose() * C, CtC = C.transpose() * C;
-    for (int t = k - 1; t >= 0; --t) {
-      const MatrixXd PB = P * B;
-      MatrixXd R = DtD + B.transpose() * PB;
+  RiccatiSequence(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C, const MatrixXd& D)
+      : A_(A), B_(B), C_(C), D_(D), p_(static_cast<int>(B.cols())), P_(MatrixXd::Zero(A.rows(), A.rows())),
+        DtD_(D.transpose() * D), DtC_(D.transpose() * C), CtC_(C.transpose() * C), llt_(p_) {}
+  const MatrixXd& A() const { return A_; }
+  const MatrixXd& B() const { return B_; }
+  const MatrixXd& C() const { return C_; }
+  const MatrixXd& D() const { return D_; }
+  /// -K, -K^T and -R^-1 of the step s samples before a horizon's end (s < size()).
+  const MatrixXd& NegK(int s) const { return negK_[s]; }
+  const MatrixXd& NegKt(int s) const { return negKt_[s]; }
+  const MatrixXd& NegRinv(int s) const { return negRinv_[s]; }
+  /// Runs the recursion on until it covers k samples.
+  void Extend(int k) {
+    const Eigen::Index n = A_.rows();
+    MatrixXd PB(n, p_), R(p_, p_), S(p_, n), AtP(n, n), Pn(n, n);
+    const MatrixXd I = MatrixXd::Identity(p_, p_);
+    while (static_cast<int>(negK_.size()) < k) {
+      PB.noalias() = P_ * B_;
+      R = DtD_;
+      R.noalias() += B_.transpose() * PB;
       R.diagonal().array() += 1.0;
-      const MatrixXd S = DtC + PB.transpose() * A;
-      const Eigen::LLT<MatrixXd> llt(R);
-      K_[t] = llt.solve(S);
-      Rinv_[t] = llt.solve(MatrixXd::Identity(p_, p_));
-      P = CtC + A.transpose() * P * A - S.transpose() * K_[t];
-      P = 0.5 * (P + P.transpose()).eval();
+      S = DtC_;
+      S.noalias() += PB.transpose() * A_;
+      llt_.compute(R);
+      negK_.push_back(-llt_.solve(S));
+      negKt_.push_back(negK_.back().transpose());
+      negRinv_.push_back(-llt_.solve(I));
+      AtP.noalias() = A_.transpose() * P_;
+      Pn = CtC_;
+      Pn.noalias() += AtP * A_;
+      Pn.noalias() += S.transpose() * negK_.back();
+      P_ = 0.5 * (Pn + Pn.transpose());
     }
   }
+
+ private:
+  MatrixXd A_, B_, C_, D_;
+  int p_;
+  MatrixXd P_;  // the recursion's state after size() steps
+  MatrixXd DtD_, DtC_, CtC_;
+  Eigen::LLT<MatrixXd> llt_;
+  std::vector<MatrixXd> negK_, negKt_, negRinv_;  // negated: each pass of a solve only adds
+};
+
+class GramSolver {
+ public:
+  /// seq must cover k samples (RiccatiSequence::Extend).
+  GramSolver(const RiccatiSequence& seq, int k)
+      : seq_(seq), g_(seq.A(), seq.B(), seq.C(), seq.D()), At_(seq.A().transpose()), Bt_(seq.B().transpose()),
+        AB_(seq.A().rows(), seq.A().cols() + seq.B().cols()), k_(k), p_(static_cast<int>(seq.B().cols())) {
+    AB_ << seq.A(), seq.B();
+  }
   VectorXd Solve(const VectorXd& b) const {
-    const Eigen::Index n = A_.rows();
-    // (no allocation per sample: each recursion steps through a second buffer)
-    VectorXd r(static_cast<Eigen::Index>(k_) * p_), q = VectorXd::Zero(n), qn(n), y(r.size()), x = VectorXd::Zero(n), xn(n);
+    const Eigen::Index n = At_.rows();
+    VectorXd r(static_cast<Eigen::Index>(k_) * p_), q = VectorXd::Zero(n), qn(n), y(r.size()), xy = VectorXd::Zero(n + p_);
     for (int t = k_ - 1; t >= 0; --t) {
-      auto rt = r.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      rt.noalias() = B_.transpose() * q;
-      rt -= b.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      qn.noalias() = A_.transpose() * q;
-      qn.noalias() -= K_[t].transpose() * rt;
-      q = qn;
+      double* rt = r.data() + static_cast<Eigen::Index>(t) * p_;
+      Multiply(Bt_, q.data(), rt);
+      for (int c = 0; c < p_; ++c) rt[c] -= b[static_cast<Eigen::Index>(t) * p_ + c];
+      Multiply(At_, q.data(), qn.data());
+      MultiplyAdd(seq_.NegKt(k_ - 1 - t), rt, qn.data());
+      q.swap(qn);
     }
+    VectorXd x(n);
     for (int t = 0; t < k_; ++t) {
-      auto yt = y.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      yt.noalias() = -(K_[t] * x);
-      yt.noalias() -= Rinv_[t] * r.segment(static_cast<Eigen::Index>(t) * p_, p_);
-      xn.noalias() = A_ * x;
-      xn.noalias() += B_ * yt;
-      x = xn;  // same size: no allocation
+      double* yt = y.data() + static_cast<Eigen::Index>(t) * p_;
+      Multiply(seq_.NegK(k_ - 1 - t), xy.data(), yt);
+      MultiplyAdd(seq_.NegRinv(k_ - 1 - t), r.data() + static_cast<Eigen::Index>(t) * p_, yt);
+      std::copy_n(yt, p_, xy.data() + n);
+      Multiply(AB_, xy.data(), x.data());
+      std::copy_n(x.data(), n, xy.data());
     }
     return y;
   }
   /// (I + Tg^T Tg) v: Tg by stepping the system, Tg^T by stepping its adjoint backwards.
-  VectorXd Apply(const VectorXd& v) const {
-    return v + StepToeplitzAdjoint(A_, B_, C_, D_, k_, StepToeplitz(A_, B_, C_, D_, k_, v));
-  }
+  VectorXd Apply(const VectorXd& v) const { return v + g_.StepAdjoint(k_, g_.Step(k_, v)); }
 
  private:
-  const MatrixXd& A_;
-  const MatrixXd& B_;
-  const MatrixXd& C_;
-  const MatrixXd& D_;
+  const RiccatiSequence& seq_;
+  SteppedSystem g_;
+  MatrixXd At_, Bt_, AB_;  // A^T, B^T and [A B] for the solve's two passes
   int k_, p_;
-  std::vector<MatrixXd> K_, Rinv_;
 };
 
 // Markov parameters of (A, B, C, D) on k >= 1 samples: h[0] = D, h[j] = C A^(j-1) B.
@@ -262,8 +318,11 @@ Eigen::VectorXd HouseholderDirection(const lft::StateSpace& P, int nw, int nz, c
 // Householder route decides).
 constexpr double kZeroDynamicsPivotTol = 1e-8;
 constexpr double kZeroDynamicsGrowth = 1e6;
+// `riccati`: the Gram solver's recursion, kept across the calls of a schedule
+// (made, or made anew for another system, here).
 Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, const MatrixXd& Cy,
-                                      const MatrixXd& Dy, int k, const MatrixXd* start, std::string* why) {
+                                      const MatrixXd& Dy, int k, const MatrixXd* start,
+                                      std::optional<RiccatiSequence>* riccati, std::string* why) {
   if (Cy.rows() != 1) return {};
   Eigen::Index j = 0;
   const double dj = Dy.row(0).cwiseAbs().maxCoeff(&j);
@@ -288,10 +347,15 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
   for (const MatrixXd& h : hg)
     if (!(h.norm() <= kZeroDynamicsGrowth * g0)) return {};
   const Eigen::Index n = static_cast<Eigen::Index>(k) * p;
-  const GramSolver gram(Az, Bz, Cg, Dg, k);
+  if (!riccati->has_value() || (*riccati)->A() != Az || (*riccati)->B() != Bz || (*riccati)->C() != Cg ||
+      (*riccati)->D() != Dg)
+    riccati->emplace(Az, Bz, Cg, Dg);
+  (*riccati)->Extend(k);
+  const GramSolver gram(**riccati, k);
   // Th v by stepping the zero-dynamics system, Th^T y by stepping its adjoint.
-  auto th = [&](const VectorXd& v) { return StepToeplitz(Az, Bz, Cq, Dq, k, v); };
-  auto th_adjoint = [&](const VectorXd& z) { return StepToeplitzAdjoint(Az, Bz, Cq, Dq, k, z); };
+  const SteppedSystem h(Az, Bz, Cq, Dq);
+  auto th = [&](const VectorXd& v) { return h.Step(k, v); };
+  auto th_adjoint = [&](const VectorXd& z) { return h.StepAdjoint(k, z); };
   VectorXd v0;
   if (start && start->cols() == nw && start->rows() <= k && start->rows() > 0) {
     // v of the previous certificate at the window's end
@@ -307,7 +371,7 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
     *why = "z does not respond to any zero-output disturbance on the horizon";
     return {};
   }
-  const VectorXd wj = StepToeplitz(Az, Bz, Cg, Dg, k, v);  // the pivot channel, Tg v
+  const VectorXd wj = SteppedSystem(Az, Bz, Cg, Dg).Step(k, v);  // the pivot channel, Tg v
   VectorXd g(static_cast<Eigen::Index>(k) * nw);
   for (int i = 0; i < k; ++i) {
     g[static_cast<Eigen::Index>(i) * nw + j] = wj[i];
@@ -319,9 +383,10 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
 
 }  // namespace
 
-ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, const Channels& ch,
-                                       const std::vector<int>& zeroed, int k, ZeroOutputRoute route,
-                                       const Eigen::MatrixXd* start) {
+namespace {
+
+ZeroOutputBound BoundAt(const lft::StateSpace& P, const Channels& ch, const std::vector<int>& zeroed, int k,
+                        ZeroOutputRoute route, const Eigen::MatrixXd* start, std::optional<RiccatiSequence>* riccati) {
   const int nw = ch.nw, nz = ch.nz, ny = ch.ny;
   const auto t0 = std::chrono::steady_clock::now();
   ZeroOutputBound b;
@@ -340,12 +405,12 @@ ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, const Channels&
     // The zero-dynamics route where it applies and its certificate checks out
     // (a residual above kZeroOutputResidualTol means cancellation in w_j), the
     // Householder route otherwise.
-    ZeroOutputBound z = ZeroOutputLowerBoundAt(P, ch, zeroed, k, ZeroOutputRoute::kZeroDynamics, start);
+    ZeroOutputBound z = BoundAt(P, ch, zeroed, k, ZeroOutputRoute::kZeroDynamics, start, riccati);
     if (z.ok) return z;
-    return ZeroOutputLowerBoundAt(P, ch, zeroed, k, ZeroOutputRoute::kHouseholder);
+    return BoundAt(P, ch, zeroed, k, ZeroOutputRoute::kHouseholder, nullptr, riccati);
   }
   b.route = route == ZeroOutputRoute::kZeroDynamics ? "zero_dynamics" : "householder";
-  const VectorXd g = route == ZeroOutputRoute::kZeroDynamics ? ZeroDynamicsDirection(P, nw, nz, Cy, Dy, k, start, &b.why)
+  const VectorXd g = route == ZeroOutputRoute::kZeroDynamics ? ZeroDynamicsDirection(P, nw, nz, Cy, Dy, k, start, riccati, &b.why)
                                                              : HouseholderDirection(P, nw, nz, Cy, Dy, k, &b.why);
   if (g.size() == 0) {
     if (b.why.empty()) b.why = "the zero-dynamics route does not apply (one zeroed output, a pivot, bounded zero dynamics)";
@@ -385,15 +450,24 @@ ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, const Channels&
   return b;
 }
 
+}  // namespace
+
+ZeroOutputBound ZeroOutputLowerBoundAt(const lft::StateSpace& P, const Channels& ch,
+                                       const std::vector<int>& zeroed, int k, ZeroOutputRoute route,
+                                       const Eigen::MatrixXd* start) {
+  std::optional<RiccatiSequence> riccati;
+  return BoundAt(P, ch, zeroed, k, route, start, &riccati);
+}
+
 ZeroOutputBound ZeroOutputLowerBound(const lft::StateSpace& P, const Channels& ch,
                                      const std::vector<int>& zeroed, const ZeroOutputOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   ZeroOutputBound best;
   double previous = 0.0;
+  std::optional<RiccatiSequence> riccati;  // shared by the schedule's horizons
   for (int k = std::max(1, options.initial_horizon);; k = std::min(options.max_horizon, std::max(k + 1, 3 * k / 2))) {
     // each horizon's Lanczos iteration starts from the previous certificate
-    ZeroOutputBound b = ZeroOutputLowerBoundAt(P, ch, zeroed, k, ZeroOutputRoute::kAuto,
-                                               best.ok ? &best.disturbance : nullptr);
+    ZeroOutputBound b = BoundAt(P, ch, zeroed, k, ZeroOutputRoute::kAuto, best.ok ? &best.disturbance : nullptr, &riccati);
     if (!b.ok) {
       if (!best.ok) best = b;
       break;

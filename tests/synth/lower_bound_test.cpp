@@ -215,5 +215,33 @@ TEST(ZeroOutputLowerBound, WarmStartFromAShorterHorizonReachesTheSameCertificate
   EXPECT_NEAR(s.gamma, best, 1e-13 * best);
 }
 
+// The schedule's horizons share one Riccati recursion of the Gram solver (its
+// gains depend on the samples to the window's end alone): the schedule's
+// certificate is exactly the one-horizon call's at its horizon, started from the
+// certificate of the horizon before (each call there runs its own recursion).
+TEST(ZeroOutputLowerBound, ScheduleSharingTheRecursionGivesTheSameNumbers) {
+  using Ch = PlantChannels;
+  const io::Spec spec = io::ParseSpec(testing::FlexibleSpec(14));
+  const GeneralizedPlant gp = BuildGeneralizedPlant(spec.Models());
+  const std::vector<int> zeroed = {Ch::kYm - Ch::nz};
+  ZeroOutputOptions o;
+  o.initial_horizon = 96;
+  o.max_horizon = 216;
+  o.gain_tol = 0.0;  // every horizon of the schedule: 96, 144, 216
+  o.head_energy_tol = 0.0;
+  const ZeroOutputBound s = ZeroOutputLowerBound(gp.P, kDobChannels, zeroed, o);
+  ASSERT_TRUE(s.ok) << s.why;
+  ASSERT_EQ(s.horizon, 216);
+  ASSERT_EQ(s.route, "zero_dynamics");
+  ZeroOutputBound at = ZeroOutputLowerBoundAt(gp.P, kDobChannels, zeroed, 96);
+  for (int k : {144, 216}) {
+    const ZeroOutputBound next = ZeroOutputLowerBoundAt(gp.P, kDobChannels, zeroed, k, ZeroOutputRoute::kAuto, &at.disturbance);
+    if (next.gamma >= at.gamma) at = next;
+  }
+  EXPECT_EQ(s.gamma, at.gamma);
+  EXPECT_EQ(s.gamma_shorter > 0.0, true);
+  EXPECT_TRUE(s.disturbance == at.disturbance);
+}
+
 }  // namespace
 }  // namespace hinfdob::synth
