@@ -245,6 +245,8 @@ class GramSolver {
   }
   /// (I + Tg^T Tg) v: Tg by stepping the system, Tg^T by stepping its adjoint backwards.
   VectorXd Apply(const VectorXd& v) const { return v + g_.StepAdjoint(k_, g_.Step(k_, v)); }
+  /// Tg v.
+  VectorXd Tg(const VectorXd& v) const { return g_.Step(k_, v); }
 
  private:
   const RiccatiSequence& seq_;
@@ -371,7 +373,7 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
     *why = "z does not respond to any zero-output disturbance on the horizon";
     return {};
   }
-  const VectorXd wj = SteppedSystem(Az, Bz, Cg, Dg).Step(k, v);  // the pivot channel, Tg v
+  const VectorXd wj = gram.Tg(v);  // the pivot channel
   VectorXd g(static_cast<Eigen::Index>(k) * nw);
   for (int i = 0; i < k; ++i) {
     g[static_cast<Eigen::Index>(i) * nw + j] = wj[i];
