@@ -103,13 +103,20 @@ VectorXd TopEigenvector(const MatrixXd& M) {
 // in their order, as Eigen's column-major product sums. The systems stepped
 // here have a few states and one or two channels, where a call of Eigen's
 // general product costs three times its arithmetic (docs/benchmarks.md).
-inline void MultiplyAdd(const MatrixXd& M, const double* in, double* out) {
-  const Eigen::Index rows = M.rows(), cols = M.cols();
-  const double* m = M.data();
+inline void MultiplyAdd(const double* m, Eigen::Index rows, Eigen::Index cols, const double* in, double* out) {
+  if (rows == 1) {  // a row (one channel: B^T, K): the same sum, kept in a register
+    double s = out[0];
+    for (Eigen::Index c = 0; c < cols; ++c) s += m[c] * in[c];
+    out[0] = s;
+    return;
+  }
   for (Eigen::Index c = 0; c < cols; ++c, m += rows) {
     const double a = in[c];
     for (Eigen::Index i = 0; i < rows; ++i) out[i] += m[i] * a;
   }
+}
+inline void MultiplyAdd(const MatrixXd& M, const double* in, double* out) {
+  MultiplyAdd(M.data(), M.rows(), M.cols(), in, out);
 }
 inline void Multiply(const MatrixXd& M, const double* in, double* out) {
   std::fill(out, out + M.rows(), 0.0);
@@ -176,16 +183,18 @@ class RiccatiSequence {
   const MatrixXd& B() const { return B_; }
   const MatrixXd& C() const { return C_; }
   const MatrixXd& D() const { return D_; }
-  /// -K, -K^T and -R^-1 of the step s samples before a horizon's end (s < size()).
-  const MatrixXd& NegK(int s) const { return negK_[s]; }
-  const MatrixXd& NegKt(int s) const { return negKt_[s]; }
-  const MatrixXd& NegRinv(int s) const { return negRinv_[s]; }
+  /// -K (p x n), -K^T (n x p) and -R^-1 (p x p), column-major, of the step s
+  /// samples before a horizon's end (s < the samples covered).
+  const double* NegK(int s) const { return negK_.data() + static_cast<size_t>(s) * p_ * A_.rows(); }
+  const double* NegKt(int s) const { return negKt_.data() + static_cast<size_t>(s) * p_ * A_.rows(); }
+  const double* NegRinv(int s) const { return negRinv_.data() + static_cast<size_t>(s) * p_ * p_; }
   /// Runs the recursion on until it covers k samples.
   void Extend(int k) {
     const Eigen::Index n = A_.rows();
     MatrixXd PB(n, p_), R(p_, p_), S(p_, n), AtP(n, n), Pn(n, n);
     const MatrixXd I = MatrixXd::Identity(p_, p_);
-    while (static_cast<int>(negK_.size()) < k) {
+    MatrixXd negK(p_, n), negKt(n, p_), negRinv(p_, p_);
+    while (samples_ < k) {
       PB.noalias() = P_ * B_;
       R = DtD_;
       R.noalias() += B_.transpose() * PB;
@@ -193,13 +202,17 @@ class RiccatiSequence {
       S = DtC_;
       S.noalias() += PB.transpose() * A_;
       llt_.compute(R);
-      negK_.push_back(-llt_.solve(S));
-      negKt_.push_back(negK_.back().transpose());
-      negRinv_.push_back(-llt_.solve(I));
+      negK = -llt_.solve(S);
+      negKt = negK.transpose();
+      negRinv = -llt_.solve(I);
+      negK_.insert(negK_.end(), negK.data(), negK.data() + negK.size());
+      negKt_.insert(negKt_.end(), negKt.data(), negKt.data() + negKt.size());
+      negRinv_.insert(negRinv_.end(), negRinv.data(), negRinv.data() + negRinv.size());
+      ++samples_;
       AtP.noalias() = A_.transpose() * P_;
       Pn = CtC_;
       Pn.noalias() += AtP * A_;
-      Pn.noalias() += S.transpose() * negK_.back();
+      Pn.noalias() += S.transpose() * negK;
       P_ = 0.5 * (Pn + Pn.transpose());
     }
   }
@@ -210,7 +223,9 @@ class RiccatiSequence {
   MatrixXd P_;  // the recursion's state after size() steps
   MatrixXd DtD_, DtC_, CtC_;
   Eigen::LLT<MatrixXd> llt_;
-  std::vector<MatrixXd> negK_, negKt_, negRinv_;  // negated: each pass of a solve only adds
+  int samples_ = 0;  // steps run so far
+  // the gains, negated (each pass of a solve only adds), one sample after another
+  std::vector<double> negK_, negKt_, negRinv_;
 };
 
 class GramSolver {
@@ -229,14 +244,15 @@ class GramSolver {
       Multiply(Bt_, q.data(), rt);
       for (int c = 0; c < p_; ++c) rt[c] -= b[static_cast<Eigen::Index>(t) * p_ + c];
       Multiply(At_, q.data(), qn.data());
-      MultiplyAdd(seq_.NegKt(k_ - 1 - t), rt, qn.data());
+      MultiplyAdd(seq_.NegKt(k_ - 1 - t), n, p_, rt, qn.data());
       q.swap(qn);
     }
     VectorXd x(n);
     for (int t = 0; t < k_; ++t) {
       double* yt = y.data() + static_cast<Eigen::Index>(t) * p_;
-      Multiply(seq_.NegK(k_ - 1 - t), xy.data(), yt);
-      MultiplyAdd(seq_.NegRinv(k_ - 1 - t), r.data() + static_cast<Eigen::Index>(t) * p_, yt);
+      std::fill(yt, yt + p_, 0.0);
+      MultiplyAdd(seq_.NegK(k_ - 1 - t), p_, n, xy.data(), yt);
+      MultiplyAdd(seq_.NegRinv(k_ - 1 - t), p_, p_, r.data() + static_cast<Eigen::Index>(t) * p_, yt);
       std::copy_n(yt, p_, xy.data() + n);
       Multiply(AB_, xy.data(), x.data());
       std::copy_n(x.data(), n, xy.data());
