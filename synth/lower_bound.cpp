@@ -220,7 +220,7 @@ class RiccatiSequence {
  private:
   MatrixXd A_, B_, C_, D_;
   int p_;
-  MatrixXd P_;  // the recursion's state after size() steps
+  MatrixXd P_;  // the recursion's state after samples_ steps
   MatrixXd DtD_, DtC_, CtC_;
   Eigen::LLT<MatrixXd> llt_;
   int samples_ = 0;  // steps run so far
