@@ -183,17 +183,19 @@ class RiccatiSequence {
   const MatrixXd& B() const { return B_; }
   const MatrixXd& C() const { return C_; }
   const MatrixXd& D() const { return D_; }
-  /// -K (p x n), -K^T (n x p) and -R^-1 (p x p), column-major, of the step s
-  /// samples before a horizon's end (s < the samples covered).
+  /// -K (p x n) and -K^T (n x p), column-major, of the step s samples before a
+  /// horizon's end (s < the samples covered).
   const double* NegK(int s) const { return negK_.data() + static_cast<size_t>(s) * p_ * A_.rows(); }
   const double* NegKt(int s) const { return negKt_.data() + static_cast<size_t>(s) * p_ * A_.rows(); }
-  const double* NegRinv(int s) const { return negRinv_.data() + static_cast<size_t>(s) * p_ * p_; }
+  /// -L^-1 and L^-T (p x p) for the Cholesky factor R = L L^T of the same step.
+  const double* NegLinv(int s) const { return negLinv_.data() + static_cast<size_t>(s) * p_ * p_; }
+  const double* Linvt(int s) const { return linvt_.data() + static_cast<size_t>(s) * p_ * p_; }
   /// Runs the recursion on until it covers k samples.
   void Extend(int k) {
     const Eigen::Index n = A_.rows();
     MatrixXd PB(n, p_), R(p_, p_), S(p_, n), AtP(n, n), Pn(n, n);
     const MatrixXd I = MatrixXd::Identity(p_, p_);
-    MatrixXd negK(p_, n), negKt(n, p_), negRinv(p_, p_);
+    MatrixXd negK(p_, n), negKt(n, p_), linv(p_, p_), negLinv(p_, p_), linvt(p_, p_);
     while (samples_ < k) {
       PB.noalias() = P_ * B_;
       R = DtD_;
@@ -204,10 +206,13 @@ class RiccatiSequence {
       llt_.compute(R);
       negK = -llt_.solve(S);
       negKt = negK.transpose();
-      negRinv = -llt_.solve(I);
+      linv = llt_.matrixL().solve(I);
+      negLinv = -linv;
+      linvt = linv.transpose();
       negK_.insert(negK_.end(), negK.data(), negK.data() + negK.size());
       negKt_.insert(negKt_.end(), negKt.data(), negKt.data() + negKt.size());
-      negRinv_.insert(negRinv_.end(), negRinv.data(), negRinv.data() + negRinv.size());
+      negLinv_.insert(negLinv_.end(), negLinv.data(), negLinv.data() + negLinv.size());
+      linvt_.insert(linvt_.end(), linvt.data(), linvt.data() + linvt.size());
       ++samples_;
       AtP.noalias() = A_.transpose() * P_;
       Pn = CtC_;
@@ -225,7 +230,7 @@ class RiccatiSequence {
   Eigen::LLT<MatrixXd> llt_;
   int samples_ = 0;  // steps run so far
   // the gains, negated (each pass of a solve only adds), one sample after another
-  std::vector<double> negK_, negKt_, negRinv_;
+  std::vector<double> negK_, negKt_, negLinv_, linvt_;
 };
 
 class GramSolver {
@@ -236,9 +241,38 @@ class GramSolver {
         AB_(seq.A().rows(), seq.A().cols() + seq.B().cols()), k_(k), p_(static_cast<int>(seq.B().cols())) {
     AB_ << seq.A(), seq.B();
   }
-  VectorXd Solve(const VectorXd& b) const {
+  // With s = (I - N) b for the solve's backward pass (N strictly block upper
+  // triangular: q_t = (A - B K_t)^T q_(t+1) + K_t^T b_t, s_t = b_t - B^T q_(t+1))
+  // its forward pass is (I - N)^T (y_t = w_t - K_t x_t, x_(t+1) = A x_t + B y_t),
+  // so G^-1 = (I - N)^T R^-1 (I - N) with R = diag(R_t) = diag(L_t L_t^T), and
+  // G = F F^T for F^-1 = diag(L_t^-1) (I - N): each of F^-1 and F^-T is one pass.
+  /// F^-1 b: the backward pass, then -L_t^-1 r_t.
+  VectorXd InverseFactor(const VectorXd& b) const {
+    const VectorXd r = Backward(b);
+    VectorXd out = VectorXd::Zero(r.size());
+    for (int t = 0; t < k_; ++t)
+      MultiplyAdd(seq_.NegLinv(k_ - 1 - t), p_, p_, r.data() + static_cast<Eigen::Index>(t) * p_,
+                  out.data() + static_cast<Eigen::Index>(t) * p_);
+    return out;
+  }
+  /// F^-T u: L_t^-T u_t, then the forward pass.
+  VectorXd InverseFactorTransposed(const VectorXd& u) const {
+    VectorXd w = VectorXd::Zero(u.size());
+    for (int t = 0; t < k_; ++t)
+      MultiplyAdd(seq_.Linvt(k_ - 1 - t), p_, p_, u.data() + static_cast<Eigen::Index>(t) * p_,
+                  w.data() + static_cast<Eigen::Index>(t) * p_);
+    return Forward(w);
+  }
+  /// (I + Tg^T Tg) v: Tg by stepping the system, Tg^T by stepping its adjoint backwards.
+  VectorXd Apply(const VectorXd& v) const { return v + g_.StepAdjoint(k_, g_.Step(k_, v)); }
+  /// Tg v.
+  VectorXd Tg(const VectorXd& v) const { return g_.Step(k_, v); }
+
+ private:
+  // r = -(I - N) b: r_t = B^T q_(t+1) - b_t, q_t = A^T q_(t+1) - K_t^T r_t.
+  VectorXd Backward(const VectorXd& b) const {
     const Eigen::Index n = At_.rows();
-    VectorXd r(static_cast<Eigen::Index>(k_) * p_), q = VectorXd::Zero(n), qn(n), y(r.size()), xy = VectorXd::Zero(n + p_);
+    VectorXd r(static_cast<Eigen::Index>(k_) * p_), q = VectorXd::Zero(n), qn(n);
     for (int t = k_ - 1; t >= 0; --t) {
       double* rt = r.data() + static_cast<Eigen::Index>(t) * p_;
       Multiply(Bt_, q.data(), rt);
@@ -247,24 +281,23 @@ class GramSolver {
       MultiplyAdd(seq_.NegKt(k_ - 1 - t), n, p_, rt, qn.data());
       q.swap(qn);
     }
-    VectorXd x(n);
+    return r;
+  }
+  // (I - N)^T w: y_t = w_t - K_t x_t, x_(t+1) = A x_t + B y_t.
+  VectorXd Forward(const VectorXd& w) const {
+    const Eigen::Index n = At_.rows();
+    VectorXd y(w.size()), xy = VectorXd::Zero(n + p_), x(n);
     for (int t = 0; t < k_; ++t) {
       double* yt = y.data() + static_cast<Eigen::Index>(t) * p_;
-      std::fill(yt, yt + p_, 0.0);
+      std::copy_n(w.data() + static_cast<Eigen::Index>(t) * p_, p_, yt);
       MultiplyAdd(seq_.NegK(k_ - 1 - t), p_, n, xy.data(), yt);
-      MultiplyAdd(seq_.NegRinv(k_ - 1 - t), p_, p_, r.data() + static_cast<Eigen::Index>(t) * p_, yt);
       std::copy_n(yt, p_, xy.data() + n);
       Multiply(AB_, xy.data(), x.data());
       std::copy_n(x.data(), n, xy.data());
     }
     return y;
   }
-  /// (I + Tg^T Tg) v: Tg by stepping the system, Tg^T by stepping its adjoint backwards.
-  VectorXd Apply(const VectorXd& v) const { return v + g_.StepAdjoint(k_, g_.Step(k_, v)); }
-  /// Tg v.
-  VectorXd Tg(const VectorXd& v) const { return g_.Step(k_, v); }
 
- private:
   const RiccatiSequence& seq_;
   SteppedSystem g_;
   MatrixXd At_, Bt_, AB_;  // A^T, B^T and [A B] for the solve's two passes
@@ -382,9 +415,16 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
     for (Eigen::Index i = 0; i < start->rows(); ++i)
       for (int c = 0; c < p; ++c) v0[(shift + i) * p + c] = (*start)(i, free[c]);
   }
-  const VectorXd v = TopGeneralizedEigenvector([&](const VectorXd& y) { return th_adjoint(th(y)); },
-                                               [&](const VectorXd& y) { return gram.Apply(y); },
-                                               [&](const VectorXd& y) { return gram.Solve(y); }, n, v0);
+  // The pencil (Th^T Th, G) as the symmetric F^-1 Th^T Th F^-T (G = F F^T): four
+  // passes of the window per Lanczos step instead of six (A v, G^-1, and G for
+  // the G inner product); its top eigenvector u gives v = F^-T u, G-normalized
+  // when u is normalized. The start maps as u0 = F^T v0 = F^-1 G v0.
+  const auto identity = [](const VectorXd& y) { return y; };
+  const VectorXd u0 = v0.size() ? gram.InverseFactor(gram.Apply(v0)) : VectorXd();
+  const VectorXd u = TopGeneralizedEigenvector(
+      [&](const VectorXd& y) { return gram.InverseFactor(th_adjoint(th(gram.InverseFactorTransposed(y)))); }, identity,
+      identity, n, u0);
+  const VectorXd v = gram.InverseFactorTransposed(u);
   if (!v.allFinite() || !(v.norm() > 0.0) || !(th(v).norm() > 0.0)) {
     *why = "z does not respond to any zero-output disturbance on the horizon";
     return {};
