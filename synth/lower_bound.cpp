@@ -162,13 +162,14 @@ class SteppedSystem {
   MatrixXd S_, Sa_;
 };
 
-// (I + Tg^T Tg)^-1 for the Toeplitz map Tg of the system x+ = A x + B v,
-// g = C x + D v (x_0 = 0; v has p channels) on k samples, without the k x k
-// matrix: y = (I + Tg^T Tg)^-1 b minimizes 1/2 sum_t (|y_t|^2 + |g_t|^2) - b^T y,
-// a finite-horizon LQ problem. Its Riccati recursion (once, O(k n^3); R_t >= I,
-// so it is well posed) gives y_t = -K_t x_t - R_t^-1 r_t, where the affine
-// term r_t = B^T q_(t+1) - b_t comes from a backward pass: a solve costs
-// O(k n (n + p)) instead of the dense factor's O(k^2) (and k^3 / 3 to factor).
+// G = I + Tg^T Tg for the Toeplitz map Tg of the system x+ = A x + B v,
+// g = C x + D v (x_0 = 0; v has p channels) on k samples, and a factor F of
+// G = F F^T, without the k x k matrix: y = G^-1 b minimizes
+// 1/2 sum_t (|y_t|^2 + |g_t|^2) - b^T y, a finite-horizon LQ problem. Its
+// Riccati recursion (once, O(k n^3); R_t >= I, so it is well posed) gives
+// y_t = -K_t x_t - R_t^-1 r_t, where the affine term r_t = B^T q_(t+1) - b_t
+// comes from a backward pass: G^-1, F^-1 and F^-T cost O(k n (n + p)) per
+// application instead of the dense factor's O(k^2) (and k^3 / 3 to factor).
 //
 // The recursion runs backwards from the horizon's end with P = 0 and the
 // system is time-invariant, so its t-th gain depends on k - t alone: one
