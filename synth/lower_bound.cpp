@@ -38,42 +38,30 @@ MatrixXd Toeplitz(const std::vector<MatrixXd>& h, int k) {
 constexpr int kLanczosSteps = 120;
 constexpr double kLanczosTol = 1e-15;
 
-// Top eigenvector of the pencil (A, G), A PSD and G positive definite: the v
-// that maximizes v^T A v / v^T G v, by Lanczos on G^-1 A in the G inner
-// product (full reorthogonalization against the kept G V). G is applied to
-// every new basis vector: taking G w as A v - (G V) c instead loses
-// G-orthogonality on slowly converging problems. The result is G-normalized.
-template <class OpA, class OpG, class SolveG>
-VectorXd TopGeneralizedEigenvector(const OpA& apply_a, const OpG& apply_g, const SolveG& solve_g, Eigen::Index n,
-                                   const VectorXd& start) {
+// Top eigenvector of a symmetric positive semidefinite operator A (applied as
+// apply_a), by Lanczos with full reorthogonalization against the kept basis V.
+// The result is normalized.
+template <class OpA>
+VectorXd TopEigenvector(const OpA& apply_a, Eigen::Index n, const VectorXd& start) {
   const int steps = static_cast<int>(std::min<Eigen::Index>(kLanczosSteps, n));
   // The basis grows by kBasisChunk columns: most windows settle in 8-13 steps,
-  // so the full n x kLanczosSteps pair is rarely touched.
+  // so the full n x kLanczosSteps basis is rarely touched.
   constexpr int kBasisChunk = 16;
-  MatrixXd V(n, std::min(steps, kBasisChunk)), GV(n, V.cols());
+  MatrixXd V(n, std::min(steps, kBasisChunk));
   VectorXd alpha(steps), beta(steps);
   VectorXd v = start.size() == n && start.norm() > 0.0 ? start : VectorXd::LinSpaced(n, 1.0, static_cast<double>(n));
-  VectorXd gv = apply_g(v);
-  const double nv = std::sqrt(std::max(0.0, v.dot(gv)));
+  const double nv = std::sqrt(std::max(0.0, v.dot(v)));
   if (!(nv > 0.0)) return VectorXd::Zero(n);
   v /= nv;
-  gv /= nv;
   double ritz = 0.0;
   VectorXd best = v;
   for (int j = 0; j < steps; ++j) {
-    if (j == V.cols()) {
-      const Eigen::Index cols = std::min<Eigen::Index>(steps, V.cols() + kBasisChunk);
-      V.conservativeResize(Eigen::NoChange, cols);
-      GV.conservativeResize(Eigen::NoChange, cols);
-    }
+    if (j == V.cols()) V.conservativeResize(Eigen::NoChange, std::min<Eigen::Index>(steps, V.cols() + kBasisChunk));
     V.col(j) = v;
-    GV.col(j) = gv;
-    const VectorXd av = apply_a(v);
-    alpha[j] = v.dot(av);
-    VectorXd w = solve_g(av);
-    for (int pass = 0; pass < 2; ++pass) w.noalias() -= V.leftCols(j + 1) * (GV.leftCols(j + 1).transpose() * w);
-    const VectorXd gw = apply_g(w);
-    beta[j] = std::sqrt(std::max(0.0, w.dot(gw)));
+    VectorXd w = apply_a(v);
+    alpha[j] = v.dot(w);
+    for (int pass = 0; pass < 2; ++pass) w.noalias() -= V.leftCols(j + 1) * (V.leftCols(j + 1).transpose() * w);
+    beta[j] = std::sqrt(std::max(0.0, w.dot(w)));
     MatrixXd T = MatrixXd::Zero(j + 1, j + 1);
     for (int i = 0; i <= j; ++i) {
       T(i, i) = alpha[i];
@@ -87,16 +75,13 @@ VectorXd TopGeneralizedEigenvector(const OpA& apply_a, const OpG& apply_g, const
     ritz = top;
     if (settled || beta[j] <= kLanczosTol * std::max(top, 1e-300)) break;
     v = w / beta[j];
-    gv = gw / beta[j];
   }
   return best;
 }
 
-// The top eigenvector of M M^T (the pencil with G = I).
+// The top eigenvector of M M^T.
 VectorXd TopEigenvector(const MatrixXd& M) {
-  const auto identity = [](const VectorXd& v) { return v; };
-  return TopGeneralizedEigenvector([&M](const VectorXd& v) { return VectorXd(M * (M.transpose() * v)); }, identity,
-                                   identity, M.rows(), VectorXd());
+  return TopEigenvector([&M](const VectorXd& v) { return VectorXd(M * (M.transpose() * v)); }, M.rows(), VectorXd());
 }
 
 // out (+)= M in for a column-major M, column by column: a sum over M's columns
@@ -168,7 +153,7 @@ class SteppedSystem {
 // 1/2 sum_t (|y_t|^2 + |g_t|^2) - b^T y, a finite-horizon LQ problem. Its
 // Riccati recursion (once, O(k n^3); R_t >= I, so it is well posed) gives
 // y_t = -K_t x_t - R_t^-1 r_t, where the affine term r_t = B^T q_(t+1) - b_t
-// comes from a backward pass: G^-1, F^-1 and F^-T cost O(k n (n + p)) per
+// comes from a backward pass; F^-1 and F^-T (below) cost O(k n (n + p)) per
 // application instead of the dense factor's O(k^2) (and k^3 / 3 to factor).
 //
 // The recursion runs backwards from the horizon's end with P = 0 and the
@@ -234,10 +219,10 @@ class RiccatiSequence {
   std::vector<double> negK_, negKt_, negLinv_, linvt_;
 };
 
-class GramSolver {
+class GramFactor {
  public:
   /// seq must cover k samples (RiccatiSequence::Extend).
-  GramSolver(const RiccatiSequence& seq, int k)
+  GramFactor(const RiccatiSequence& seq, int k)
       : seq_(seq), g_(seq.A(), seq.B(), seq.C(), seq.D()), At_(seq.A().transpose()), Bt_(seq.B().transpose()),
         AB_(seq.A().rows(), seq.A().cols() + seq.B().cols()), k_(k), p_(static_cast<int>(seq.B().cols())) {
     AB_ << seq.A(), seq.B();
@@ -360,8 +345,8 @@ Eigen::VectorXd HouseholderDirection(const lft::StateSpace& P, int nw, int nz, c
 // system's Markov parameters. The best certificate maximizes ||Th v|| / ||N v||,
 // ||N v||^2 = v^T (I + Tg^T Tg) v: the top eigenvector of the pencil
 // (Th^T Th, I + Tg^T Tg). Nothing of size k x k is formed: Th, Th^T and Tg are
-// applied by stepping the system and its adjoint, (I + Tg^T Tg)^-1 by the
-// Riccati recursion of GramSolver, so a window costs O(k n^3) once and
+// applied by stepping the system and its adjoint, the factor F of
+// I + Tg^T Tg = F F^T by the Riccati recursion of GramFactor, so a window costs O(k n^3) once and
 // O(k n^2) per Lanczos step. `start` (the previous horizon's certificate,
 // zero-padded at the front: the same ratio on this horizon, since P rests
 // until it begins) starts the Lanczos iteration.
@@ -403,7 +388,7 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
       (*riccati)->D() != Dg)
     riccati->emplace(Az, Bz, Cg, Dg);
   (*riccati)->Extend(k);
-  const GramSolver gram(**riccati, k);
+  const GramFactor gram(**riccati, k);
   // Th v by stepping the zero-dynamics system, Th^T y by stepping its adjoint.
   const SteppedSystem h(Az, Bz, Cq, Dq);
   auto th = [&](const VectorXd& v) { return h.Step(k, v); };
@@ -420,11 +405,9 @@ Eigen::VectorXd ZeroDynamicsDirection(const lft::StateSpace& P, int nw, int nz, 
   // passes of the window per Lanczos step instead of six (A v, G^-1, and G for
   // the G inner product); its top eigenvector u gives v = F^-T u, G-normalized
   // when u is normalized. The start maps as u0 = F^T v0 = F^-1 G v0.
-  const auto identity = [](const VectorXd& y) { return y; };
   const VectorXd u0 = v0.size() ? gram.InverseFactor(gram.Apply(v0)) : VectorXd();
-  const VectorXd u = TopGeneralizedEigenvector(
-      [&](const VectorXd& y) { return gram.InverseFactor(th_adjoint(th(gram.InverseFactorTransposed(y)))); }, identity,
-      identity, n, u0);
+  const VectorXd u = TopEigenvector(
+      [&](const VectorXd& y) { return gram.InverseFactor(th_adjoint(th(gram.InverseFactorTransposed(y)))); }, n, u0);
   const VectorXd v = gram.InverseFactorTransposed(u);
   if (!v.allFinite() || !(v.norm() > 0.0) || !(th(v).norm() > 0.0)) {
     *why = "z does not respond to any zero-output disturbance on the horizon";
